@@ -1,0 +1,44 @@
+//! From boundary conditions to the right-hand side, and from a solution to beam loads.
+//!
+//! The solve is split as `u = u_f + u_p`: `u_p` holds the prescribed values (λ = 1), `u_f`
+//! the unknowns on free DOFs, found from `K_ff u_f = −K_fp u_p` ([`load_vector`]).
+
+use lattice::{BeamId, Lattice};
+
+use crate::{BoundaryConditions, ElementStiffness, EndForces, Stiffness, element::end_forces};
+
+/// `b = −K u_p` on free DOFs, 0 on the others: the right-hand side for the constrained
+/// operator. `scratch` is a work vector of the same length.
+pub fn load_vector<S: Stiffness + ?Sized>(
+    k: &S,
+    bc: &BoundaryConditions,
+    free: &[bool],
+    b: &mut [f64],
+    scratch: &mut [f64],
+) {
+    k.apply_stiffness(bc.prescribed_values(), scratch);
+    for ((bi, &s), &f) in b.iter_mut().zip(scratch.iter()).zip(free) {
+        *bi = if f { -s } else { 0.0 };
+    }
+}
+
+/// The full displacement `u = u_f + u_p` from a constrained solution (whose non-free entries
+/// are ignored): prescribed values on prescribed DOFs, 0 on floating ones.
+pub fn total_displacement(u_free: &[f64], bc: &BoundaryConditions, free: &[bool], u: &mut [f64]) {
+    let up = bc.prescribed_values();
+    for d in 0..u.len() {
+        u[d] = if free[d] { u_free[d] } else { up[d] };
+    }
+}
+
+/// End forces of beam `b` in the full displacement `u`.
+pub fn beam_end_forces(lattice: &Lattice, k: &ElementStiffness, u: &[f64], b: BeamId) -> EndForces {
+    let (lo, hi) = lattice.beam_ends(b);
+    let take = |n: usize| -> [f64; 6] { u[6 * n..6 * n + 6].try_into().expect("6 DOFs per node") };
+    end_forces(k, b % 3, &take(lo), &take(hi))
+}
+
+/// The force `F` at λ = 1: summed reaction on the boundary conditions' reaction DOFs.
+pub fn reaction_force<S: Stiffness + ?Sized>(k: &S, bc: &BoundaryConditions, u: &[f64]) -> f64 {
+    k.reaction(u, bc.reaction_dofs())
+}

@@ -1,0 +1,8 @@
+//! Integration tests of beam-fem: the element, the assembled lattice, and equilibrium states.
+
+mod integration {
+    pub mod common;
+    mod element;
+    mod lattice_operator;
+    mod equilibrium;
+}

@@ -1,0 +1,123 @@
+//! Assembled lattice: symmetry, rigid-body modes, matrix-free vs CSR, O(1) removal.
+
+use beam_fem::*;
+use lattice::{IntactBeams, Lattice};
+use solver::{LinearOperator, Masked};
+
+use super::common::*;
+
+/// A lattice with a fraction of its beams removed at random.
+pub fn damaged(l: usize, fraction: f64, seed: u64) -> (Lattice, IntactBeams) {
+    use rand::RngExt;
+    let lat = Lattice::new(l).unwrap();
+    let mut intact = IntactBeams::all(&lat);
+    let mut r = rng(seed);
+    for b in lat.beams() {
+        if r.random_bool(fraction) {
+            intact.remove(b).unwrap();
+        }
+    }
+    (lat, intact)
+}
+
+fn rigid_modes(lat: &Lattice) -> Vec<Vec<f64>> {
+    let mut modes = Vec::new();
+    for k in 0..6 {
+        let (mut t, mut w) = ([0.0; 3], [0.0; 3]);
+        if k < 3 { t[k] = 1.0 } else { w[k - 3] = 1.0 }
+        let mut v = vec![0.0; lat.dof_count()];
+        for n in 0..lat.node_count() {
+            let (x, y, z) = lat.coords(n);
+            v[6 * n..6 * n + 6].copy_from_slice(&rigid_motion(t, w, [x as f64, y as f64, z as f64]));
+        }
+        modes.push(v);
+    }
+    modes
+}
+
+#[test]
+fn free_lattice_is_symmetric_and_annihilates_rigid_modes() {
+    for (l, frac) in [(3, 0.0), (4, 0.2)] {
+        let (lat, intact) = damaged(l, frac, 3);
+        let p = BeamParams::default();
+        let csr = StiffnessCsr::assemble(&lat, &p, &intact).unwrap();
+        let m = csr.matrix();
+        let dense = nalgebra_sparse::convert::serial::convert_csr_dense(m);
+        assert_eq!(dense, dense.transpose(), "K must be exactly symmetric");
+        let op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+        for mode in rigid_modes(&lat) {
+            let mut y = vec![0.0; lat.dof_count()];
+            csr.apply_stiffness(&mode, &mut y);
+            assert!(max_abs(&y) < 1e-12, "CSR: {}", max_abs(&y));
+            op.apply_stiffness(&mode, &mut y);
+            assert!(max_abs(&y) < 1e-12, "matrix-free: {}", max_abs(&y));
+        }
+        // positive semidefinite: xᵀKx ≥ 0 for random x
+        let mut r = rng(5);
+        for _ in 0..5 {
+            let x = random_vec(&mut r, lat.dof_count());
+            let mut y = vec![0.0; lat.dof_count()];
+            op.apply_stiffness(&x, &mut y);
+            let e: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+            assert!(e > 0.0);
+        }
+    }
+}
+
+#[test]
+fn matrix_free_equals_csr_with_constraints() {
+    let (lat, intact) = damaged(5, 0.15, 9);
+    let p = BeamParams::default();
+    let csr = StiffnessCsr::assemble(&lat, &p, &intact).unwrap();
+    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+    let bc = BoundaryConditions::open_cube(&lat);
+    let mut floating = vec![false; lat.node_count()];
+    floating[lat.node(2, 2, 2)] = true;
+    let free = bc.free_dofs(&floating);
+    let mut r = rng(1);
+    let x = random_vec(&mut r, lat.dof_count());
+    let (mut y1, mut y2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+    csr.apply_stiffness(&x, &mut y1);
+    op.apply_stiffness(&x, &mut y2);
+    assert!(max_abs_diff(&y1, &y2) < 1e-13);
+    op.set_free_dofs(&free).unwrap();
+    let masked = Masked::new(csr.matrix(), &free).unwrap();
+    masked.apply(&x, &mut y1);
+    op.apply(&x, &mut y2);
+    assert!(max_abs_diff(&y1, &y2) < 1e-13);
+    // constrained rows are identity
+    for d in 0..x.len() {
+        if !free[d] {
+            assert_eq!(y2[d], x[d]);
+        }
+    }
+    let (mut b1, mut b2) = (vec![0.0; 36 * lat.node_count()], vec![0.0; 36 * lat.node_count()]);
+    masked.diagonal_blocks(6, &mut b1);
+    op.diagonal_blocks(6, &mut b2);
+    assert!(max_abs_diff(&b1, &b2) < 1e-15);
+}
+
+#[test]
+fn removal_in_place_equals_fresh_assembly() {
+    let (lat, intact) = damaged(4, 0.0, 0);
+    let p = BeamParams::default();
+    let mut csr = StiffnessCsr::assemble(&lat, &p, &intact).unwrap();
+    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+    let (_, target) = damaged(4, 0.3, 21);
+    for b in lat.beams().filter(|&b| !target.is_intact(b)) {
+        csr.remove_beam(b).unwrap();
+        op.remove_beam(b).unwrap();
+    }
+    let fresh = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
+    assert_eq!(csr.matrix().values(), fresh.matrix().values(), "bit-identical values");
+    assert_eq!(csr.matrix().col_indices(), fresh.matrix().col_indices(), "same pattern");
+    let fresh_op = LatticeOperator::new(&lat, &p, &target).unwrap();
+    let x = random_vec(&mut rng(2), lat.dof_count());
+    let (mut y1, mut y2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+    op.apply_stiffness(&x, &mut y1);
+    fresh_op.apply_stiffness(&x, &mut y2);
+    assert_eq!(y1, y2);
+    let b = lat.beams().find(|&b| !target.is_intact(b)).unwrap();
+    assert!(op.remove_beam(b).is_err(), "removing twice is an error");
+    assert!(csr.remove_beam(b).is_err());
+}

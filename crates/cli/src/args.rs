@@ -1,0 +1,87 @@
+//! Command-line arguments.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Brittle fracture of a disordered 3D beam lattice (Skjetne, Helle & Hansen 2014) and the
+/// roughness of its crack surface.
+#[derive(Debug, Parser)]
+#[command(name = "beamfrac", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Break one sample until it splits; write summary.json, events.jsonl, thresholds.json.
+    Run(RunArgs),
+    /// Compute W_x, W_y and W of a height map (CSV grid, JSON grid, or a summary.json).
+    Roughness(RoughnessArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SolverChoice {
+    /// Preconditioned conjugate gradients on the matrix-free operator.
+    Cg,
+    /// Sparse Cholesky at every break (exact; small lattices).
+    Direct,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PreconditionerChoice {
+    /// Inverse diagonal.
+    Jacobi,
+    /// Inverse 6×6 node blocks.
+    BlockJacobi,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Lattice size L (nodes per edge). Taken from the file with --thresholds.
+    #[arg(long, short = 'L')]
+    pub size: Option<usize>,
+    /// Disorder exponent D (thresholds t = r^D). Taken from the file with --thresholds.
+    #[arg(long, short = 'D', allow_negative_numbers = true)]
+    pub disorder: Option<f64>,
+    /// Seed of the threshold stream. Taken from the file with --thresholds.
+    #[arg(long, short = 's')]
+    pub seed: Option<u64>,
+    /// Output directory.
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Replay the thresholds of this thresholds.json instead of drawing new ones.
+    #[arg(long)]
+    pub thresholds: Option<PathBuf>,
+    /// Equilibrium solver.
+    #[arg(long, value_enum, default_value_t = SolverChoice::Cg)]
+    pub solver: SolverChoice,
+    /// CG preconditioner.
+    #[arg(long, value_enum, default_value_t = PreconditionerChoice::BlockJacobi)]
+    pub preconditioner: PreconditionerChoice,
+    /// CG relative residual tolerance (‖b − Ku‖ ≤ tol·‖b‖).
+    #[arg(long, default_value_t = 1e-10)]
+    pub tol: f64,
+    /// CG iteration cap per solve.
+    #[arg(long, default_value_t = 50_000)]
+    pub max_iter: usize,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Overwrite an output directory that holds another run.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress bar and no summary on the terminal.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RoughnessArgs {
+    /// Height-map file: CSV (one line per x), JSON `[[...]]`, or JSON with a `heights` field.
+    pub file: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,76 @@
+//! Writing results so that an interrupted run never leaves a file that looks complete.
+
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+/// The files of a finished run.
+pub const RUN_FILES: [&str; 3] = ["summary.json", "events.jsonl", "thresholds.json"];
+
+/// Creates `dir`, refusing one that holds another run unless `force`.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            bail!("output path {} exists and is not a directory", dir.display());
+        }
+        let existing: Vec<_> = RUN_FILES.iter().filter(|f| dir.join(f).exists()).collect();
+        if !existing.is_empty() && !force {
+            bail!(
+                "output directory {} already holds a run ({}); choose another or pass --force",
+                dir.display(),
+                existing.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+            );
+        }
+        for f in RUN_FILES {
+            let p = dir.join(f);
+            if p.exists() {
+                fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+            }
+        }
+    } else {
+        fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// Writes `contents` to `path` atomically: a temporary file in the same directory, flushed and
+/// synced, then renamed.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let mut w = AtomicFile::create(path)?;
+    w.writer().write_all(contents).with_context(|| format!("cannot write {}", path.display()))?;
+    w.commit()
+}
+
+/// A file written under a temporary name and renamed into place by [`commit`](Self::commit).
+pub struct AtomicFile {
+    target: PathBuf,
+    temp: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Opens `<dir>/.<name>.partial` for writing.
+    pub fn create(target: &Path) -> Result<Self> {
+        let name = target.file_name().context("output file has no name")?.to_string_lossy();
+        let temp = target.with_file_name(format!(".{name}.partial"));
+        let file = File::create(&temp).with_context(|| format!("cannot create {}", temp.display()))?;
+        Ok(Self { target: target.to_path_buf(), temp, writer: Some(BufWriter::new(file)) })
+    }
+
+    /// The writer.
+    pub fn writer(&mut self) -> &mut BufWriter<File> {
+        self.writer.as_mut().expect("writer is open until commit")
+    }
+
+    /// Flushes, syncs and renames into place.
+    pub fn commit(mut self) -> Result<()> {
+        let w = self.writer.take().expect("commit once");
+        let file = w.into_inner().map_err(|e| e.into_error()).context("cannot flush output")?;
+        file.sync_all().context("cannot sync output")?;
+        fs::rename(&self.temp, &self.target)
+            .with_context(|| format!("cannot move {} into place", self.target.display()))?;
+        Ok(())
+    }
+}

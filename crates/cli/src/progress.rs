@@ -1,0 +1,57 @@
+//! Progress bar on stderr, and event streaming, as a fracture observer.
+
+use std::io::Write;
+
+use fracture::{BreakEvent, Control, Observer, Progress};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::output::AtomicFile;
+
+/// Shows progress and streams events to `events.jsonl` (under its temporary name).
+pub struct RunObserver {
+    bar: Option<ProgressBar>,
+    events: AtomicFile,
+    error: Option<std::io::Error>,
+}
+
+impl RunObserver {
+    pub fn new(beams: usize, events: AtomicFile, quiet: bool) -> Self {
+        let bar = (!quiet).then(|| {
+            let bar = ProgressBar::new(beams as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {pos} beams broken ({per_sec}) {msg}",
+                )
+                .expect("valid template"),
+            );
+            bar
+        });
+        Self { bar, events, error: None }
+    }
+
+    /// The events file and any write error met on the way.
+    pub fn finish(self) -> (AtomicFile, Option<std::io::Error>) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        (self.events, self.error)
+    }
+}
+
+impl Observer for RunObserver {
+    fn on_break(&mut self, event: &BreakEvent, p: &Progress) -> Control {
+        let line = serde_json::to_string(event).expect("events serialise");
+        if let Err(e) = writeln!(self.events.writer(), "{line}") {
+            self.error = Some(e);
+            return Control::Stop;
+        }
+        if let Some(bar) = &self.bar {
+            bar.set_position(p.broken as u64);
+            bar.set_message(format!(
+                "force {:.4} (peak {:.4}), λ {:.4}, {} CG iterations",
+                p.force, p.peak_force, p.lambda, p.iterations
+            ));
+        }
+        Control::Continue
+    }
+}

@@ -1,0 +1,116 @@
+//! `beamfrac run`.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use fracture::{
+    Ending, FailureCriterion, PreconditionerKind, RunSettings, SampleSummary, Simulation,
+    SolverSettings, ThresholdSet,
+};
+use lattice::Lattice;
+
+use crate::args::{PreconditionerChoice, RunArgs, SolverChoice};
+use crate::output::{AtomicFile, prepare_dir, write_atomic};
+use crate::progress::RunObserver;
+
+/// Default size, disorder and seed when neither flags nor a thresholds file give them.
+const DEFAULT_SIZE: usize = 8;
+const DEFAULT_DISORDER: f64 = 2.0;
+const DEFAULT_SEED: u64 = 1;
+
+fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
+    if let Some(path) = &args.thresholds {
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let set = ThresholdSet::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+        let l = set.lattice().size();
+        if args.size.is_some_and(|s| s != l) {
+            bail!("--size {} contradicts the thresholds file (L = {l})", args.size.unwrap_or(0));
+        }
+        if args.disorder.is_some_and(|d| d != set.disorder()) {
+            bail!("--disorder contradicts the thresholds file (D = {})", set.disorder());
+        }
+        if args.seed.is_some_and(|s| s != set.seed()) {
+            bail!("--seed contradicts the thresholds file (seed = {})", set.seed());
+        }
+        return Ok(set);
+    }
+    let l = args.size.unwrap_or(DEFAULT_SIZE);
+    if l < 3 {
+        bail!("--size {l} is too small: a cube needs L ≥ 3 to have beams between the fixed planes' neighbours");
+    }
+    let d = args.disorder.unwrap_or(DEFAULT_DISORDER);
+    if !d.is_finite() {
+        bail!("--disorder must be a finite number, not {d}");
+    }
+    let lattice = Lattice::new(l)?;
+    Ok(ThresholdSet::generate(&lattice, d, args.seed.unwrap_or(DEFAULT_SEED))?)
+}
+
+fn solver_settings(args: &RunArgs) -> SolverSettings {
+    match args.solver {
+        SolverChoice::Direct => SolverSettings::Direct,
+        SolverChoice::Cg => SolverSettings::Cg {
+            preconditioner: match args.preconditioner {
+                PreconditionerChoice::Jacobi => PreconditionerKind::Jacobi,
+                PreconditionerChoice::BlockJacobi => PreconditionerKind::BlockJacobi,
+            },
+            rel_tol: args.tol,
+            max_iter: args.max_iter,
+        },
+    }
+}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    if let Some(t) = args.threads {
+        if t == 0 {
+            bail!("--threads must be at least 1");
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot start threads")?;
+    }
+    let thresholds = thresholds(&args)?;
+    let settings = RunSettings { solver: solver_settings(&args), ..RunSettings::default() };
+    let simulation = Simulation::new(&thresholds, settings)?;
+    prepare_dir(&args.out, args.force)?;
+    write_atomic(&args.out.join("thresholds.json"), thresholds.to_json().as_bytes())?;
+
+    let lattice = *thresholds.lattice();
+    let events = AtomicFile::create(&args.out.join("events.jsonl"))?;
+    let mut observer = RunObserver::new(lattice.beam_count(), events, args.quiet);
+    let start = Instant::now();
+    let result = simulation.run(&mut observer);
+    let (events, write_error) = observer.finish();
+    let result = result?;
+    if let Some(e) = write_error {
+        return Err(e).context("cannot write events.jsonl");
+    }
+    if result.ending != Ending::Split {
+        bail!("the run stopped before the cube split; no results written");
+    }
+    events.commit()?;
+    let criterion = fracture::AxialBending.name();
+    let summary = SampleSummary::new(&thresholds, &result, settings.params, settings.solver, criterion)
+        .context("a split run has a summary")?;
+    let text = serde_json::to_string_pretty(&summary)?;
+    write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
+    let elapsed = start.elapsed().as_secs_f64();
+    if !args.quiet {
+        println!(
+            "L = {}, D = {}, seed {}: {} of {} beams broke before the cube split. Peak force {:.6} \
+             at λ = {:.6}. Crack roughness W_x = {:.4}, W_y = {:.4}, W = {:.4}. Wall time {:.2} s. \
+             Results in {}.",
+            summary.l,
+            summary.d,
+            summary.seed,
+            summary.broken,
+            lattice.beam_count(),
+            summary.peak_force,
+            summary.lambda_at_peak,
+            summary.w_x,
+            summary.w_y,
+            summary.w,
+            elapsed,
+            args.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! One record per broken beam (SPEC `events.jsonl`).
+
+use serde::{Deserialize, Serialize};
+
+/// A broken beam and the state in which it broke.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BreakEvent {
+    /// Break number, from 1.
+    pub step: usize,
+    /// Beam slot.
+    pub beam: usize,
+    /// Lower end x.
+    pub x: usize,
+    /// Lower end y.
+    pub y: usize,
+    /// Lower end z.
+    pub z: usize,
+    /// Axis 0 = X, 1 = Y, 2 = Z.
+    pub axis: usize,
+    /// Critical load factor λ_c of the beam.
+    pub lambda: f64,
+    /// λ_c × the unit-load top force of the state before removal.
+    pub force: f64,
+    /// Axial force A at λ = 1.
+    pub a: f64,
+    /// Largest bending moment |M| at λ = 1.
+    pub m: f64,
+    /// CG iterations of the solve (absent for the direct solver).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub iterations: Option<usize>,
+    /// Relative residual of the solve (absent for the direct solver).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub residual: Option<f64>,
+}
+
+/// What an [`Observer`] sees after each break.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Breaks so far.
+    pub broken: usize,
+    /// Intact beams left.
+    pub intact: usize,
+    /// Force at this break.
+    pub force: f64,
+    /// Load factor of this break.
+    pub lambda: f64,
+    /// Largest force so far.
+    pub peak_force: f64,
+    /// Solver iterations of this break's solve (0 for direct).
+    pub iterations: usize,
+}
+
+/// Whether the run should go on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    /// Go on breaking.
+    Continue,
+    /// Stop now; the run ends as interrupted.
+    Stop,
+}
+
+/// Follows a run break by break (progress bars, logging, early stop).
+pub trait Observer {
+    /// Called after every break with its event.
+    fn on_break(&mut self, event: &BreakEvent, progress: &Progress) -> Control;
+}
+
+/// An observer that never stops the run.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Silent;
+
+impl Observer for Silent {
+    fn on_break(&mut self, _: &BreakEvent, _: &Progress) -> Control {
+        Control::Continue
+    }
+}
+
+impl<F: FnMut(&BreakEvent, &Progress) -> Control> Observer for F {
+    fn on_break(&mut self, event: &BreakEvent, progress: &Progress) -> Control {
+        self(event, progress)
+    }
+}

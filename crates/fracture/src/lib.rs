@@ -1,0 +1,47 @@
+//! Quasi-static brittle fracture of the disordered beam lattice.
+//!
+//! - [`ThresholdSet`] draws (or imports) the two thresholds `t = r^D` of every beam.
+//! - A [`FailureCriterion`] turns a beam's unit-load end forces into its critical load λ_c;
+//!   [`AxialBending`] is the paper's (Eqs. 23–24).
+//! - [`Simulation::run`] breaks beams one at a time until the cube splits, reporting each
+//!   break as a [`BreakEvent`] to an [`Observer`], and returns a [`RunResult`] with the crack
+//!   surface and its [`Roughness`](roughness::Roughness).
+//! - [`SampleSummary`] is the `summary.json` record of a finished sample.
+//!
+//! # Example
+//! ```
+//! use fracture::{RunSettings, Silent, Simulation, ThresholdSet, Ending};
+//! use lattice::Lattice;
+//!
+//! let lat = Lattice::new(4).unwrap();
+//! let thresholds = ThresholdSet::generate(&lat, 2.0, 7).unwrap();
+//! let result = Simulation::new(&thresholds, RunSettings::default()).unwrap().run(&mut Silent).unwrap();
+//! assert_eq!(result.ending, Ending::Split);
+//! let first = &result.events[0];
+//! assert_eq!(first.axis, 2); // the first break is always a vertical beam
+//! println!("{} beams broke, W = {}", result.events.len(), result.roughness.unwrap().w);
+//! ```
+//!
+//! # Reference
+//! Skjetne, Helle & Hansen (2014): disorder Eqs. 21–22, criterion Eqs. 23–24, the breaking
+//! process of Section 2, roughness Eq. 25.
+#![warn(missing_docs)]
+
+mod criterion;
+mod disorder;
+mod engine;
+mod error;
+mod event;
+mod settings;
+mod simulation;
+mod summary;
+
+pub use criterion::{AxialBending, FailureCriterion, critical_load};
+pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
+pub use error::FractureError;
+pub use event::{BreakEvent, Control, Observer, Progress, Silent};
+pub use settings::{PreconditionerKind, SolverSettings};
+pub use simulation::{
+    Ending, RunResult, RunSettings, Simulation, TIE_TOLERANCE, crack_surface, pick_weakest,
+};
+pub use summary::SampleSummary;

@@ -1,0 +1,246 @@
+//! The quasi-static breaking loop.
+//!
+//! One [`Simulation`] is one sample: solve the unit-load equilibrium, compute every loaded
+//! beam's critical load λ_c, break the beam with the smallest (ties within a relative 1e-9 go
+//! to the lowest beam index), drop the clusters that came loose, warm-start the next solve
+//! from the last displacement, and stop right after the break that leaves no intact path from
+//! the bottom plane to the top plane. Then the crack surface is read off the lower part.
+//!
+//! # Reference
+//! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the
+//! next beam) and Eq. 25 for the roughness.
+
+use beam_fem::{BeamParams, BoundaryConditions, beam_end_forces, reaction_force, total_displacement};
+use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
+use rayon::prelude::*;
+use roughness::{HeightMap, Roughness};
+
+use crate::{
+    AxialBending, BreakEvent, Control, FailureCriterion, FractureError, Observer, Progress,
+    SolverSettings, ThresholdSet, engine::Engine,
+};
+
+/// Relative window within which two critical loads count as a tie (SPEC "Breaking").
+pub const TIE_TOLERANCE: f64 = 1e-9;
+
+/// Everything that defines a run besides the thresholds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// Beam constants.
+    pub params: BeamParams,
+    /// Equilibrium solver.
+    pub solver: SolverSettings,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self { params: BeamParams::default(), solver: SolverSettings::default() }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// The cube split in two.
+    Split,
+    /// The observer asked to stop.
+    Interrupted,
+}
+
+/// The result of one sample.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// One event per break, in order.
+    pub events: Vec<BreakEvent>,
+    /// How the run ended.
+    pub ending: Ending,
+    /// Crack surface `h(x, y)` (only when the cube split).
+    pub heights: Option<HeightMap>,
+    /// Roughness of the crack surface (only when the cube split).
+    pub roughness: Option<Roughness>,
+    /// Nodes joined to the bottom plane at the end.
+    pub lower_part: Vec<bool>,
+}
+
+impl RunResult {
+    /// The break with the largest force (the first one on ties).
+    pub fn peak(&self) -> Option<&BreakEvent> {
+        self.events.iter().fold(None, |best: Option<&BreakEvent>, e| match best {
+            Some(b) if b.force >= e.force => Some(b),
+            _ => Some(e),
+        })
+    }
+}
+
+/// One sample: lattice, thresholds, loading, solver.
+pub struct Simulation<'a, C: FailureCriterion = AxialBending> {
+    lattice: Lattice,
+    thresholds: &'a ThresholdSet,
+    settings: RunSettings,
+    criterion: C,
+}
+
+impl<'a> Simulation<'a, AxialBending> {
+    /// A sample with the paper's criterion.
+    pub fn new(thresholds: &'a ThresholdSet, settings: RunSettings) -> Result<Self, FractureError> {
+        Self::with_criterion(thresholds, settings, AxialBending)
+    }
+}
+
+impl<'a, C: FailureCriterion> Simulation<'a, C> {
+    /// A sample with another failure criterion.
+    pub fn with_criterion(
+        thresholds: &'a ThresholdSet,
+        settings: RunSettings,
+        criterion: C,
+    ) -> Result<Self, FractureError> {
+        settings.params.validate()?;
+        settings.solver.validate()?;
+        Ok(Self { lattice: *thresholds.lattice(), thresholds, settings, criterion })
+    }
+
+    /// Breaks beams until the cube splits (or the observer stops the run).
+    pub fn run(&self, observer: &mut dyn Observer) -> Result<RunResult, FractureError> {
+        let lat = self.lattice;
+        let dofs = lat.dof_count();
+        let k = self.settings.params.stiffness();
+        let bc = BoundaryConditions::open_cube(&lat);
+        let mut intact = IntactBeams::all(&lat);
+        let mut conn = Connectivity::new(&lat);
+        let mut free = bc.free_dofs(conn.floating());
+        let mut engine = Engine::new(&lat, &self.settings.params, &intact, &free, &self.settings.solver)?;
+        let (mut b, mut scratch, mut x, mut u) =
+            (vec![0.0; dofs], vec![0.0; dofs], vec![0.0; dofs], vec![0.0; dofs]);
+        for (xi, (&s, &f)) in x.iter_mut().zip(bc.intact_solution().iter().zip(&free)) {
+            *xi = if f { s } else { 0.0 };
+        }
+        let mut lambda_c = vec![f64::INFINITY; lat.slot_count()];
+        let mut events = Vec::new();
+        let mut peak_force = 0.0_f64;
+        let ending = loop {
+            let step = events.len() + 1;
+            engine.load_vector(&bc, &free, &mut b, &mut scratch);
+            let stats = engine
+                .solve(&free, &b, &mut x)
+                .map_err(|source| FractureError::Solver { step, source })?;
+            total_displacement(&x, &bc, &free, &mut u);
+            let unit_force = reaction_force(engine.stiffness(), &bc, &u);
+            if !unit_force.is_finite() {
+                return Err(FractureError::NonFinite(step));
+            }
+            // critical loads of all loaded beams, in parallel, then a sequential pick
+            let floating = conn.floating();
+            lambda_c.par_iter_mut().enumerate().with_min_len(4096).for_each(|(beam, lc)| {
+                *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
+                    f64::INFINITY
+                } else {
+                    let (lo, hi) = lat.beam_ends(beam);
+                    if floating[lo] || floating[hi] {
+                        f64::INFINITY
+                    } else {
+                        let t = self.thresholds.get(beam).expect("intact beams have thresholds");
+                        let f = beam_end_forces(&lat, &k, &u, beam);
+                        self.criterion.critical_load(&f, &t)
+                    }
+                };
+            });
+            let Some(beam) = pick_weakest(&lambda_c) else {
+                return Err(if lambda_c.iter().any(|l| l.is_nan()) {
+                    FractureError::NonFinite(step)
+                } else {
+                    FractureError::NoLoadedBeam(step)
+                });
+            };
+            let lambda = lambda_c[beam];
+            let forces = beam_end_forces(&lat, &k, &u, beam);
+            let (bx, by, bz, axis) = lat.beam_coords(beam);
+            let event = BreakEvent {
+                step,
+                beam,
+                x: bx,
+                y: by,
+                z: bz,
+                axis: axis.index(),
+                lambda,
+                force: lambda * unit_force,
+                a: forces.axial(),
+                m: forces.max_bending(),
+                iterations: stats.iterations,
+                residual: stats.residual,
+            };
+            peak_force = peak_force.max(event.force);
+            // remove the beam and see what came loose
+            intact.remove(beam)?;
+            let outcome = conn.after_break(&lat, &intact, beam);
+            let newly_floating = match &outcome {
+                BreakOutcome::Floating(nodes) => nodes.as_slice(),
+                _ => &[],
+            };
+            let split = outcome == BreakOutcome::Split;
+            if !split {
+                engine.break_beam(&lat, beam, newly_floating)?;
+                BoundaryConditions::constrain_nodes(newly_floating, &mut free);
+                for &n in newly_floating {
+                    x[6 * n..6 * n + 6].fill(0.0);
+                }
+            }
+            let progress = Progress {
+                broken: step,
+                intact: intact.count(),
+                force: event.force,
+                lambda,
+                peak_force,
+                iterations: stats.iterations.unwrap_or(0),
+            };
+            let control = observer.on_break(&event, &progress);
+            events.push(event);
+            if split {
+                break Ending::Split;
+            }
+            if control == Control::Stop {
+                break Ending::Interrupted;
+            }
+        };
+        let lower = lower_part(&lat, &intact);
+        let (heights, roughness) = if ending == Ending::Split {
+            let map = crack_surface(&lat, &lower)?;
+            let r = Roughness::of(&map);
+            (Some(map), Some(r))
+        } else {
+            (None, None)
+        };
+        Ok(RunResult { events, ending, heights, roughness, lower_part: lower })
+    }
+}
+
+/// Index of the smallest finite λ_c, ties within [`TIE_TOLERANCE`] to the lowest index.
+/// `None` when no beam has a finite λ_c or a NaN appeared.
+pub fn pick_weakest(lambda_c: &[f64]) -> Option<usize> {
+    let mut min = f64::INFINITY;
+    for &l in lambda_c {
+        if l.is_nan() {
+            return None;
+        }
+        if l < min {
+            min = l;
+        }
+    }
+    if !min.is_finite() {
+        return None;
+    }
+    let limit = min * (1.0 + TIE_TOLERANCE);
+    lambda_c.iter().position(|&l| l <= limit)
+}
+
+/// `h(x, y)`: the largest z of a lower-part node in each column (SPEC "Crack surface").
+pub fn crack_surface(lattice: &Lattice, lower: &[bool]) -> Result<HeightMap, FractureError> {
+    let l = lattice.size();
+    let mut values = Vec::with_capacity(l * l);
+    for x in 0..l {
+        for y in 0..l {
+            let h = (0..l).rev().find(|&z| lower[lattice.node(x, y, z)]).unwrap_or(0);
+            values.push(h as f64);
+        }
+    }
+    Ok(HeightMap::new(l, l, values)?)
+}

@@ -1,0 +1,71 @@
+//! The `summary.json` record of one sample (SPEC "Files").
+
+use beam_fem::BeamParams;
+use serde::{Deserialize, Serialize};
+
+use crate::{RunResult, SolverSettings, ThresholdSet};
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleSummary {
+    /// Lattice size.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// Disorder exponent.
+    #[serde(rename = "D")]
+    pub d: f64,
+    /// Seed of the thresholds.
+    pub seed: u64,
+    /// Number of broken beams (including the final one).
+    pub broken: usize,
+    /// Largest force over the breaks.
+    pub peak_force: f64,
+    /// λ of the break with the largest force.
+    pub lambda_at_peak: f64,
+    /// Roughness along X traces.
+    pub w_x: f64,
+    /// Roughness along Y traces.
+    pub w_y: f64,
+    /// `√((W_x² + W_y²)/2)`.
+    pub w: f64,
+    /// Crack surface, `heights[x][y]`.
+    pub heights: Vec<Vec<f64>>,
+    /// Beam constants.
+    pub params: BeamParams,
+    /// Solver used.
+    pub solver: SolverSettings,
+    /// Failure criterion used.
+    pub criterion: String,
+    /// Program version.
+    pub version: String,
+}
+
+impl SampleSummary {
+    /// The summary of a run that split the cube; `None` if it was interrupted.
+    pub fn new(
+        thresholds: &ThresholdSet,
+        result: &RunResult,
+        params: BeamParams,
+        solver: SolverSettings,
+        criterion: &str,
+    ) -> Option<Self> {
+        let (heights, r) = (result.heights.as_ref()?, result.roughness?);
+        let peak = result.peak()?;
+        Some(Self {
+            l: thresholds.lattice().size(),
+            d: thresholds.disorder(),
+            seed: thresholds.seed(),
+            broken: result.events.len(),
+            peak_force: peak.force,
+            lambda_at_peak: peak.lambda,
+            w_x: r.w_x,
+            w_y: r.w_y,
+            w: r.w,
+            heights: heights.to_nested(),
+            params,
+            solver,
+            criterion: criterion.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+        })
+    }
+}

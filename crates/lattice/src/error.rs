@@ -1,0 +1,18 @@
+//! Errors of the lattice crate.
+
+/// What can go wrong when building or editing a lattice.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LatticeError {
+    /// The cube is too small to have an interior between the fixed planes.
+    #[error("lattice size L = {0} is too small: need L ≥ 2")]
+    TooSmall(usize),
+    /// The cube is so large that indices overflow 32 bits.
+    #[error("lattice size L = {0} is too large (3L³ must fit in u32)")]
+    TooLarge(usize),
+    /// The beam slot does not hold a beam (it would leave the cube) or is out of range.
+    #[error("beam slot {0} does not hold a beam of this lattice")]
+    NoSuchBeam(usize),
+    /// The beam was already removed.
+    #[error("beam {0} is already broken")]
+    AlreadyBroken(usize),
+}

@@ -1,0 +1,46 @@
+//! Geometry and bookkeeping of the cubic beam lattice.
+//!
+//! Use [`Lattice`] for every index computation (nodes, beam slots, DOFs) so that all crates
+//! agree with the conventions of `SPEC.md`; [`IntactBeams`] to record which beams are still
+//! there; [`Connectivity`] to learn, after each break, whether a cluster came loose
+//! (floating) or the cube split in two; [`lower_part`] for the nodes still joined to the
+//! bottom plane at the end of a run, from which the crack surface is read.
+//!
+//! # Conventions
+//! - Node `n = x + L*(y + L*z)`, `0 ≤ x, y, z < L`.
+//! - Beam slot `b = 3*n + axis` (axis 0 = X, 1 = Y, 2 = Z) joins node `n` (its lower end) to
+//!   its `+axis` neighbour. Slots whose beam would leave the cube exist in the numbering but
+//!   not in the lattice: `3L³` slots, `3L²(L−1)` beams.
+//! - DOF `6*n + c`, `c` = ux, uy, uz, rx, ry, rz.
+//! - The bottom plane is `z = 0`, the top plane `z = L−1`.
+//!
+//! # Example
+//! ```
+//! use lattice::{Axis, Connectivity, IntactBeams, Lattice, BreakOutcome};
+//! let lat = Lattice::new(3).unwrap();
+//! assert_eq!(lat.node_count(), 27);
+//! assert_eq!(lat.beam_count(), 3 * 9 * 2);
+//! let b = lat.beam(lat.node(1, 1, 0), Axis::Z).unwrap();
+//! assert_eq!(lat.beam_ends(b), (lat.node(1, 1, 0), lat.node(1, 1, 1)));
+//!
+//! let mut intact = IntactBeams::all(&lat);
+//! let mut conn = Connectivity::new(&lat);
+//! intact.remove(b).unwrap();
+//! // the middle node (1,1,1) is still held by its four lateral beams and the one above
+//! assert_eq!(conn.after_break(&lat, &intact, b), BreakOutcome::Connected);
+//! ```
+//!
+//! # Reference
+//! Skjetne, Helle & Hansen, Frontiers in Physics 2:68 (2014), Section 2 and Fig. 1 (the
+//! lattice; our beam numbering replaces the paper's per-node numbering 1–6).
+#![warn(missing_docs)]
+
+mod connectivity;
+mod error;
+mod geometry;
+mod intact;
+
+pub use connectivity::{BreakOutcome, Connectivity, lower_part};
+pub use error::LatticeError;
+pub use geometry::{Axis, BeamId, Lattice, NodeId};
+pub use intact::IntactBeams;

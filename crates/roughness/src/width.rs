@@ -1,0 +1,79 @@
+//! The roughness (trace width) of one height map: W_x, W_y and W.
+
+use serde::{Deserialize, Serialize};
+
+use crate::height_map::HeightMap;
+use crate::trace::detrended_variance_by;
+
+/// Widths of one crack surface.
+///
+/// * `w_x²` = mean over the `ly` X traces `h(·, y)` of their detrended
+///   population variance (paper Eq. 25),
+/// * `w_y²` = the same over the `lx` Y traces `h(x, ·)`,
+/// * `w² = (w_x² + w_y²) / 2`.
+///
+/// The fields hold the square roots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Roughness {
+    /// Width along x (from the X traces `h(·, y)`).
+    pub w_x: f64,
+    /// Width along y (from the Y traces `h(x, ·)`).
+    pub w_y: f64,
+    /// Combined width, `sqrt((w_x² + w_y²) / 2)`.
+    pub w: f64,
+}
+
+impl Roughness {
+    /// Computes the widths of a height map.
+    pub fn of(map: &HeightMap) -> Roughness {
+        Roughness::from_squares(w_x_squared(map), w_y_squared(map))
+    }
+
+    /// Builds the widths from the squared directional widths `W_x²`, `W_y²`.
+    pub fn from_squares(w_x2: f64, w_y2: f64) -> Roughness {
+        Roughness {
+            w_x: w_x2.sqrt(),
+            w_y: w_y2.sqrt(),
+            w: (0.5 * (w_x2 + w_y2)).sqrt(),
+        }
+    }
+
+    /// `W_x²`.
+    pub fn w_x_squared(&self) -> f64 {
+        self.w_x * self.w_x
+    }
+
+    /// `W_y²`.
+    pub fn w_y_squared(&self) -> f64 {
+        self.w_y * self.w_y
+    }
+
+    /// `W² = (W_x² + W_y²) / 2`.
+    pub fn w_squared(&self) -> f64 {
+        0.5 * (self.w_x_squared() + self.w_y_squared())
+    }
+}
+
+/// `W_x²`: mean over the X traces `h(·, y)` of their detrended population
+/// variance (paper Eq. 25).
+pub fn w_x_squared(map: &HeightMap) -> f64 {
+    let (lx, ly) = (map.lx(), map.ly());
+    let v = map.values();
+    let total: f64 = (0..ly)
+        .map(|y| detrended_variance_by(lx, |x| v[x * ly + y]))
+        .sum();
+    total / ly as f64
+}
+
+/// `W_y²`: mean over the Y traces `h(x, ·)` of their detrended population
+/// variance.
+pub fn w_y_squared(map: &HeightMap) -> f64 {
+    let lx = map.lx();
+    let total: f64 = (0..lx)
+        .map(|x| {
+            let t = map.y_trace(x);
+            detrended_variance_by(t.len(), |y| t[y])
+        })
+        .sum();
+    total / lx as f64
+}
