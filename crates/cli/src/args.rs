@@ -60,9 +60,13 @@ pub struct RunArgs {
     /// CG preconditioner.
     #[arg(long, value_enum, default_value_t = PreconditionerChoice::BlockJacobi)]
     pub preconditioner: PreconditionerChoice,
-    /// CG relative residual tolerance (‖b − Ku‖ ≤ tol·‖b‖).
-    #[arg(long, default_value_t = 1e-10)]
+    /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
+    #[arg(long, default_value_t = 1e-8)]
     pub tol: f64,
+    /// Decision check: tighten each solve 100-fold until the weakest beam's λ_c is stable to
+    /// this relative amount (0 turns the check off).
+    #[arg(long, default_value_t = 1e-8)]
+    pub lambda_tol: f64,
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]
     pub max_iter: usize,

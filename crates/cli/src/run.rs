@@ -55,6 +55,7 @@ fn solver_settings(args: &RunArgs) -> SolverSettings {
                 PreconditionerChoice::BlockJacobi => PreconditionerKind::BlockJacobi,
             },
             rel_tol: args.tol,
+            lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
             max_iter: args.max_iter,
         },
     }

@@ -40,7 +40,7 @@ impl Engine {
         settings: &SolverSettings,
     ) -> Result<Self, FractureError> {
         Ok(match *settings {
-            SolverSettings::Cg { preconditioner, rel_tol, max_iter } => {
+            SolverSettings::Cg { preconditioner, rel_tol, max_iter, .. } => {
                 let mut op = LatticeOperator::new(lattice, params, intact)?;
                 op.set_free_dofs(free)?;
                 let wrap = |e| FractureError::Solver { step: 1, source: e };
@@ -71,9 +71,10 @@ impl Engine {
     }
 
     /// Solves the constrained system; `x` holds the warm start and receives the solution.
-    pub fn solve(&mut self, free: &[bool], b: &[f64], x: &mut [f64]) -> Result<SolveStats, SolverError> {
+    pub fn solve(&mut self, free: &[bool], b: &[f64], x: &mut [f64], tol: f64) -> Result<SolveStats, SolverError> {
         match self {
             Engine::Iterative { op, pre, cg, work } => {
+                cg.settings.rel_tol = tol;
                 let report = match pre {
                     Preconditioner::Jacobi(p) => cg.solve(op, p, b, x, work)?,
                     Preconditioner::Block(p) => cg.solve(op, p, b, x, work)?,

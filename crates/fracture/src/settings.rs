@@ -17,12 +17,19 @@ pub enum PreconditionerKind {
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SolverSettings {
     /// Preconditioned CG on the matrix-free operator, warm-started from the previous
-    /// displacement. Stops when `‖b − K u‖ ≤ rel_tol · ‖b‖`, `b` the unit-load right-hand side.
+    /// displacement. A solve first stops when `‖b − K u‖ ≤ rel_tol · ‖b‖`, `b` the unit-load
+    /// right-hand side. With `lambda_tol` set, the decision is then checked: the solve is
+    /// tightened 100-fold and the weakest beam picked again, until the same beam comes out
+    /// with a λ_c that moved by at most `lambda_tol` (relative) and by much less than its
+    /// distance to the runner-up (or the residual reaches 1e-15).
     Cg {
         /// Preconditioner.
         preconditioner: PreconditionerKind,
-        /// Relative residual tolerance.
+        /// Relative residual tolerance of the first pass.
         rel_tol: f64,
+        /// Relative stability of the weakest beam's λ_c that ends the decision check; `None`
+        /// stops at `rel_tol` without a check.
+        lambda_tol: Option<f64>,
         /// Iteration cap per solve.
         max_iter: usize,
     },
@@ -35,16 +42,38 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings::Cg {
             preconditioner: PreconditionerKind::BlockJacobi,
-            rel_tol: 1e-10,
+            rel_tol: 1e-8,
+            lambda_tol: Some(1e-8),
             max_iter: 50_000,
         }
     }
 }
 
 impl SolverSettings {
+    /// Tolerance of the first pass of each solve (unused by the direct solver).
+    pub fn initial_tolerance(&self) -> f64 {
+        match *self {
+            SolverSettings::Cg { rel_tol, .. } => rel_tol,
+            SolverSettings::Direct => 0.0,
+        }
+    }
+
+    /// λ-stability tolerance of the decision check, if any.
+    pub fn refinement(&self) -> Option<f64> {
+        match *self {
+            SolverSettings::Cg { lambda_tol, .. } => lambda_tol,
+            SolverSettings::Direct => None,
+        }
+    }
+
     /// Checks the numbers.
     pub fn validate(&self) -> Result<(), crate::FractureError> {
-        if let SolverSettings::Cg { rel_tol, max_iter, .. } = *self {
+        if let SolverSettings::Cg { rel_tol, max_iter, lambda_tol, .. } = *self {
+            if lambda_tol.is_some_and(|t| !(t.is_finite() && t > 0.0 && t < 1.0)) {
+                return Err(crate::FractureError::BadSettings(format!(
+                    "λ tolerance {lambda_tol:?} must be in (0, 1)"
+                )));
+            }
             if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 1.0) {
                 return Err(crate::FractureError::BadSettings(format!(
                     "CG tolerance {rel_tol} must be in (0, 1)"

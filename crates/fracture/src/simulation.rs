@@ -10,14 +10,18 @@
 //! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the
 //! next beam) and Eq. 25 for the roughness.
 
-use beam_fem::{BeamParams, BoundaryConditions, beam_end_forces, reaction_force, total_displacement};
+use beam_fem::{
+    BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, reaction_force,
+    total_displacement,
+};
 use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
 use rayon::prelude::*;
 use roughness::{HeightMap, Roughness};
 
 use crate::{
     AxialBending, BreakEvent, Control, FailureCriterion, FractureError, Observer, Progress,
-    SolverSettings, ThresholdSet, engine::Engine,
+    SolverSettings, ThresholdSet,
+    engine::{Engine, SolveStats},
 };
 
 /// Relative window within which two critical loads count as a tie (SPEC "Breaking").
@@ -117,40 +121,48 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let mut lambda_c = vec![f64::INFINITY; lat.slot_count()];
         let mut events = Vec::new();
         let mut peak_force = 0.0_f64;
+        let mut candidate: Option<(usize, f64, f64)> = None;
         let ending = loop {
             let step = events.len() + 1;
             engine.load_vector(&bc, &free, &mut b, &mut scratch);
-            let stats = engine
-                .solve(&free, &b, &mut x)
-                .map_err(|source| FractureError::Solver { step, source })?;
-            total_displacement(&x, &bc, &free, &mut u);
+            let mut tol = self.settings.solver.initial_tolerance();
+            let mut iterations = 0;
+            let (beam, stats) = loop {
+                let stats = engine
+                    .solve(&free, &b, &mut x, tol)
+                    .map_err(|source| FractureError::Solver { step, source })?;
+                iterations += stats.iterations.unwrap_or(0);
+                total_displacement(&x, &bc, &free, &mut u);
+                self.critical_loads(&k, &intact, conn.floating(), &u, &mut lambda_c);
+                let Some(beam) = pick_weakest(&lambda_c) else {
+                    return Err(if lambda_c.iter().any(|l| l.is_nan()) {
+                        FractureError::NonFinite(step)
+                    } else {
+                        FractureError::NoLoadedBeam(step)
+                    });
+                };
+                let Some(refine) = self.settings.solver.refinement() else { break (beam, stats) };
+                // Decision check: is the weakest beam and its λ_c stable when the solve is
+                // made `REFINE_FACTOR` times tighter?
+                match candidate {
+                    Some((prev_beam, prev_lambda, prev_gap))
+                        if prev_beam == beam
+                            && is_settled(prev_lambda, lambda_c[beam], prev_gap, refine) =>
+                    {
+                        break (beam, stats);
+                    }
+                    _ if tol <= MIN_TOLERANCE => break (beam, stats),
+                    _ => {}
+                }
+                candidate = Some((beam, lambda_c[beam], runner_up_gap(&lambda_c, beam)));
+                tol = (tol / REFINE_FACTOR).max(MIN_TOLERANCE);
+            };
+            candidate = None;
+            let stats = SolveStats { iterations: stats.iterations.map(|_| iterations), ..stats };
             let unit_force = reaction_force(engine.stiffness(), &bc, &u);
             if !unit_force.is_finite() {
                 return Err(FractureError::NonFinite(step));
             }
-            // critical loads of all loaded beams, in parallel, then a sequential pick
-            let floating = conn.floating();
-            lambda_c.par_iter_mut().enumerate().with_min_len(4096).for_each(|(beam, lc)| {
-                *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
-                    f64::INFINITY
-                } else {
-                    let (lo, hi) = lat.beam_ends(beam);
-                    if floating[lo] || floating[hi] {
-                        f64::INFINITY
-                    } else {
-                        let t = self.thresholds.get(beam).expect("intact beams have thresholds");
-                        let f = beam_end_forces(&lat, &k, &u, beam);
-                        self.criterion.critical_load(&f, &t)
-                    }
-                };
-            });
-            let Some(beam) = pick_weakest(&lambda_c) else {
-                return Err(if lambda_c.iter().any(|l| l.is_nan()) {
-                    FractureError::NonFinite(step)
-                } else {
-                    FractureError::NoLoadedBeam(step)
-                });
-            };
             let lambda = lambda_c[beam];
             let forces = beam_end_forces(&lat, &k, &u, beam);
             let (bx, by, bz, axis) = lat.beam_coords(beam);
@@ -211,6 +223,60 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         };
         Ok(RunResult { events, ending, heights, roughness, lower_part: lower })
     }
+}
+
+impl<C: FailureCriterion> Simulation<'_, C> {
+    /// λ_c of every beam slot (∞ for missing, broken, unloaded and floating beams), in
+    /// parallel; each entry depends only on its own beam, so the result is thread-independent.
+    fn critical_loads(
+        &self,
+        k: &ElementStiffness,
+        intact: &IntactBeams,
+        floating: &[bool],
+        u: &[f64],
+        lambda_c: &mut [f64],
+    ) {
+        let lat = &self.lattice;
+        lambda_c.par_iter_mut().enumerate().with_min_len(4096).for_each(|(beam, lc)| {
+            *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
+                f64::INFINITY
+            } else {
+                let (lo, hi) = lat.beam_ends(beam);
+                if floating[lo] || floating[hi] {
+                    f64::INFINITY
+                } else {
+                    let t = self.thresholds.get(beam).expect("intact beams have thresholds");
+                    let f = beam_end_forces(lat, k, u, beam);
+                    self.criterion.critical_load(&f, &t)
+                }
+            };
+        });
+    }
+}
+
+/// Each refinement of the decision check tightens the CG tolerance by this factor.
+const REFINE_FACTOR: f64 = 100.0;
+/// No refinement goes below this relative residual (round-off floor of CG).
+const MIN_TOLERANCE: f64 = 1e-15;
+
+/// Relative distance from the weakest beam's λ_c to the next smallest one.
+fn runner_up_gap(lambda_c: &[f64], beam: usize) -> f64 {
+    let l1 = lambda_c[beam];
+    let second = lambda_c
+        .iter()
+        .enumerate()
+        .filter(|&(b, _)| b != beam)
+        .map(|(_, &l)| l)
+        .fold(f64::INFINITY, f64::min);
+    (second - l1) / l1
+}
+
+/// Whether λ_c moved by less than `refine` (relative) between two tolerance levels, and by
+/// much less than the gap to the runner-up (or, for a tie, than the tie window).
+fn is_settled(previous: f64, current: f64, gap: f64, refine: f64) -> bool {
+    let change = ((current - previous) / current).abs();
+    let margin = if gap <= TIE_TOLERANCE { TIE_TOLERANCE } else { gap };
+    change <= refine && change <= 0.01 * margin
 }
 
 /// Index of the smallest finite λ_c, ties within [`TIE_TOLERANCE`] to the lowest index.

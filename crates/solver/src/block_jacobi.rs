@@ -35,7 +35,7 @@ impl BlockJacobi {
     /// factorization fails.
     pub fn new<A: LinearOperator + ?Sized>(op: &A, block: usize) -> Result<Self, SolverError> {
         let dim = op.dim();
-        if block == 0 || dim % block != 0 {
+        if block == 0 || !dim.is_multiple_of(block) {
             return Err(SolverError::InvalidBlockSize { dim, block });
         }
         let mut this = Self {
@@ -72,7 +72,11 @@ impl BlockJacobi {
             .par_chunks_mut(b * b)
             .enumerate()
             .with_min_len(64)
-            .filter_map(|(k, f)| factor_in_place(b, f).err().map(|(row, pivot)| (k, row, pivot)))
+            .filter_map(|(k, f)| {
+                factor_in_place(b, f)
+                    .err()
+                    .map(|(row, pivot)| (k, row, pivot))
+            })
             .min_by_key(|(k, _, _)| *k);
         match first_bad {
             Some((k, row, pivot)) => Err(self.block_error(k, row, pivot)),

@@ -268,7 +268,11 @@ fn check_len(expected: usize, found: usize) -> Result<(), SolverError> {
     }
 }
 
-fn check_positive(value: f64, quantity: &'static str, iterations: usize) -> Result<(), SolverError> {
+fn check_positive(
+    value: f64,
+    quantity: &'static str,
+    iterations: usize,
+) -> Result<(), SolverError> {
     if value.is_nan() || value.is_infinite() {
         Err(SolverError::NonFinite { iterations })
     } else if value <= 0.0 {

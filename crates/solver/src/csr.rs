@@ -63,7 +63,10 @@ impl LinearOperator for CsrMatrix<f64> {
     /// `dim * block`.
     fn diagonal_blocks(&self, block: usize, out: &mut [f64]) {
         let n = self.nrows();
-        assert!(block > 0 && n % block == 0, "block size {block} does not divide {n}");
+        assert!(
+            block > 0 && n.is_multiple_of(block),
+            "block size {block} does not divide {n}"
+        );
         assert_eq!(out.len(), n * block, "diagonal block buffer length");
         out.par_chunks_mut(block * block)
             .enumerate()
@@ -74,7 +77,10 @@ impl LinearOperator for CsrMatrix<f64> {
     /// # Panics
     /// If `(k + 1) * block > dim` or `out.len() != block * block`.
     fn diagonal_block(&self, block: usize, k: usize, out: &mut [f64]) {
-        assert!((k + 1) * block <= self.nrows(), "diagonal block {k} out of range");
+        assert!(
+            (k + 1) * block <= self.nrows(),
+            "diagonal block {k} out of range"
+        );
         assert_eq!(out.len(), block * block, "diagonal block buffer length");
         write_block(self, block, k, out);
     }

@@ -46,7 +46,6 @@ pub const DEFAULT_MIN_PIVOT_RATIO: f64 = 1e-12;
 /// assert!((x[0] - 1.0).abs() < 1e-14 && (x[1] - 1.0).abs() < 1e-14);
 /// # Ok::<(), solver::SolverError>(())
 /// ```
-#[derive(Debug)]
 pub struct DirectSolver {
     dim: usize,
     symbolic: SymbolicCholesky<usize>,
@@ -57,6 +56,18 @@ pub struct DirectSolver {
     row_idx: Vec<usize>,
     values: Vec<f64>,
     min_pivot_ratio: f64,
+}
+
+impl std::fmt::Debug for DirectSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DirectSolver")
+            .field("dim", &self.dim)
+            .field("matrix_nnz", &self.values.len())
+            .field("factor_nnz", &self.l_values.len())
+            .field("supernodal", &self.is_supernodal())
+            .field("min_pivot_ratio", &self.min_pivot_ratio)
+            .finish()
+    }
 }
 
 impl DirectSolver {

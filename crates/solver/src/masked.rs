@@ -60,6 +60,8 @@ impl<'a, A: LinearOperator> Masked<'a, A> {
     }
 
     /// The wrapped operator, mutably (to update matrix values in place between solves).
+    /// Its dimension must stay that of the mask; refresh preconditioners built from this
+    /// operator afterwards.
     pub fn inner_mut(&mut self) -> &mut A {
         &mut self.inner
     }
@@ -98,11 +100,11 @@ impl<'a, A: LinearOperator> Masked<'a, A> {
             }
         }
         self.with_scratch(|scratch| {
-        scratch.resize(n, 0.0);
-        for ((s, &ui), &free) in scratch.iter_mut().zip(u).zip(self.free) {
-            *s = if free { 0.0 } else { ui };
-        }
-        self.inner.apply(scratch, b);
+            scratch.resize(n, 0.0);
+            for ((s, &ui), &free) in scratch.iter_mut().zip(u).zip(self.free) {
+                *s = if free { 0.0 } else { ui };
+            }
+            self.inner.apply(scratch, b);
         });
         for (((bi, &fi), &ui), &free) in b.iter_mut().zip(f).zip(u).zip(self.free) {
             *bi = if free { fi - *bi } else { ui };

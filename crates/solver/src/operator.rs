@@ -36,7 +36,10 @@ pub trait LinearOperator: Sync {
     /// If `(k + 1) * block > dim` or `out.len() != block * block`.
     fn diagonal_block(&self, block: usize, k: usize, out: &mut [f64]) {
         let n = self.dim();
-        assert!((k + 1) * block <= n, "diagonal block {k} of size {block} out of range");
+        assert!(
+            (k + 1) * block <= n,
+            "diagonal block {k} of size {block} out of range"
+        );
         assert_eq!(out.len(), block * block, "diagonal block buffer length");
         let mut e = vec![0.0; n];
         let mut column = vec![0.0; n];

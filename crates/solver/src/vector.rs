@@ -30,7 +30,7 @@ pub const PARALLEL_MIN_LEN: usize = 4 * CHUNK_LEN;
 /// Dot product `xᵀ y`, deterministic (see the [module docs](self)).
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     assert_eq!(x.len(), y.len(), "dot: length mismatch");
-    x.par_iter().zip(y).map(|(a, b)| a * b).sum()
+    tree_reduce((x, y), &|(x, y): (&[f64], &[f64])| dot_leaf(x, y))
 }
 
 /// Euclidean norm `‖x‖₂ = sqrt(xᵀ x)`, deterministic (see the [module docs](self)).
@@ -112,18 +112,15 @@ pub fn cg_update(alpha: f64, p: &[f64], q: &[f64], x: &mut [f64], r: &mut [f64])
         q.len() == n && x.len() == n && r.len() == n,
         "cg_update: length mismatch"
     );
-    tree_reduce(
-        CgLanes { p, q, x, r },
-        &|lanes: CgLanes<'_>| {
-            for (xi, &pi) in lanes.x.iter_mut().zip(lanes.p) {
-                *xi += alpha * pi;
-            }
-            for (ri, &qi) in lanes.r.iter_mut().zip(lanes.q) {
-                *ri -= alpha * qi;
-            }
-            dot_leaf(lanes.r, lanes.r)
-        },
-    )
+    tree_reduce(CgLanes { p, q, x, r }, &|lanes: CgLanes<'_>| {
+        for (xi, &pi) in lanes.x.iter_mut().zip(lanes.p) {
+            *xi += alpha * pi;
+        }
+        for (ri, &qi) in lanes.r.iter_mut().zip(lanes.q) {
+            *ri -= alpha * qi;
+        }
+        dot_leaf(lanes.r, lanes.r)
+    })
 }
 
 /// Sum of `x_i y_i` over one chunk in the fixed order described in the module docs.
@@ -235,7 +232,9 @@ mod tests {
     fn parallel_and_sequential_trees_agree() {
         // Same length, one walk with join and one without, must give the same bits.
         let n = 5 * CHUNK_LEN + 17;
-        let x: Vec<f64> = (0..n).map(|i| ((i * 7919) % 1000) as f64 * 1e-3 - 0.5).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1000) as f64 * 1e-3 - 0.5)
+            .collect();
         let parallel = dot(&x, &x);
         let sequential = {
             fn seq(x: &[f64]) -> f64 {

@@ -6,6 +6,7 @@ mod integration {
 
     mod cg_vs_direct;
     mod determinism;
+    mod direct;
     mod errors;
     mod masked;
     mod preconditioners;

@@ -8,7 +8,7 @@ use lattice::Axis;
 use super::common::*;
 
 fn cg(preconditioner: PreconditionerKind) -> SolverSettings {
-    SolverSettings::Cg { preconditioner, rel_tol: 1e-10, max_iter: 50_000 }
+    SolverSettings::Cg { preconditioner, rel_tol: 1e-8, lambda_tol: Some(1e-8), max_iter: 50_000 }
 }
 
 #[test]
@@ -112,11 +112,11 @@ fn zero_disorder_is_deterministic_and_splits() {
 #[test]
 fn bad_settings_are_errors() {
     let t = thresholds(4, 2.0, 1);
-    let bad = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: -1.0, max_iter: 10 };
+    let bad = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: -1.0, lambda_tol: None, max_iter: 10 };
     assert!(Simulation::new(&t, RunSettings { solver: bad, ..RunSettings::default() }).is_err());
     // an iteration cap too small for the tolerance is a solver error, not a silent result
     // (the first solve starts from the exact intact state and needs no iteration)
-    let tiny = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: 1e-12, max_iter: 2 };
+    let tiny = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: 1e-12, lambda_tol: None, max_iter: 2 };
     let sim = Simulation::new(&t, RunSettings { solver: tiny, ..RunSettings::default() }).unwrap();
     let err = sim.run(&mut fracture::Silent).unwrap_err();
     assert!(err.to_string().contains("break 2"), "{err}");

@@ -41,7 +41,10 @@ fn check_agreement<P: Preconditioner>(a: &CsrMatrix<f64>, p: &P, seed: u64) -> C
     assert!(report.relative_residual <= TIGHT.rel_tol);
     // The reported residual is the true one.
     let independent = relative_residual(a, &x, &b);
-    assert!((independent - report.relative_residual).abs() <= 1e-14, "{independent:e}");
+    assert!(
+        (independent - report.relative_residual).abs() <= 1e-14,
+        "{independent:e}"
+    );
     report
 }
 

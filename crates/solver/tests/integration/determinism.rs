@@ -37,7 +37,8 @@ fn cg_solution_is_bit_identical_across_thread_counts() {
     // 100 × 90 nodes × 6 DOFs = 54 000 DOFs: several chunks, above the parallel threshold.
     let a = grid_matrix(100, 90, 2.0, 93);
     let n = a.nrows();
-    assert!(n > PARALLEL_MIN_LEN && n > 6 * CHUNK_LEN);
+    assert!(n > PARALLEL_MIN_LEN);
+    assert!(n > 6 * CHUNK_LEN);
     let b = random_vector(n, 94);
     let precond = BlockJacobi::new(&a, B).expect("SPD blocks");
     let settings = CgSettings {

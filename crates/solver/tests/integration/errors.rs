@@ -2,8 +2,8 @@
 
 use nalgebra_sparse::{CooMatrix, CsrMatrix};
 use solver::{
-    BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver,
-    IdentityPreconditioner, Jacobi, LinearOperator, Preconditioner, SolverError,
+    BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver, IdentityPreconditioner,
+    Jacobi, LinearOperator, Preconditioner, SolverError,
 };
 
 use super::common::{B, block_laplacian, cube_edges, grid_matrix, random_vector};
@@ -92,7 +92,14 @@ fn indefinite_preconditioner_reports_breakdown() {
         .solve(&a, &Negating, &b, &mut x, &mut ws)
         .expect_err("negative definite preconditioner");
     assert!(
-        matches!(err, SolverError::Breakdown { iterations: 0, quantity: "rᵀz", .. }),
+        matches!(
+            err,
+            SolverError::Breakdown {
+                iterations: 0,
+                quantity: "rᵀz",
+                ..
+            }
+        ),
         "{err:?}"
     );
 }
@@ -189,7 +196,14 @@ fn block_jacobi_rejects_a_singular_block_and_names_it() {
     let broken = CsrMatrix::from(&coo);
     let err = BlockJacobi::new(&broken, B).expect_err("zero block");
     assert!(
-        matches!(err, SolverError::BlockNotPositiveDefinite { block: 2, row: 0, .. }),
+        matches!(
+            err,
+            SolverError::BlockNotPositiveDefinite {
+                block: 2,
+                row: 0,
+                ..
+            }
+        ),
         "{err:?}"
     );
     assert!(err.to_string().contains("diagonal block 2"), "{err}");
@@ -240,7 +254,11 @@ fn assert_rejected_in_cluster(a: &CsrMatrix<f64>, first_floating_dof: usize) {
 fn direct_solver_rejects_a_floating_chain_naming_one_of_its_dofs() {
     let chain: Vec<(usize, usize)> = (0..4).map(|i| (i, i + 1)).collect();
     let (a, first, healthy) = floating_cluster(&chain, 5, 61);
-    assert!(!DirectSolver::factorize(&healthy, None).expect("SPD").is_supernodal());
+    assert!(
+        !DirectSolver::factorize(&healthy, None)
+            .expect("SPD")
+            .is_supernodal()
+    );
     assert_rejected_in_cluster(&a, first);
 }
 
@@ -249,8 +267,46 @@ fn direct_solver_rejects_a_floating_cube_naming_one_of_its_dofs() {
     // Large enough for faer to pick its supernodal factorization.
     let n = 6;
     let (a, first, healthy) = floating_cluster(&cube_edges(n), n * n * n, 62);
-    assert!(DirectSolver::factorize(&healthy, None).expect("SPD").is_supernodal());
+    assert!(
+        DirectSolver::factorize(&healthy, None)
+            .expect("SPD")
+            .is_supernodal()
+    );
     assert_rejected_in_cluster(&a, first);
+}
+
+#[test]
+fn direct_solver_rejects_a_nearly_floating_cube_by_its_pivot_ratio() {
+    // The second cube hangs on a spring of stiffness 1e-12 (the beams have stiffness ~1-10):
+    // positive definite in exact arithmetic, and the last pivot of the cube is about the
+    // spring stiffness. faer accepts that tiny positive pivot; the pivot-ratio check rejects
+    // it (this exercises reading the diagonal of the supernodal factor).
+    let n = 6;
+    let (a, first, healthy) = floating_cluster(&cube_edges(n), n * n * n, 63);
+    assert!(
+        DirectSolver::factorize(&healthy, None)
+            .expect("SPD")
+            .is_supernodal()
+    );
+    let mut spring = CooMatrix::new(a.nrows(), a.nrows());
+    for r in 0..B {
+        spring.push(first + r, first + r, 1e-12);
+    }
+    let a = &a + &CsrMatrix::from(&spring);
+    match DirectSolver::factorize(&a, None) {
+        Err(SolverError::NotPositiveDefinite {
+            dof: Some(dof),
+            pivot_ratio: Some(ratio),
+        }) => {
+            assert!((first..a.nrows()).contains(&dof), "DOF {dof}");
+            assert!(ratio > 0.0 && ratio < 1e-12, "{ratio:e}");
+        }
+        other => panic!("unexpected result {:?}", other.map(|d| d.factor_nnz())),
+    }
+    let lenient = DirectSolver::factorize_with_pivot_ratio(&a, None, 0.0).expect("accepted");
+    let b = random_vector(a.nrows(), 64);
+    let mut x = vec![0.0; a.nrows()];
+    lenient.solve(&b, &mut x).expect("solve");
 }
 
 #[test]
@@ -270,7 +326,7 @@ fn direct_solver_rejects_a_numerically_singular_matrix() {
             assert!(dof < 2);
             assert!(ratio > 0.0 && ratio < 1e-12, "{ratio:e}");
         }
-        other => panic!("unexpected result {other:?}"),
+        other => panic!("unexpected result {:?}", other.map(|d| d.factor_nnz())),
     }
     // Accepted when the check is switched off.
     assert!(DirectSolver::factorize_with_pivot_ratio(&a, None, 0.0).is_ok());

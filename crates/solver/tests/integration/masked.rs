@@ -2,11 +2,11 @@
 
 use nalgebra_sparse::{CooMatrix, CsrMatrix};
 use solver::{
-    BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver, Jacobi,
-    LinearOperator, Masked,
+    BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver, Jacobi, LinearOperator,
+    Masked, copy_constrained,
 };
 
-use super::common::{B, bits, grid_edges, block_laplacian, random_vector, rel_diff};
+use super::common::{B, bits, block_laplacian, grid_edges, random_vector, rel_diff};
 
 /// A clamped plate: a block Laplacian with no supports at all (singular on its own), with
 /// the nodes of the left column constrained, plus a few scattered constrained DOFs.
@@ -42,12 +42,12 @@ fn reduced(a: &CsrMatrix<f64>, free: &[bool]) -> (CsrMatrix<f64>, Vec<usize>) {
     (CsrMatrix::from(&coo), free_dofs)
 }
 
-/// Right-hand side with `b_c = x_c` on constrained DOFs.
-fn masked_rhs(free: &[bool], seed: u64, prescribed: f64) -> Vec<f64> {
+/// Right-hand side with `b_c = 0` on constrained DOFs.
+fn masked_rhs(free: &[bool], seed: u64) -> Vec<f64> {
     let mut b = random_vector(free.len(), seed);
     for (bi, &f) in b.iter_mut().zip(free) {
         if !f {
-            *bi = prescribed;
+            *bi = 0.0;
         }
     }
     b
@@ -59,18 +59,11 @@ fn masked_cg_leaves_constrained_entries_bit_identical() {
     let op = Masked::new(&a, &free).expect("mask length");
     let precond = BlockJacobi::new(&op, B).expect("masked blocks are SPD");
     // Constrained entries of x and b hold the same odd values; CG must not touch them.
-    let b = masked_rhs(&free, 22, 0.0);
+    let mut b = random_vector(a.nrows(), 22);
     let mut x = vec![0.0; a.nrows()];
-    for (i, (&f, xi)) in free.iter().zip(x.iter_mut()).enumerate() {
-        if !f {
-            *xi = 0.1 + i as f64 * 1e-3;
-        }
-    }
-    let mut b = b;
-    for (i, &f) in free.iter().enumerate() {
-        if !f {
-            b[i] = x[i];
-        }
+    for i in (0..a.nrows()).filter(|&i| !free[i]) {
+        x[i] = 0.1 + i as f64 * 1e-3;
+        b[i] = x[i];
     }
     let x0 = x.clone();
     let mut ws = CgWorkspace::new(a.nrows());
@@ -79,7 +72,11 @@ fn masked_cg_leaves_constrained_entries_bit_identical() {
         .expect("masked system is SPD");
     assert!(report.iterations > 0);
     for i in (0..a.nrows()).filter(|&i| !free[i]) {
-        assert_eq!(x[i].to_bits(), x0[i].to_bits(), "constrained DOF {i} changed");
+        assert_eq!(
+            x[i].to_bits(),
+            x0[i].to_bits(),
+            "constrained DOF {i} changed"
+        );
         assert_eq!(x[i].to_bits(), b[i].to_bits());
     }
 }
@@ -87,7 +84,7 @@ fn masked_cg_leaves_constrained_entries_bit_identical() {
 #[test]
 fn masked_solution_equals_direct_solve_of_the_reduced_system() {
     let (a, free) = clamped_plate(8, 6, 23);
-    let b = masked_rhs(&free, 24, 0.0);
+    let b = masked_rhs(&free, 24);
     let op = Masked::new(&a, &free).expect("mask length");
     let mut x = vec![0.0; a.nrows()];
     let mut ws = CgWorkspace::new(a.nrows());
@@ -139,7 +136,9 @@ fn prescribed_displacements_match_the_reduced_system() {
     let mut b = vec![0.0; n];
     op.rhs_with_prescribed(&f, &u, &mut b).expect("lengths");
 
-    let mut x = u.clone();
+    // Cold start that satisfies x_c = b_c.
+    let mut x = vec![0.0; n];
+    copy_constrained(&free, &b, &mut x);
     let mut ws = CgWorkspace::new(n);
     let settings = CgSettings {
         rel_tol: 1e-13,
@@ -196,9 +195,15 @@ fn fused_and_generic_masked_products_agree_with_the_definition() {
     let n = a.nrows();
     let x = random_vector(n, 28);
     // Definition: y = P A P x + (I − P) x.
-    let px: Vec<f64> = x.iter().zip(&free).map(|(&v, &f)| if f { v } else { 0.0 }).collect();
+    let px: Vec<f64> = x
+        .iter()
+        .zip(&free)
+        .map(|(&v, &f)| if f { v } else { 0.0 })
+        .collect();
     let apx = super::common::matvec(&a, &px);
-    let expected: Vec<f64> = (0..n).map(|i| if free[i] { apx[i] } else { x[i] }).collect();
+    let expected: Vec<f64> = (0..n)
+        .map(|i| if free[i] { apx[i] } else { x[i] })
+        .collect();
 
     let mut fused = vec![0.0; n];
     Masked::new(&a, &free).expect("mask").apply(&x, &mut fused);

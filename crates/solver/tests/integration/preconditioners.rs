@@ -29,7 +29,9 @@ fn block_jacobi_applies_the_exact_inverse_of_each_block() {
     a.diagonal_blocks(B, &mut blocks);
     for k in 0..a.nrows() / B {
         for row in 0..B {
-            let az: f64 = (0..B).map(|c| blocks[k * B * B + row * B + c] * z[k * B + c]).sum();
+            let az: f64 = (0..B)
+                .map(|c| blocks[k * B * B + row * B + c] * z[k * B + c])
+                .sum();
             assert!((az - r[k * B + row]).abs() <= 1e-12, "block {k} row {row}");
         }
     }

@@ -1,8 +1,6 @@
 //! `SolveSpd`: CG and the direct solver behind one interface.
 
-use solver::{
-    BlockJacobi, CgSettings, CgSolver, DirectSolver, Masked, SolveReport, SolveSpd,
-};
+use solver::{BlockJacobi, CgSettings, CgSolver, DirectSolver, Masked, SolveReport, SolveSpd};
 
 use super::common::{B, grid_matrix, random_vector, rel_diff};
 

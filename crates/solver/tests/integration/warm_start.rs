@@ -30,13 +30,21 @@ fn warm_start_from_a_near_solution_takes_fewer_iterations_than_a_cold_start() {
     let mut ws = CgWorkspace::new(a.nrows());
 
     let mut cold = vec![0.0; a.nrows()];
-    let cold_report = cg.solve(&a, &precond, &b, &mut cold, &mut ws).expect("cold");
+    let cold_report = cg
+        .solve(&a, &precond, &b, &mut cold, &mut ws)
+        .expect("cold");
 
     // Perturb the solution by ~1e-6 relative.
     let scale = cold.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let noise = random_vector(a.nrows(), 45);
-    let mut warm: Vec<f64> = cold.iter().zip(&noise).map(|(x, e)| x + 1e-6 * scale * e).collect();
-    let warm_report = cg.solve(&a, &precond, &b, &mut warm, &mut ws).expect("warm");
+    let mut warm: Vec<f64> = cold
+        .iter()
+        .zip(&noise)
+        .map(|(x, e)| x + 1e-6 * scale * e)
+        .collect();
+    let warm_report = cg
+        .solve(&a, &precond, &b, &mut warm, &mut ws)
+        .expect("warm");
     assert!(warm_report.iterations > 0);
     assert!(
         warm_report.iterations < cold_report.iterations,

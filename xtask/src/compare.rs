@@ -1,0 +1,109 @@
+//! `cargo xtask compare`: CG against the direct solver, break for break.
+
+use anyhow::{Result, bail};
+use fracture::{Ending, RunResult, RunSettings, Silent, Simulation, SolverSettings, ThresholdSet};
+use lattice::Lattice;
+use rayon::prelude::*;
+
+#[derive(Debug, clap::Args)]
+pub struct CompareArgs {
+    /// Lattice sizes.
+    #[arg(long, value_delimiter = ',', default_values_t = [6, 8, 10, 12])]
+    pub sizes: Vec<usize>,
+    /// Disorders.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [1.0, 2.0, 4.0, -4.0])]
+    pub disorders: Vec<f64>,
+    /// Seeds per (size, disorder), from 1.
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// CG relative tolerance of the first pass.
+    #[arg(long, default_value_t = 1e-8)]
+    pub tol: f64,
+    /// λ stability of the decision check (0 = off).
+    #[arg(long, default_value_t = 1e-8)]
+    pub lambda_tol: f64,
+}
+
+/// First break where two runs differ (beam, or λ beyond 1e-6 relative), if any.
+fn first_difference(a: &RunResult, b: &RunResult) -> Option<usize> {
+    let n = a.events.len().min(b.events.len());
+    (0..n)
+        .find(|&i| {
+            let (x, y) = (&a.events[i], &b.events[i]);
+            x.beam != y.beam || (x.lambda - y.lambda).abs() > 1e-6 * x.lambda
+        })
+        .or((a.events.len() != b.events.len()).then_some(n))
+}
+
+pub fn run(args: CompareArgs) -> Result<()> {
+    let cg = match SolverSettings::default() {
+        SolverSettings::Cg { preconditioner, max_iter, .. } => SolverSettings::Cg {
+            preconditioner,
+            rel_tol: args.tol,
+            lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
+            max_iter,
+        },
+        other => other,
+    };
+    let cases: Vec<(usize, f64, u64)> = args
+        .sizes
+        .iter()
+        .flat_map(|&l| args.disorders.iter().flat_map(move |&d| (1..=args.seeds).map(move |s| (l, d, s))))
+        .collect();
+    let rows: Vec<Result<String>> = cases
+        .par_iter()
+        .map(|&(l, d, seed)| {
+            let t = ThresholdSet::generate(&Lattice::new(l)?, d, seed)?;
+            let run = |solver| -> Result<RunResult> {
+                let settings = RunSettings { solver, ..RunSettings::default() };
+                Ok(rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()?
+                    .install(|| Simulation::new(&t, settings)?.run(&mut Silent))?)
+            };
+            let clock = std::time::Instant::now();
+            let direct = run(SolverSettings::Direct)?;
+            let t_direct = clock.elapsed().as_secs_f64();
+            let iterative = run(cg)?;
+            let t_cg = clock.elapsed().as_secs_f64() - t_direct;
+            let iters: usize = iterative.events.iter().filter_map(|e| e.iterations).sum();
+            let timing = format!(
+                "[direct {t_direct:.2} s, cg {t_cg:.2} s, {:.0} iterations/break]",
+                iters as f64 / iterative.events.len() as f64
+            );
+            if direct.ending != Ending::Split || iterative.ending != Ending::Split {
+                bail!("L={l} D={d} seed={seed}: a run did not split");
+            }
+            let max_rel = direct
+                .events
+                .iter()
+                .zip(&iterative.events)
+                .take_while(|(a, b)| a.beam == b.beam)
+                .map(|(a, b)| ((a.lambda - b.lambda) / a.lambda).abs())
+                .fold(0.0, f64::max);
+            Ok(match first_difference(&direct, &iterative) {
+                None => format!("L={l:3} D={d:5} seed={seed:3}: {:6} breaks identical, max |Δλ|/λ = {max_rel:.1e} {timing}", direct.events.len()),
+                Some(i) => format!(
+                    "L={l:3} D={d:5} seed={seed:3}: DIFFER at break {} of {} (direct beam {} λ {}, cg beam {} λ {}) {timing}",
+                    i + 1,
+                    direct.events.len(),
+                    direct.events.get(i).map_or(0, |e| e.beam),
+                    direct.events.get(i).map_or(0.0, |e| e.lambda),
+                    iterative.events.get(i).map_or(0, |e| e.beam),
+                    iterative.events.get(i).map_or(0.0, |e| e.lambda),
+                ),
+            })
+        })
+        .collect();
+    let mut differ = 0;
+    for r in rows {
+        let line = r?;
+        differ += usize::from(line.contains("DIFFER"));
+        println!("{line}");
+    }
+    println!("{differ} of {} samples differ", cases.len());
+    if differ > 0 {
+        bail!("{differ} samples differ");
+    }
+    Ok(())
+}
