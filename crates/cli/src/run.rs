@@ -36,7 +36,7 @@ fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
     }
     let l = args.size.unwrap_or(DEFAULT_SIZE);
     if l < 3 {
-        bail!("--size {l} is too small: a cube needs L ≥ 3 to have beams between the fixed planes' neighbours");
+        bail!("--size {l} is too small: need L ≥ 3, so that free nodes lie between the clamped planes");
     }
     let d = args.disorder.unwrap_or(DEFAULT_DISORDER);
     if !d.is_finite() {
