@@ -101,27 +101,40 @@ impl LatticeOperator {
         let xn_m = mask(xn, fm);
         let links = self.links[n];
         let mut acc = [0.0; 6];
-        for a in 0..3 {
-            let s = self.strides[a];
-            if links & (1 << (2 * a)) != 0 {
-                let m = n + s;
-                let xm = self.neighbour::<MASKED>(x, m);
-                let (lo, _) = nodal_forces(&self.k, a, &xn_m, &xm);
-                add(&mut acc, &lo);
-            }
-            if links & (2 << (2 * a)) != 0 {
-                let m = n - s;
-                let xm = self.neighbour::<MASKED>(x, m);
-                let (_, hi) = nodal_forces(&self.k, a, &xm, &xn_m);
-                add(&mut acc, &hi);
-            }
-        }
+        // one call per axis with the axis a constant, so that the component permutation is
+        // resolved at compile time and the accumulator stays in registers
+        self.add_axis::<0, MASKED>(n, x, &xn_m, links, &mut acc);
+        self.add_axis::<1, MASKED>(n, x, &xn_m, links, &mut acc);
+        self.add_axis::<2, MASKED>(n, x, &xn_m, links, &mut acc);
         if fm == ALL_FREE {
             out.copy_from_slice(&acc);
         } else {
             for c in 0..6 {
                 out[c] = if fm & (1 << c) != 0 { acc[c] } else { xn[c] };
             }
+        }
+    }
+
+    /// Adds the forces at node `n` of its intact beams along `±A`.
+    #[inline(always)]
+    fn add_axis<const A: usize, const MASKED: bool>(
+        &self,
+        n: NodeId,
+        x: &[f64],
+        xn: &[f64; 6],
+        links: u8,
+        acc: &mut [f64; 6],
+    ) {
+        let s = self.strides[A];
+        if links & (1 << (2 * A)) != 0 {
+            let xm = self.neighbour::<MASKED>(x, n + s);
+            let (lo, _) = nodal_forces(&self.k, A, xn, &xm);
+            add(acc, &lo);
+        }
+        if links & (2 << (2 * A)) != 0 {
+            let xm = self.neighbour::<MASKED>(x, n - s);
+            let (_, hi) = nodal_forces(&self.k, A, &xm, xn);
+            add(acc, &hi);
         }
     }
 

@@ -62,12 +62,14 @@ fn solver_settings(args: &RunArgs) -> SolverSettings {
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
-    if let Some(t) = args.threads {
-        if t == 0 {
-            bail!("--threads must be at least 1");
-        }
-        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("cannot start threads")?;
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
     }
+    // The run executes inside the pool, so that with one thread no work crosses threads.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
     let thresholds = thresholds(&args)?;
     let settings = RunSettings { solver: solver_settings(&args), ..RunSettings::default() };
     let simulation = Simulation::new(&thresholds, settings)?;
@@ -78,7 +80,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let events = AtomicFile::create(&args.out.join("events.jsonl"))?;
     let mut observer = RunObserver::new(lattice.beam_count(), events, args.quiet);
     let start = Instant::now();
-    let result = simulation.run(&mut observer);
+    let result = pool.install(|| simulation.run(&mut observer));
     let (events, write_error) = observer.finish();
     let result = result?;
     if let Some(e) = write_error {

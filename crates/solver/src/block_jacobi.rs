@@ -13,15 +13,15 @@ use crate::vector::CHUNK_LEN;
 /// preconditioner of choice for 3D Timoshenko beam lattices: it inverts exactly the strong
 /// coupling between the DOFs of a node, which plain Jacobi ignores.
 ///
-/// Each block is factored by an in-place Cholesky decomposition `A_kk = L Lᵀ` (only the
-/// lower triangle of the block is read; the block is assumed symmetric), stored with the
-/// reciprocals of the pivots on the diagonal. [`apply`](Preconditioner::apply) performs the
-/// two triangular solves per block, in parallel over groups of blocks; blocks are
-/// independent, so the result does not depend on the thread count.
+/// Each block is factored by a Cholesky decomposition `A_kk = L Lᵀ` (only the lower triangle
+/// of the block is read; the block is assumed symmetric), which proves it positive definite,
+/// and then replaced by its explicit inverse, so that [`apply`](Preconditioner::apply) is one
+/// small dense product per block (unrolled for `B = 6`), in parallel over groups of blocks;
+/// blocks are independent, so the result does not depend on the thread count.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockJacobi {
     block: usize,
-    /// Per block, row-major `B × B`: `L` strictly below the diagonal, `1 / L_ii` on it.
+    /// Per block, row-major `B × B`: the inverse of the diagonal block.
     factors: Vec<f64>,
     name: String,
 }
@@ -73,7 +73,7 @@ impl BlockJacobi {
             .enumerate()
             .with_min_len(64)
             .filter_map(|(k, f)| {
-                factor_in_place(b, f)
+                factor_and_invert(b, f)
                     .err()
                     .map(|(row, pivot)| (k, row, pivot))
             })
@@ -107,7 +107,7 @@ impl BlockJacobi {
             }
             let f = &mut self.factors[k * b * b..(k + 1) * b * b];
             op.diagonal_block(b, k, f);
-            factor_in_place(b, f).map_err(|(row, pivot)| self.block_error(k, row, pivot))?;
+            factor_and_invert(b, f).map_err(|(row, pivot)| self.block_error(k, row, pivot))?;
         }
         Ok(())
     }
@@ -134,7 +134,7 @@ impl BlockJacobi {
         }
         let f = &mut self.factors[k * b * b..(k + 1) * b * b];
         f.copy_from_slice(block_values);
-        factor_in_place(b, f).map_err(|(row, pivot)| self.block_error(k, row, pivot))
+        factor_and_invert(b, f).map_err(|(row, pivot)| self.block_error(k, row, pivot))
     }
 
     fn check_dim(&self, found: usize) -> Result<(), SolverError> {
@@ -182,7 +182,96 @@ fn factor_in_place(b: usize, a: &mut [f64]) -> Result<(), (usize, f64)> {
     Ok(())
 }
 
-/// `z = (L Lᵀ)⁻¹ r` for one block.
+/// Cholesky-factors a row-major `b × b` block (proving it SPD) and overwrites it with its
+/// explicit inverse. On failure returns the row and the offending pivot.
+fn factor_and_invert(b: usize, a: &mut [f64]) -> Result<(), (usize, f64)> {
+    factor_in_place(b, a)?;
+    let mut small = [0.0; 64];
+    let mut large = Vec::new();
+    let inv: &mut [f64] = if b * b <= small.len() {
+        &mut small[..b * b]
+    } else {
+        large.resize(b * b, 0.0);
+        &mut large
+    };
+    let mut e = vec_or_stack(b);
+    let mut col = vec_or_stack(b);
+    for c in 0..b {
+        e.as_mut()[..b].fill(0.0);
+        e.as_mut()[c] = 1.0;
+        solve_block(b, a, &e.as_ref()[..b], &mut col.as_mut()[..b]);
+        for r in 0..b {
+            inv[r * b + c] = col.as_ref()[r];
+        }
+    }
+    // symmetrise exactly (the two triangular solves are not bit-symmetric)
+    for r in 0..b {
+        for c in r + 1..b {
+            let v = 0.5 * (inv[r * b + c] + inv[c * b + r]);
+            inv[r * b + c] = v;
+            inv[c * b + r] = v;
+        }
+    }
+    a.copy_from_slice(inv);
+    Ok(())
+}
+
+/// A length-`b` buffer on the stack when small.
+enum Buffer {
+    Stack([f64; 16]),
+    Heap(Vec<f64>),
+}
+
+impl AsRef<[f64]> for Buffer {
+    fn as_ref(&self) -> &[f64] {
+        match self {
+            Buffer::Stack(a) => a,
+            Buffer::Heap(v) => v,
+        }
+    }
+}
+
+impl AsMut<[f64]> for Buffer {
+    fn as_mut(&mut self) -> &mut [f64] {
+        match self {
+            Buffer::Stack(a) => a,
+            Buffer::Heap(v) => v,
+        }
+    }
+}
+
+fn vec_or_stack(b: usize) -> Buffer {
+    if b <= 16 { Buffer::Stack([0.0; 16]) } else { Buffer::Heap(vec![0.0; b]) }
+}
+
+/// `z = A⁻¹ r` for one block holding the explicit inverse.
+#[inline]
+fn apply_inverse(b: usize, inv: &[f64], r: &[f64], z: &mut [f64]) {
+    if b == 6 {
+        apply_inverse_fixed::<6>(inv, r, z);
+    } else {
+        for (i, zi) in z.iter_mut().enumerate().take(b) {
+            let row = &inv[i * b..(i + 1) * b];
+            *zi = row.iter().zip(r).map(|(a, x)| a * x).sum();
+        }
+    }
+}
+
+#[inline(always)]
+fn apply_inverse_fixed<const B: usize>(inv: &[f64], r: &[f64], z: &mut [f64]) {
+    let inv: &[f64; 36] = inv.try_into().expect("6×6 block");
+    let r: &[f64; B] = r.try_into().expect("block of r");
+    let z: &mut [f64; B] = z.try_into().expect("block of z");
+    for i in 0..B {
+        let mut s = 0.0;
+        for k in 0..B {
+            s += inv[i * B + k] * r[k];
+        }
+        z[i] = s;
+    }
+}
+
+/// `z = (L Lᵀ)⁻¹ r` for one factored block.
 #[inline]
 fn solve_block(b: usize, f: &[f64], r: &[f64], z: &mut [f64]) {
     // Forward: L y = r.
@@ -216,7 +305,7 @@ impl Preconditioner for BlockJacobi {
                 .zip(r.chunks_exact(b))
                 .zip(z.chunks_exact_mut(b))
             {
-                solve_block(b, f, r, z);
+                apply_inverse(b, f, r, z);
             }
         };
         if n >= crate::vector::PARALLEL_MIN_LEN {

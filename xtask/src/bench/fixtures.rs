@@ -1,0 +1,185 @@
+//! Benchmark problems: intact or randomly damaged lattices under the open-cube loading, with
+//! floating clusters found and constrained; the preconditioners, kept in one list.
+
+use std::collections::VecDeque;
+
+use anyhow::{Context, Result};
+use beam_fem::{BeamParams, BoundaryConditions, LatticeOperator, StiffnessCsr, load_vector};
+use fracture::{PreconditionerKind, SolverSettings};
+use lattice::{IntactBeams, Lattice};
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use solver::{BlockJacobi, Jacobi, Preconditioner};
+
+/// Fraction of beams removed in the "damaged" problems.
+pub const DAMAGE_FRACTION: f64 = 0.3;
+/// Seed of the random beam removal.
+pub const DAMAGE_SEED: u64 = 2024;
+
+/// Every preconditioner of [`fracture::PreconditionerKind`], in report order. Sections 3 and
+/// 4 iterate over this list. When a variant is added to the enum, [`preconditioner_label`]
+/// stops compiling until it is handled there and listed here.
+pub const PRECONDITIONERS: &[PreconditionerKind] =
+    &[PreconditionerKind::Jacobi, PreconditionerKind::BlockJacobi];
+
+/// The report name of a preconditioner.
+pub fn preconditioner_label(kind: PreconditionerKind) -> &'static str {
+    match kind {
+        PreconditionerKind::Jacobi => "jacobi",
+        PreconditionerKind::BlockJacobi => "block-jacobi(6)",
+    }
+}
+
+/// Builds the preconditioner `kind` for `op`, as the breaking loop does.
+pub fn build_preconditioner(
+    kind: PreconditionerKind,
+    op: &LatticeOperator,
+) -> Result<Box<dyn Preconditioner + Send>> {
+    Ok(match kind {
+        PreconditionerKind::Jacobi => Box::new(Jacobi::new(op)?),
+        PreconditionerKind::BlockJacobi => Box::new(BlockJacobi::new(op, 6)?),
+    })
+}
+
+/// The default solver settings of the breaking loop with another preconditioner.
+pub fn cg_settings_with(kind: PreconditionerKind) -> SolverSettings {
+    match SolverSettings::default() {
+        SolverSettings::Cg { rel_tol, lambda_tol, max_iter, .. } => {
+            SolverSettings::Cg { preconditioner: kind, rel_tol, lambda_tol, max_iter }
+        }
+        SolverSettings::Direct => SolverSettings::Cg {
+            preconditioner: kind,
+            rel_tol: 1e-8,
+            lambda_tol: Some(1e-8),
+            max_iter: 50_000,
+        },
+    }
+}
+
+/// The preconditioner of the default solver settings (that of whole-sample runs).
+pub fn default_preconditioner() -> Option<PreconditionerKind> {
+    match SolverSettings::default() {
+        SolverSettings::Cg { preconditioner, .. } => Some(preconditioner),
+        SolverSettings::Direct => None,
+    }
+}
+
+/// Which beams a problem keeps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damage {
+    /// Every beam.
+    Intact,
+    /// This fraction of the beams removed at random ([`DAMAGE_SEED`]).
+    Random(f64),
+}
+
+impl Damage {
+    /// The two lattices every kernel benchmark runs on.
+    pub const BOTH: [Damage; 2] = [Damage::Intact, Damage::Random(DAMAGE_FRACTION)];
+
+    /// Report label.
+    pub fn label(self) -> String {
+        match self {
+            Damage::Intact => "intact".into(),
+            Damage::Random(f) => format!("{:.0}% removed", 100.0 * f),
+        }
+    }
+}
+
+/// One lattice under the open-cube loading, ready to apply and solve.
+pub struct Problem {
+    /// The lattice.
+    pub lattice: Lattice,
+    /// Its intact beams.
+    pub intact: IntactBeams,
+    /// Per node: joined to neither loaded plane by intact beams.
+    pub floating: Vec<bool>,
+    /// Per DOF: neither prescribed nor on a floating node.
+    pub free: Vec<bool>,
+    /// The loading.
+    pub bc: BoundaryConditions,
+    /// The matrix-free operator, constrained to `free`.
+    pub op: LatticeOperator,
+}
+
+impl Problem {
+    /// The open-cube problem of an `l³` lattice with `damage`.
+    pub fn new(l: usize, damage: Damage) -> Result<Self> {
+        let lattice = Lattice::new(l)?;
+        let intact = match damage {
+            Damage::Intact => IntactBeams::all(&lattice),
+            Damage::Random(f) => randomly_damaged(&lattice, f, DAMAGE_SEED)?,
+        };
+        let floating = floating_nodes(&lattice, &intact);
+        let bc = BoundaryConditions::open_cube(&lattice);
+        let free = bc.free_dofs(&floating);
+        let mut op = LatticeOperator::new(&lattice, &BeamParams::default(), &intact)?;
+        op.set_free_dofs(&free)?;
+        Ok(Self { lattice, intact, floating, free, bc, op })
+    }
+
+    /// The assembled (unconstrained) stiffness matrix of the same beams.
+    pub fn csr(&self) -> Result<StiffnessCsr> {
+        StiffnessCsr::assemble(&self.lattice, &BeamParams::default(), &self.intact)
+            .context("assembling the CSR matrix")
+    }
+
+    /// The unit-load right-hand side `b = −K u_p` on free DOFs.
+    pub fn rhs(&self) -> Vec<f64> {
+        let n = self.lattice.dof_count();
+        let (mut b, mut scratch) = (vec![0.0; n], vec![0.0; n]);
+        load_vector(&self.op, &self.bc, &self.free, &mut b, &mut scratch);
+        b
+    }
+
+    /// Number of floating nodes.
+    pub fn floating_count(&self) -> usize {
+        self.floating.iter().filter(|&&f| f).count()
+    }
+
+    /// Number of DOFs (vector length).
+    pub fn dim(&self) -> usize {
+        self.lattice.dof_count()
+    }
+
+    /// A deterministic test vector with entries in [−1, 1).
+    pub fn test_vector(&self) -> Vec<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        (0..self.dim()).map(|_| rng.random_range(-1.0..1.0)).collect()
+    }
+}
+
+/// All beams but a random `fraction` of them (a seeded Fisher–Yates shuffle picks which).
+pub fn randomly_damaged(lattice: &Lattice, fraction: f64, seed: u64) -> Result<IntactBeams> {
+    let mut beams: Vec<usize> = lattice.beams().collect();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    for i in (1..beams.len()).rev() {
+        beams.swap(i, rng.random_range(0..=i));
+    }
+    let remove = (fraction * beams.len() as f64).round() as usize;
+    let mut intact = IntactBeams::all(lattice);
+    for &b in &beams[..remove.min(beams.len())] {
+        intact.remove(b)?;
+    }
+    Ok(intact)
+}
+
+/// Nodes joined by intact beams to neither the bottom (`z = 0`) nor the top (`z = L−1`)
+/// plane: a breadth-first search from both planes at once.
+pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
+    let l = lattice.size();
+    let mut reached = vec![false; lattice.node_count()];
+    let mut queue: VecDeque<usize> = lattice.plane(0).chain(lattice.plane(l - 1)).collect();
+    for &n in &queue {
+        reached[n] = true;
+    }
+    while let Some(n) = queue.pop_front() {
+        for (b, m) in lattice.incident_beams(n) {
+            if intact.is_intact(b) && !reached[m] {
+                reached[m] = true;
+                queue.push_back(m);
+            }
+        }
+    }
+    reached.iter().map(|&r| !r).collect()
+}

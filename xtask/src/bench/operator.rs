@@ -1,0 +1,246 @@
+//! Section 2: one operator application `y = K x`, assembled CSR against matrix-free.
+
+use std::hint::black_box;
+
+use anyhow::Result;
+use beam_fem::{Stiffness, StiffnessCsr};
+use nalgebra_sparse::na::{DMatrixView, DMatrixViewMut};
+use nalgebra_sparse::ops::{Op, serial::spmm_csr_dense};
+use solver::LinearOperator;
+
+use super::Config;
+use super::fixtures::{Damage, Problem};
+use super::machine::thread_counts;
+use super::table::{Align, Table, heading, num, ratio};
+use super::timing::with_threads;
+
+/// Floating-point operations of the matrix-free kernel per beam end, counted from
+/// `beam_fem::end_forces` / `nodal_forces` for the end whose row is computed:
+/// 4 subtractions (axial, two transverse and twist differences), 12 multiplications and
+/// 8 additions (N: 1 mul; Vy, Vz: 2 mul + 2 add each; T: 1 mul; My, Mz: 3 mul + 2 add each),
+/// then 6 additions into the node's accumulator. Sign flips are not counted.
+pub const FLOPS_PER_BEAM_END: usize = 4 + 12 + 8 + 6;
+
+/// Bytes per node the matrix-free operator streams besides `x` and `y`: one byte of intact
+/// links, one byte of free DOFs.
+const OPERATOR_BYTES_PER_NODE: usize = 2;
+
+/// The operator products that are timed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    /// `solver::LinearOperator::apply` on the assembled matrix (row-parallel).
+    CsrParallel,
+    /// nalgebra-sparse's own serial product `spmm_csr_dense` (always one thread).
+    CsrNalgebra,
+    /// `LatticeOperator` as a `LinearOperator`: constrained to the free DOFs (what CG uses).
+    Constrained,
+    /// `Stiffness::apply_stiffness` of `LatticeOperator`: plain `K`.
+    Unconstrained,
+}
+
+impl Kernel {
+    const ALL: [Kernel; 4] =
+        [Kernel::CsrParallel, Kernel::CsrNalgebra, Kernel::Constrained, Kernel::Unconstrained];
+
+    fn label(self) -> &'static str {
+        match self {
+            Kernel::CsrParallel => "CSR (solver spmv)",
+            Kernel::CsrNalgebra => "CSR (nalgebra-sparse serial spmm_csr_dense)",
+            Kernel::Constrained => "matrix-free, constrained",
+            Kernel::Unconstrained => "matrix-free, unconstrained K",
+        }
+    }
+
+    /// Whether it runs on a pool of `threads`.
+    fn runs_on(self, threads: usize) -> bool {
+        self != Kernel::CsrNalgebra || threads == 1
+    }
+}
+
+/// Work of one product: bytes that must move and floating-point operations.
+#[derive(Debug, Clone, Copy)]
+struct Work {
+    bytes: f64,
+    flops: f64,
+}
+
+/// Bytes and flops of `kernel` on `p` (whose CSR matrix has `nnz` stored entries).
+fn work(kernel: Kernel, p: &Problem, nnz: usize) -> Work {
+    let n = p.dim();
+    let vectors = 2 * n * size_of::<f64>();
+    match kernel {
+        Kernel::CsrParallel | Kernel::CsrNalgebra => Work {
+            bytes: (nnz * (size_of::<f64>() + size_of::<usize>()) + vectors) as f64,
+            flops: (2 * nnz) as f64,
+        },
+        Kernel::Constrained | Kernel::Unconstrained => Work {
+            bytes: (vectors + OPERATOR_BYTES_PER_NODE * p.lattice.node_count()) as f64,
+            flops: (FLOPS_PER_BEAM_END * beam_ends(p, kernel == Kernel::Constrained)) as f64,
+        },
+    }
+}
+
+/// Beam ends whose contribution the matrix-free kernel computes: both ends of every intact
+/// beam, or (constrained) only the ends at nodes with at least one free DOF.
+fn beam_ends(p: &Problem, constrained: bool) -> usize {
+    let lat = &p.lattice;
+    p.intact
+        .iter()
+        .map(|b| {
+            let (lo, hi) = lat.beam_ends(b);
+            let counts = |n: usize| !constrained || p.free[6 * n..6 * n + 6].iter().any(|&f| f);
+            usize::from(counts(lo)) + usize::from(counts(hi))
+        })
+        .sum()
+}
+
+/// One timed product of `kernel` into `y`.
+fn apply(kernel: Kernel, p: &Problem, csr: &StiffnessCsr, x: &[f64], y: &mut [f64]) {
+    match kernel {
+        Kernel::CsrParallel => LinearOperator::apply(csr.matrix(), x, y),
+        Kernel::CsrNalgebra => {
+            let n = x.len();
+            let xv = DMatrixView::from_slice(x, n, 1);
+            let yv = DMatrixViewMut::from_slice(y, n, 1);
+            spmm_csr_dense(0.0, yv, 1.0, Op::NoOp(csr.matrix()), Op::NoOp(xv));
+        }
+        Kernel::Constrained => LinearOperator::apply(&p.op, x, y),
+        Kernel::Unconstrained => p.op.apply_stiffness(x, y),
+    }
+}
+
+/// Median seconds per product for every kernel that runs on a pool of `threads`.
+fn time_kernels(
+    config: &Config,
+    p: &Problem,
+    csr: &StiffnessCsr,
+    threads: usize,
+) -> Result<Vec<(Kernel, f64)>> {
+    let x = p.test_vector();
+    let mut y = vec![0.0; p.dim()];
+    with_threads(threads, || {
+        Kernel::ALL
+            .into_iter()
+            .filter(|k| k.runs_on(threads))
+            .map(|k| {
+                let t = config.timer.median(|| {
+                    apply(k, p, csr, black_box(&x), &mut y);
+                    black_box(&mut y);
+                });
+                (k, t.as_secs_f64())
+            })
+            .collect()
+    })
+}
+
+/// Largest `|K x|` difference between the matrix-free and the assembled product, relative
+/// to the largest entry: a check that both time the same operator.
+fn agreement(p: &Problem, csr: &StiffnessCsr) -> f64 {
+    let x = p.test_vector();
+    let (mut a, mut b) = (vec![0.0; p.dim()], vec![0.0; p.dim()]);
+    p.op.apply_stiffness(&x, &mut a);
+    LinearOperator::apply(csr.matrix(), &x, &mut b);
+    let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let diff = a.iter().zip(&b).fold(0.0_f64, |m, (u, v)| m.max((u - v).abs()));
+    diff / scale
+}
+
+/// Section 2.
+pub fn section(config: &Config) -> Result<String> {
+    let mut detail = Table::new(&[
+        ("L", Align::Right),
+        ("lattice", Align::Left),
+        ("kernel", Align::Left),
+        ("threads", Align::Right),
+        ("µs/apply", Align::Right),
+        ("CSR time / this", Align::Right),
+        ("GB/s", Align::Right),
+        ("GFLOP/s", Align::Right),
+    ]);
+    let mut summary = Table::new(&[
+        ("L", Align::Right),
+        ("lattice", Align::Left),
+        ("DOFs", Align::Right),
+        ("CSR nnz", Align::Right),
+        ("threads", Align::Right),
+        ("CSR µs", Align::Right),
+        ("matrix-free constrained µs", Align::Right),
+        ("speed-up fast/CSR", Align::Right),
+        ("speed-up unconstrained/CSR", Align::Right),
+    ]);
+    let mut notes = Vec::new();
+    for &l in &config.kernel_sizes {
+        for damage in Damage::BOTH {
+            eprintln!("[bench]   operator L={l} {}", damage.label());
+            let p = Problem::new(l, damage)?;
+            let csr = p.csr()?;
+            let nnz = csr.matrix().nnz();
+            notes.push(format!(
+                "L = {l}, {}: {} intact beams, {} floating nodes, max |K x (matrix-free) − K x \
+                 (CSR)| / max |K x| = {:.1e}",
+                damage.label(),
+                p.intact.count(),
+                p.floating_count(),
+                agreement(&p, &csr)
+            ));
+            for threads in thread_counts(config) {
+                let times = time_kernels(config, &p, &csr, threads)?;
+                let of = |k: Kernel| times.iter().find(|(kk, _)| *kk == k).map(|&(_, t)| t);
+                let csr_time = of(Kernel::CsrParallel).unwrap_or(f64::NAN);
+                for &(k, t) in &times {
+                    let w = work(k, &p, nnz);
+                    detail.push(vec![
+                        l.to_string(),
+                        damage.label(),
+                        k.label().into(),
+                        threads.to_string(),
+                        num(t * 1e6),
+                        if k == Kernel::CsrParallel { "1×".into() } else { ratio(csr_time / t) },
+                        num(w.bytes / t / 1e9),
+                        num(w.flops / t / 1e9),
+                    ]);
+                }
+                let fast = of(Kernel::Constrained).unwrap_or(f64::NAN);
+                let plain = of(Kernel::Unconstrained).unwrap_or(f64::NAN);
+                summary.push(vec![
+                    l.to_string(),
+                    damage.label(),
+                    p.dim().to_string(),
+                    nnz.to_string(),
+                    threads.to_string(),
+                    num(csr_time * 1e6),
+                    num(fast * 1e6),
+                    ratio(csr_time / fast),
+                    ratio(csr_time / plain),
+                ]);
+            }
+        }
+    }
+    Ok(format!(
+        "{}Time of one `y = K x`. CSR: the assembled `StiffnessCsr` matrix (unconstrained `K`; \
+         its fixed pattern keeps the zero blocks of removed beams), through \
+         `solver::LinearOperator::apply` (row-parallel for ≥ 4096 rows, so serial at L = 8) and \
+         through nalgebra-sparse's serial `spmm_csr_dense`. Matrix-free: `LatticeOperator` as the \
+         constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
+         constrained) and its plain `Stiffness::apply_stiffness`. \"speed-up fast/CSR\" = CSR \
+         (solver spmv) time / constrained matrix-free time at the same thread count.\n\n\
+         Bytes counted: CSR {} B per stored entry (value + column index) + `x` + `y`; \
+         matrix-free `x` once + `y` + {OPERATOR_BYTES_PER_NODE} B per node. Flops: CSR 2 per \
+         stored entry; matrix-free {FLOPS_PER_BEAM_END} per computed beam end (from \
+         `end_forces`/`nodal_forces`; the constrained operator skips rows of fully constrained \
+         nodes).\n\n{}\n### Details\n\n{}\n{}\n",
+        heading("2. Operator apply"),
+        size_of::<f64>() + size_of::<usize>(),
+        summary.markdown(),
+        detail.markdown(),
+        notes.iter().map(|n| format!("- {n}\n")).collect::<String>(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn flop_count() {
+        assert_eq!(super::FLOPS_PER_BEAM_END, 30);
+    }
+}
