@@ -2,9 +2,15 @@
 //!
 //! - `bench`: operator, solver and whole-sample benchmarks; writes `docs/benchmarks.md`.
 //! - `compare`: break sequences of the iterative solver against the direct one.
+//! - `campaign`: many samples over sizes and disorders, resumable and shardable.
+//! - `report`: W(L), ζ fits, tables and plots from campaign results.
+//! - `slurm`: an sbatch job-array script that runs a campaign's shards and the report.
 
 mod bench;
+mod campaign;
 mod compare;
+mod report;
+mod slurm;
 
 use clap::{Parser, Subcommand};
 
@@ -21,12 +27,21 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Run samples with CG and with the direct solver and compare them break for break.
     Compare(compare::CompareArgs),
+    /// Run (or resume) a campaign of samples described by a TOML file.
+    Campaign(campaign::CampaignArgs),
+    /// Aggregate campaign results: W(L), ζ, tables, plots.
+    Report(report::ReportArgs),
+    /// Write a Slurm job-array script for a campaign.
+    Slurm(slurm::SlurmArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let outcome = match Cli::parse().command {
         Command::Bench(a) => bench::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Campaign(a) => campaign::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Slurm(a) => slurm::run(a),
     };
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,
