@@ -48,15 +48,15 @@ pub struct BenchArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Wall-clock budget per fracture sample in seconds (sections 4 and 5): a sample that
-    /// runs longer is stopped and reported as partial. Default: 30 (quick) or 300.
+    /// runs longer is stopped and reported as partial; 0 = no budget. Default: 10 (quick) or 300.
     #[arg(long)]
     pub max_seconds: Option<f64>,
     /// Timed repetitions per measurement (the median is reported). Default: 3 (quick) or 7.
     #[arg(long)]
     pub reps: Option<usize>,
-    /// Samples in the campaign-throughput batch (section 6).
-    #[arg(long, default_value_t = 8)]
-    pub campaign_samples: u64,
+    /// Samples in the campaign-throughput batch (section 6). Default: 4 (quick) or 8.
+    #[arg(long)]
+    pub campaign_samples: Option<u64>,
 }
 
 /// Everything the sections need to know, resolved from the arguments.
@@ -97,7 +97,7 @@ impl Config {
         if let Some(bad) = args.sizes.iter().flatten().find(|&&l| l < 3) {
             bail!("--sizes: L = {bad} is too small (need L ≥ 3)");
         }
-        let seconds = args.max_seconds.unwrap_or(if quick { 30.0 } else { 300.0 });
+        let seconds = args.max_seconds.unwrap_or(if quick { 10.0 } else { 300.0 });
         if !(seconds.is_finite() && seconds >= 0.0) {
             bail!("--max-seconds must be a non-negative number of seconds");
         }
@@ -105,7 +105,8 @@ impl Config {
         if reps == 0 {
             bail!("--reps must be at least 1");
         }
-        if args.campaign_samples == 0 {
+        let campaign_samples = args.campaign_samples.unwrap_or(if quick { 4 } else { 8 });
+        if campaign_samples == 0 {
             bail!("--campaign-samples must be at least 1");
         }
         Ok(Self {
@@ -116,7 +117,7 @@ impl Config {
             sample_sizes,
             budget: (seconds > 0.0).then(|| Duration::from_secs_f64(seconds)),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            campaign_samples: args.campaign_samples,
+            campaign_samples,
         })
     }
 }
@@ -149,8 +150,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
         report.push_str(&text);
     }
     report.push_str(&format!(
-        "\n---\nTotal benchmark time: {:.1} s.\n",
-        clock.elapsed().as_secs_f64()
+        "\n---\nTotal benchmark time: {:.1} s. Load average at the end: {}.\n",
+        clock.elapsed().as_secs_f64(),
+        machine::load_average()
     ));
     let out = args.out.clone().unwrap_or_else(|| workspace_root().join("docs/benchmarks.md"));
     write_report(&out, &report)?;

@@ -110,6 +110,51 @@ pub enum SolverError {
         reason: String,
     },
 
+    /// An aggregate id of the algebraic multigrid's first level is out of range.
+    #[error(
+        "aggregate id {aggregate} of block {block} is out of range: ids must be below \
+         {limit} (the number of blocks) or u32::MAX (not aggregated)"
+    )]
+    AggregateOutOfRange {
+        /// The block (node) carrying the id.
+        block: usize,
+        /// The offending id.
+        aggregate: u32,
+        /// The number of blocks.
+        limit: usize,
+    },
+
+    /// The near-null space given to the algebraic multigrid is unusable.
+    #[error("invalid near-null space: {reason}")]
+    InvalidNearNullSpace {
+        /// What is wrong.
+        reason: &'static str,
+    },
+
+    /// A matrix's sparsity pattern is not the one required (e.g. an incremental multigrid
+    /// update with a pattern other than the one the hierarchy was built with).
+    #[error("sparsity pattern of row {row} {reason}")]
+    InvalidPattern {
+        /// The first offending row.
+        row: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+
+    /// Multigrid coarsening stopped with a coarsest level too large for its dense solve.
+    #[error(
+        "multigrid coarsening stalled: level {level} keeps {dofs} DOFs, more than the \
+         {limit} a dense coarse solve accepts (raise max_levels or check the aggregates)"
+    )]
+    CoarseningStalled {
+        /// Index of the coarsest level (0 = fine).
+        level: usize,
+        /// Its number of DOFs.
+        dofs: usize,
+        /// The accepted maximum.
+        limit: usize,
+    },
+
     /// Solver settings are out of range.
     #[error("invalid solver settings: {reason}")]
     InvalidSettings {

@@ -71,6 +71,7 @@
 
 #![warn(missing_docs)]
 
+mod amg;
 mod block_jacobi;
 mod cg;
 mod csr;
@@ -83,6 +84,10 @@ mod preconditioner;
 mod solve;
 pub mod vector;
 
+pub use amg::{
+    Amg, AmgLevelInfo, AmgSettings, NOT_AGGREGATED, RebuildPolicy, box_aggregates,
+    rigid_body_modes_3d,
+};
 pub use block_jacobi::BlockJacobi;
 pub use cg::{CgReport, CgSettings, CgWorkspace, ConjugateGradient};
 pub use csr::ROW_CHUNK;

@@ -4,6 +4,7 @@
 mod integration {
     mod common;
 
+    mod amg;
     mod cg_vs_direct;
     mod determinism;
     mod direct;

@@ -3,10 +3,14 @@
 use std::hint::black_box;
 
 use anyhow::Result;
-use solver::{CgReport, CgSettings, CgWorkspace, ConjugateGradient, LinearOperator, SolverError};
+use beam_fem::LatticeOperator;
+use solver::{
+    BlockJacobi, CgReport, CgSettings, CgWorkspace, ConjugateGradient, Jacobi, LinearOperator,
+    Preconditioner, SolverError,
+};
 
 use super::Config;
-use super::fixtures::{Damage, PRECONDITIONERS, Problem, build_preconditioner, preconditioner_label};
+use super::fixtures::{Damage, Problem};
 use super::machine::thread_counts;
 use super::table::{Align, Table, heading, num};
 use super::timing::{Timer, with_threads};
@@ -15,6 +19,32 @@ use super::timing::{Timer, with_threads};
 const REL_TOL: f64 = 1e-8;
 /// Iteration cap of the cold-start solves.
 const MAX_ITER: usize = 100_000;
+
+/// The preconditioners of the cold-start benchmark (the section-4 names).
+#[derive(Debug, Clone, Copy)]
+enum Precond {
+    Jacobi,
+    BlockJacobi,
+}
+
+impl Precond {
+    const ALL: [Precond; 2] = [Precond::Jacobi, Precond::BlockJacobi];
+
+    fn label(self) -> &'static str {
+        match self {
+            Precond::Jacobi => "jacobi",
+            Precond::BlockJacobi => "block-jacobi",
+        }
+    }
+
+    /// Built for `op` as the breaking loop builds it.
+    fn build(self, op: &LatticeOperator) -> Result<Box<dyn Preconditioner + Send>> {
+        Ok(match self {
+            Precond::Jacobi => Box::new(Jacobi::new(op)?),
+            Precond::BlockJacobi => Box::new(BlockJacobi::new(op, 6)?),
+        })
+    }
+}
 
 /// The figures of one timed cold-start solve.
 struct ColdSolve {
@@ -25,7 +55,7 @@ struct ColdSolve {
 }
 
 /// Times cold-start solves (`x = 0`) of `p` with preconditioner `pre`.
-fn cold_solve(timer: &Timer, p: &Problem, pre: &dyn solver::Preconditioner, b: &[f64]) -> ColdSolve {
+fn cold_solve(timer: &Timer, p: &Problem, pre: &dyn Preconditioner, b: &[f64]) -> ColdSolve {
     let cg = ConjugateGradient::new(CgSettings { rel_tol: REL_TOL, max_iter: MAX_ITER });
     let mut x = vec![0.0; p.dim()];
     let mut work = CgWorkspace::new(p.dim());
@@ -76,13 +106,13 @@ pub fn section(config: &Config) -> Result<String> {
                 let rows = with_threads(threads, || -> Result<Vec<Vec<String>>> {
                     let apply = apply_time(&timer, &p);
                     let mut rows = Vec::new();
-                    for &kind in PRECONDITIONERS {
+                    for kind in Precond::ALL {
                         eprintln!(
                             "[bench]   CG L={l} {} {} {threads} thread(s)",
                             damage.label(),
-                            preconditioner_label(kind)
+                            kind.label()
                         );
-                        let pre = build_preconditioner(kind, &p.op)?;
+                        let pre = kind.build(&p.op)?;
                         let solve = cold_solve(&timer, &p, pre.as_ref(), &b);
                         let (iterations, per_iter) = match &solve.outcome {
                             Ok(r) => (r.iterations.to_string(), solve.seconds / r.iterations.max(1) as f64),
@@ -95,7 +125,7 @@ pub fn section(config: &Config) -> Result<String> {
                             l.to_string(),
                             damage.label(),
                             p.floating_count().to_string(),
-                            preconditioner_label(kind).into(),
+                            kind.label().into(),
                             threads.to_string(),
                             iterations,
                             num(solve.seconds * 1e3),

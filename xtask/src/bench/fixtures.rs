@@ -9,36 +9,74 @@ use fracture::{PreconditionerKind, SolverSettings};
 use lattice::{IntactBeams, Lattice};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use solver::{BlockJacobi, Jacobi, Preconditioner};
 
 /// Fraction of beams removed in the "damaged" problems.
 pub const DAMAGE_FRACTION: f64 = 0.3;
 /// Seed of the random beam removal.
 pub const DAMAGE_SEED: u64 = 2024;
 
-/// Every preconditioner of [`fracture::PreconditionerKind`], in report order. Sections 3 and
-/// 4 iterate over this list. When a variant is added to the enum, [`preconditioner_label`]
-/// stops compiling until it is handled there and listed here.
-pub const PRECONDITIONERS: &[PreconditionerKind] =
-    &[PreconditionerKind::Jacobi, PreconditionerKind::BlockJacobi];
-
-/// The report name of a preconditioner.
-pub fn preconditioner_label(kind: PreconditionerKind) -> &'static str {
-    match kind {
-        PreconditionerKind::Jacobi => "jacobi",
-        PreconditionerKind::BlockJacobi => "block-jacobi(6)",
+/// Every variant of [`fracture::PreconditionerKind`], in declaration order, found at run
+/// time from its serde description, so that variants added later are benchmarked (section 4)
+/// without touching this file. Variants that carry parameters cannot be built from their
+/// name alone and are left out. Falls back to Jacobi and block-Jacobi should the
+/// description ever be unavailable.
+pub fn preconditioner_kinds() -> Vec<PreconditionerKind> {
+    let kinds: Vec<PreconditionerKind> = enum_variant_names::<PreconditionerKind>()
+        .iter()
+        .filter_map(|name| serde_json::from_value(serde_json::Value::String((*name).into())).ok())
+        .collect();
+    if kinds.is_empty() {
+        vec![PreconditionerKind::Jacobi, PreconditionerKind::BlockJacobi]
+    } else {
+        kinds
     }
 }
 
-/// Builds the preconditioner `kind` for `op`, as the breaking loop does.
-pub fn build_preconditioner(
-    kind: PreconditionerKind,
-    op: &LatticeOperator,
-) -> Result<Box<dyn Preconditioner + Send>> {
-    Ok(match kind {
-        PreconditionerKind::Jacobi => Box::new(Jacobi::new(op)?),
-        PreconditionerKind::BlockJacobi => Box::new(BlockJacobi::new(op, 6)?),
-    })
+/// The report name of a preconditioner: its serde name (`jacobi`, `block-jacobi`, …).
+pub fn preconditioner_label(kind: PreconditionerKind) -> String {
+    match serde_json::to_value(kind) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => format!("{kind:?}"),
+    }
+}
+
+/// The variant names serde uses for the enum `T` (empty if `T` is not an enum): `T` is
+/// asked to deserialize itself from a probe that records the names it announces.
+fn enum_variant_names<T: serde::de::DeserializeOwned>() -> &'static [&'static str] {
+    use serde::de::{self, Visitor, value::Error};
+
+    #[derive(Default)]
+    struct Probe {
+        variants: Option<&'static [&'static str]>,
+    }
+
+    impl<'de> de::Deserializer<'de> for &mut Probe {
+        type Error = Error;
+
+        fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Error> {
+            Err(de::Error::custom("not an enum"))
+        }
+
+        fn deserialize_enum<V: Visitor<'de>>(
+            self,
+            _name: &'static str,
+            variants: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Error> {
+            self.variants = Some(variants);
+            Err(de::Error::custom("variant names recorded"))
+        }
+
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+            option unit unit_struct newtype_struct seq tuple tuple_struct map struct identifier
+            ignored_any
+        }
+    }
+
+    let mut probe = Probe::default();
+    let _ = T::deserialize(&mut probe);
+    probe.variants.unwrap_or(&[])
 }
 
 /// The default solver settings of the breaking loop with another preconditioner.
@@ -182,4 +220,30 @@ pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
         }
     }
     reached.iter().map(|&r| !r).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use fracture::PreconditionerKind;
+
+    #[test]
+    fn every_preconditioner_is_found() {
+        let kinds = super::preconditioner_kinds();
+        assert!(kinds.contains(&PreconditionerKind::Jacobi));
+        assert!(kinds.contains(&PreconditionerKind::BlockJacobi));
+        assert_eq!(super::preconditioner_label(PreconditionerKind::BlockJacobi), "block-jacobi");
+    }
+
+    #[test]
+    fn floating_cluster_is_found() {
+        let lat = lattice::Lattice::new(4).unwrap();
+        let mut intact = lattice::IntactBeams::all(&lat);
+        let n = lat.node(1, 1, 1);
+        for (b, _) in lat.incident_beams(n).collect::<Vec<_>>() {
+            intact.remove(b).unwrap();
+        }
+        let floating = super::floating_nodes(&lat, &intact);
+        assert_eq!(floating.iter().filter(|&&f| f).count(), 1);
+        assert!(floating[n]);
+    }
 }

@@ -73,7 +73,9 @@ pub fn header(config: &Config) -> Result<String> {
          - Commit: {commit}\n\
          - Command: `{command}`\n\
          - Build: release profile, `{rustc}`\n\
-         - Mode: {}\n\n\
+         - Mode: {}\n\
+         - Load average at the start (1, 5, 15 min): {} (well above 0: other \
+           processes were using the cores, and timings are noisier)\n\n\
          Every figure below was measured in this run; ratios compare figures of this run. \
          Times are medians of repeated measurements after warm-up unless said otherwise. \
          \"all threads\" means a rayon pool of {} threads.\n",
@@ -81,9 +83,28 @@ pub fn header(config: &Config) -> Result<String> {
         m.logical_cpus,
         m.usable_threads,
         utc_now(),
-        if config.quick { "quick (small sizes, few repetitions)" } else { "default" },
+        mode(config),
+        load_average(),
         config.threads,
     ))
+}
+
+/// The run's mode: quick or default, repetitions, budget.
+fn mode(config: &Config) -> String {
+    format!(
+        "{}; {} timed repetitions per micro-benchmark; per-sample budget {}",
+        if config.quick { "quick (small sizes, few repetitions)" } else { "default" },
+        config.timer.reps,
+        config.budget.map_or("none".into(), |b| format!("{} s", b.as_secs_f64())),
+    )
+}
+
+/// The first three fields of /proc/loadavg.
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(", "))
+        .unwrap_or_else(|| "unknown".into())
 }
 
 /// `git rev-parse --short HEAD`, with `-dirty` when the work tree has changes.

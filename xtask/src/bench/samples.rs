@@ -14,7 +14,7 @@ use lattice::Lattice;
 
 use super::Config;
 use super::fixtures::{
-    PRECONDITIONERS, cg_settings_with, default_preconditioner, preconditioner_label,
+    cg_settings_with, default_preconditioner, preconditioner_kinds, preconditioner_label,
 };
 use super::table::{Align, Table, heading, num, opt_num};
 use super::timing::{median_usize, with_threads};
@@ -83,7 +83,7 @@ impl SampleRecord {
 }
 
 /// Identifies a run: size, disorder bits, seed, preconditioner.
-type RunKey = (usize, u64, u64, &'static str);
+type RunKey = (usize, u64, u64, String);
 
 /// Runs shared between sections 4 and 5 (the default-preconditioner runs are the same).
 #[derive(Debug, Default)]
@@ -99,13 +99,14 @@ impl RunCache {
         d: f64,
         seed: u64,
         kind: PreconditionerKind,
-        budget: Option<Duration>,
+        config: &Config,
     ) -> Result<SampleRecord> {
         let key = (l, d.to_bits(), seed, preconditioner_label(kind));
         if let Some(r) = self.runs.get(&key) {
             return Ok(r.clone());
         }
-        let r = run_sample(l, d, seed, cg_settings_with(kind), budget, preconditioner_label(kind))?;
+        let solver = cg_settings_with(kind);
+        let r = run_sample(l, d, seed, solver, config, &preconditioner_label(kind))?;
         self.runs.insert(key, r.clone());
         Ok(r)
     }
@@ -140,13 +141,14 @@ impl Observer for BudgetObserver {
     }
 }
 
-/// Runs one sample on the current rayon pool, timing `Simulation::run`.
+/// Runs one sample inside a rayon pool of `config.threads` threads (as the CLI does), timing
+/// `Simulation::run`, stopped past `config.budget`.
 fn run_sample(
     l: usize,
     d: f64,
     seed: u64,
     solver: SolverSettings,
-    budget: Option<Duration>,
+    config: &Config,
     solver_label: &str,
 ) -> Result<SampleRecord> {
     let lattice = Lattice::new(l)?;
@@ -155,9 +157,14 @@ fn run_sample(
     let label = format!("L={l} D={d} seed={seed} {solver_label}");
     eprintln!("[bench]   sample {label} …");
     let start = Instant::now();
-    let mut observer =
-        BudgetObserver { label: label.clone(), start, budget, last_report: start, iterations: Vec::new() };
-    let result = Simulation::new(&thresholds, settings)?.run(&mut observer)?;
+    let mut observer = BudgetObserver {
+        label: label.clone(),
+        start,
+        budget: config.budget,
+        last_report: start,
+        iterations: Vec::new(),
+    };
+    let result = with_threads(config.threads, || Simulation::new(&thresholds, settings)?.run(&mut observer))??;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!("[bench]   sample {label}: {} breaks in {seconds:.1} s", result.events.len());
     Ok(SampleRecord {
@@ -182,15 +189,16 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     ];
     columns.extend(WINDOWS.iter().map(|w| (w.label, Align::Right)));
     let mut table = Table::new(&columns);
+    let kinds = preconditioner_kinds();
     for &l in &config.iteration_sizes {
         for d in DISORDERS.iter().rev().copied() {
-            for &kind in PRECONDITIONERS {
-                let r = cache.get_or_run(l, d, SAMPLE_SEED, kind, config.budget)?;
+            for &kind in &kinds {
+                let r = cache.get_or_run(l, d, SAMPLE_SEED, kind, config)?;
                 let total: usize = r.iterations.iter().sum();
                 let mut row = vec![
                     l.to_string(),
                     num(d),
-                    preconditioner_label(kind).into(),
+                    preconditioner_label(kind),
                     r.breaks.to_string(),
                     r.status().into(),
                     num(1e3 * r.seconds / r.breaks.max(1) as f64),
@@ -207,7 +215,7 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     Ok(format!(
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) and preconditioner, run with \
          `fracture::Simulation` and the default CG settings but for the preconditioner \
-         (rel_tol 1e-8 with the λ decision check, warm start), on a rayon pool of {} threads. \
+         (rel_tol 1e-8 with the λ decision check, warm start), in a rayon pool of {} threads. \
          The iterations of a break are those of its solve, decision-check refinements included \
          (`BreakEvent::iterations`). Columns 0–10 % … 100 % give the median iterations per solve \
          over the breaks whose index `i` of `n` satisfies `i/n ∈ [p − 5 %, p + 5 %]` (first \
@@ -215,7 +223,7 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
          `--max-seconds` budget, {}), `n` is the number of breaks done, so the windows are \
          fractions of the part done, not of the whole run. ms/break = run wall time / breaks.\n\n{}",
         heading("4. CG iterations per solve along a fracture run"),
-        rayon::current_num_threads(),
+        config.threads,
         budget_text(config),
         table.markdown()
     ))
@@ -242,7 +250,7 @@ pub fn throughput_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     ]);
     for &l in &config.sample_sizes {
         for d in DISORDERS {
-            let r = cache.get_or_run(l, d, SAMPLE_SEED, kind, config.budget)?;
+            let r = cache.get_or_run(l, d, SAMPLE_SEED, kind, config)?;
             let total: usize = r.iterations.iter().sum();
             table.push(vec![
                 l.to_string(),
@@ -259,13 +267,13 @@ pub fn throughput_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     }
     Ok(format!(
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) with the default run settings \
-         (preconditioner {}), on a rayon pool of {} threads; wall time of `Simulation::run` \
+         (preconditioner {}), in a rayon pool of {} threads; wall time of `Simulation::run` \
          (runs are shared with section 4 where both ran). A sample that exceeds the budget \
          ({}) is stopped through its observer and reported as partial: breaks/s is then over \
          the part done (early breaks are not representative of the whole run).\n\n{}",
         heading("5. Whole samples"),
         preconditioner_label(kind),
-        rayon::current_num_threads(),
+        config.threads,
         budget_text(config),
         table.markdown()
     ))

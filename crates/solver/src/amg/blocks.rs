@@ -6,7 +6,7 @@ use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
 
-use super::par::{Split, for_block_groups};
+use super::par::for_block_groups;
 use crate::error::SolverError;
 
 /// Contiguous DOF ranges: block `k` owns DOFs `ptr[k] .. ptr[k + 1]`. Blocks may be empty.

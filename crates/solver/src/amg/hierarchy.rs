@@ -1,0 +1,429 @@
+//! The multilevel hierarchy: setup, Galerkin recomputation with fixed prolongators, and the
+//! incremental update after a local change of the fine matrix.
+
+use nalgebra_sparse::CsrMatrix;
+
+use super::aggregation::{compact, greedy};
+use super::blocks::{BlockInverse, Blocks};
+use super::coarse::DenseCholesky;
+use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
+use super::settings::AmgSettings;
+use super::tentative::tentative;
+use super::{eigen, par, prolongator};
+use crate::error::SolverError;
+
+/// The coarsest level may exceed `max_coarse_dofs` (when coarsening stalls or `max_levels`
+/// is reached) up to this factor; beyond it the dense solve would be unreasonable.
+const COARSE_OVERSHOOT: usize = 8;
+
+/// Local coarse changes involving more coarse DOFs than this are not propagated
+/// incrementally: the Galerkin products below are recomputed instead.
+const MAX_LOCAL_DELTA: usize = 1500;
+
+/// A smoothed level: its operator, smoother data and the prolongator to the next level.
+#[derive(Debug, Clone)]
+pub(crate) struct Level {
+    /// Level operator. On the fine level: a copy of the fine matrix with the rows and
+    /// columns of constrained DOFs zeroed (same pattern as the caller's matrix).
+    pub(crate) a: CsrMatrix<f64>,
+    pub(crate) blocks: Blocks,
+    pub(crate) dinv: BlockInverse,
+    /// Estimate of `λ_max(D⁻¹A)` from the last setup (no safety factor).
+    pub(crate) lambda: f64,
+    /// Prolongator to the next level and its transpose.
+    pub(crate) p: CsrMatrix<f64>,
+    pub(crate) pt: CsrMatrix<f64>,
+}
+
+/// The coarsest level, solved exactly.
+#[derive(Debug, Clone)]
+pub(crate) struct Coarsest {
+    pub(crate) a: CsrMatrix<f64>,
+    pub(crate) blocks: Blocks,
+    pub(crate) chol: DenseCholesky,
+}
+
+/// All levels. Level 0 (the fine level) is `levels[0]`, or `coarsest` when there are no
+/// smoothed levels; only level 0 carries the mask.
+#[derive(Debug, Clone)]
+pub(crate) struct Hierarchy {
+    pub(crate) levels: Vec<Level>,
+    pub(crate) coarsest: Coarsest,
+    pub(crate) free: Vec<bool>,
+}
+
+/// Reusable buffers of [`Hierarchy::update`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct UpdateScratch {
+    /// Per fine block: listed as changed.
+    changed: Vec<bool>,
+    /// Per level below the fine one: `u32::MAX`-filled position maps.
+    pos: Vec<Vec<u32>>,
+    /// Per level: `u32::MAX`-filled block markers.
+    touched: Vec<Vec<bool>>,
+}
+
+/// `a` with the rows and columns of constrained DOFs zeroed (pattern kept).
+pub(crate) fn masked_copy(a: &CsrMatrix<f64>, free: &[bool]) -> CsrMatrix<f64> {
+    let mut out = a.clone();
+    let (offsets, cols, vals) = out.csr_data_mut();
+    for i in 0..free.len() {
+        for p in offsets[i]..offsets[i + 1] {
+            if !(free[i] && free[cols[p]]) {
+                vals[p] = 0.0;
+            }
+        }
+    }
+    out
+}
+
+impl Hierarchy {
+    /// Builds the hierarchy. `near_null` is row-major `n × k`; `aggregates` is the caller's
+    /// (unchecked) first-level map.
+    pub(crate) fn build(
+        a: &CsrMatrix<f64>,
+        free: &[bool],
+        block: usize,
+        aggregates: &[u32],
+        near_null: &[f64],
+        k: usize,
+        settings: &AmgSettings,
+    ) -> Result<Self, SolverError> {
+        let n = a.nrows();
+        let mut cur_a = masked_copy(a, free);
+        let mut cur_blocks = Blocks::uniform(n / block, block);
+        let mut cur_nn = near_null.to_vec();
+        let mut levels: Vec<Level> = Vec::new();
+        let free_count = free.iter().filter(|&&f| f).count();
+        let mut cur_free_dofs = free_count;
+        loop {
+            let depth = levels.len();
+            let level_free = if depth == 0 { Some(free) } else { None };
+            if cur_free_dofs <= settings.max_coarse_dofs || depth + 1 >= settings.max_levels {
+                break;
+            }
+            let (agg, count) = if depth == 0 {
+                compact(aggregates, cur_blocks.len())?
+            } else {
+                greedy(&cur_a, &cur_blocks, settings.strength_threshold)
+            };
+            let dinv = BlockInverse::new(&cur_a, &cur_blocks, level_free)?;
+            let tent = tentative(
+                &cur_blocks,
+                level_free,
+                &agg,
+                count,
+                &cur_nn,
+                k,
+                settings.drop_tolerance,
+            );
+            let nc = tent.coarse_blocks.dofs();
+            if nc == 0 || nc as f64 > settings.max_coarsening_ratio * cur_free_dofs as f64 {
+                break;
+            }
+            let lambda = eigen::lambda_max(
+                &cur_a,
+                &dinv,
+                &cur_blocks,
+                level_free,
+                settings.eigen_iterations,
+            )?;
+            let p = if settings.prolongator_damping > 0.0 {
+                prolongator::smooth(
+                    &cur_a,
+                    &cur_blocks,
+                    &dinv,
+                    &tent.p,
+                    settings.prolongator_damping / lambda,
+                )
+            } else {
+                tent.p
+            };
+            let pt = par::transpose(&p);
+            let next_a = galerkin(&p, &pt, &cur_a);
+            levels.push(Level {
+                a: std::mem::replace(&mut cur_a, next_a),
+                blocks: std::mem::replace(&mut cur_blocks, tent.coarse_blocks),
+                dinv,
+                lambda,
+                p,
+                pt,
+            });
+            cur_nn = tent.coarse_near_null;
+            cur_free_dofs = nc;
+        }
+        let limit = COARSE_OVERSHOOT * settings.max_coarse_dofs.max(1);
+        if cur_free_dofs > limit {
+            return Err(SolverError::CoarseningStalled {
+                level: levels.len(),
+                dofs: cur_free_dofs,
+                limit,
+            });
+        }
+        let coarse_free = if levels.is_empty() { Some(free) } else { None };
+        let chol = DenseCholesky::new(&cur_a, coarse_free)?;
+        Ok(Self {
+            levels,
+            coarsest: Coarsest {
+                a: cur_a,
+                blocks: cur_blocks,
+                chol,
+            },
+            free: free.to_vec(),
+        })
+    }
+
+    /// Number of levels, the coarsest included.
+    pub(crate) fn depth(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    /// The operator of level `l`.
+    pub(crate) fn operator(&self, l: usize) -> &CsrMatrix<f64> {
+        if l < self.levels.len() {
+            &self.levels[l].a
+        } else {
+            &self.coarsest.a
+        }
+    }
+
+    fn operator_mut(&mut self, l: usize) -> &mut CsrMatrix<f64> {
+        if l < self.levels.len() {
+            &mut self.levels[l].a
+        } else {
+            &mut self.coarsest.a
+        }
+    }
+
+    /// Recomputes every operator from the new fine matrix with the prolongators kept.
+    pub(crate) fn recompute(&mut self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
+        self.free.copy_from_slice(free);
+        *self.operator_mut(0) = masked_copy(a, free);
+        self.recompute_below(0)
+    }
+
+    /// Recomputes the block inverses of levels `≥ from` and the Galerkin operators of the
+    /// levels below `from`, then refactors the coarsest level.
+    fn recompute_below(&mut self, from: usize) -> Result<(), SolverError> {
+        for l in from..self.levels.len() {
+            let next = {
+                let lev = &self.levels[l];
+                galerkin(&lev.p, &lev.pt, &lev.a)
+            };
+            let free = (l == 0).then_some(self.free.as_slice());
+            let lev = &self.levels[l];
+            let dinv = BlockInverse::new(&lev.a, &lev.blocks, free)?;
+            self.levels[l].dinv = dinv;
+            *self.operator_mut(l + 1) = next;
+        }
+        self.refactor_coarsest()
+    }
+
+    fn refactor_coarsest(&mut self) -> Result<(), SolverError> {
+        let free = self.levels.is_empty().then_some(self.free.as_slice());
+        let Coarsest { a, chol, .. } = &mut self.coarsest;
+        chol.refactor(a, free)
+    }
+
+    /// Incremental update: the rows (and, by symmetry, columns) of the fine blocks listed in
+    /// `changed` (plus those whose mask entries changed) took new values in `a`; everything
+    /// else is unchanged. Prolongators stay fixed; the Galerkin operators are updated by
+    /// `Pᵀ ΔA P`, level by level.
+    pub(crate) fn update(
+        &mut self,
+        a: &CsrMatrix<f64>,
+        free: &[bool],
+        changed: &[usize],
+        scratch: &mut UpdateScratch,
+    ) -> Result<(), SolverError> {
+        let block = {
+            let b0 = if self.levels.is_empty() {
+                &self.coarsest.blocks
+            } else {
+                &self.levels[0].blocks
+            };
+            b0.range(0).len()
+        };
+        let nblocks = self.free.len() / block;
+        // The changed fine blocks: listed ones and those with a changed mask entry.
+        scratch.changed.clear();
+        scratch.changed.resize(nblocks, false);
+        for &k in changed {
+            scratch.changed[k] = true;
+        }
+        for (i, (&new, &old)) in free.iter().zip(&self.free).enumerate() {
+            if new != old {
+                scratch.changed[i / block] = true;
+            }
+        }
+        let list: Vec<usize> = (0..nblocks).filter(|&k| scratch.changed[k]).collect();
+        self.free.copy_from_slice(free);
+        let entries = self.update_fine(a, block, &list, &scratch.changed)?;
+        if self.levels.is_empty() {
+            return self.refactor_coarsest();
+        }
+        for &k in &list {
+            let lev = &mut self.levels[0];
+            lev.dinv.update(&lev.a, &lev.blocks, Some(&self.free), k)?;
+        }
+        // Propagate the change down the levels.
+        let depth = self.depth();
+        scratch.pos.resize_with(depth, Vec::new);
+        scratch.touched.resize_with(depth, Vec::new);
+        let mut entries = entries;
+        for l in 0..self.levels.len() {
+            if entries.is_empty() {
+                return Ok(());
+            }
+            let nc = self.operator(l + 1).nrows();
+            let pos = &mut scratch.pos[l + 1];
+            if pos.len() != nc {
+                pos.clear();
+                pos.resize(nc, u32::MAX);
+            }
+            let delta = match restrict_delta(&self.levels[l].p, &entries, pos, MAX_LOCAL_DELTA) {
+                Some(d) => d,
+                None => return self.recompute_below(l),
+            };
+            if !add_delta(self.operator_mut(l + 1), &delta, pos) {
+                return self.recompute_below(l);
+            }
+            if l + 1 < self.levels.len() {
+                self.update_blocks_of(l + 1, &delta, &mut scratch.touched[l + 1])?;
+            }
+            delta.entries(&mut entries);
+        }
+        if entries.is_empty() {
+            Ok(())
+        } else {
+            self.refactor_coarsest()
+        }
+    }
+
+    /// Refreshes the block inverses of level `l` whose DOFs the change touches.
+    fn update_blocks_of(
+        &mut self,
+        l: usize,
+        delta: &LocalDelta,
+        touched: &mut Vec<bool>,
+    ) -> Result<(), SolverError> {
+        let lev = &mut self.levels[l];
+        let ptr = lev.blocks.ptr();
+        if touched.len() != lev.blocks.len() {
+            touched.clear();
+            touched.resize(lev.blocks.len(), false);
+        }
+        let mut list = Vec::new();
+        for (a, &dof) in delta.idx.iter().enumerate() {
+            let m = delta.idx.len();
+            if delta.vals[a * m..(a + 1) * m].iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            // Block of `dof`: the last block starting at or before it (blocks may be empty).
+            let k = ptr.partition_point(|&s| s <= dof) - 1;
+            if !touched[k] {
+                touched[k] = true;
+                list.push(k);
+            }
+        }
+        let mut result = Ok(());
+        for &k in &list {
+            touched[k] = false;
+            if result.is_ok() {
+                result = lev.dinv.update(&lev.a, &lev.blocks, None, k);
+            }
+        }
+        result
+    }
+
+    /// Copies the new (masked) values of the changed rows and their symmetric columns into
+    /// the fine operator, returning the change `(i, j, new − old)` (both orders).
+    fn update_fine(
+        &mut self,
+        a: &CsrMatrix<f64>,
+        block: usize,
+        list: &[usize],
+        changed: &[bool],
+    ) -> Result<Vec<(usize, usize, f64)>, SolverError> {
+        let free = std::mem::take(&mut self.free);
+        let result = update_fine_values(self.operator_mut(0), a, &free, block, list, changed);
+        self.free = free;
+        result
+    }
+}
+
+fn update_fine_values(
+    mine: &mut CsrMatrix<f64>,
+    a: &CsrMatrix<f64>,
+    free: &[bool],
+    block: usize,
+    list: &[usize],
+    changed: &[bool],
+) -> Result<Vec<(usize, usize, f64)>, SolverError> {
+    let pattern_error = |row| SolverError::InvalidPattern {
+        row,
+        reason: "differs from the pattern the AMG hierarchy was built with",
+    };
+    if a.nnz() != mine.nnz() {
+        return Err(pattern_error(0));
+    }
+    let (a_off, a_cols, a_vals) = a.csr_data();
+    let masked = |i: usize, j: usize, v: f64| if free[i] && free[j] { v } else { 0.0 };
+    let mut entries = Vec::new();
+    // Check the changed rows first, so that a pattern error leaves the values untouched.
+    {
+        let (m_off, m_cols, _) = mine.csr_data();
+        for &k in list {
+            for i in k * block..(k + 1) * block {
+                if a_off[i] != m_off[i]
+                    || a_off[i + 1] != m_off[i + 1]
+                    || a_cols[a_off[i]..a_off[i + 1]] != m_cols[m_off[i]..m_off[i + 1]]
+                {
+                    return Err(pattern_error(i));
+                }
+                if a_vals[a_off[i]..a_off[i + 1]].iter().any(|v| !v.is_finite()) {
+                    return Err(SolverError::NonFinite { iterations: 0 });
+                }
+            }
+        }
+    }
+    let mut sym: Vec<(usize, usize)> = Vec::new();
+    for &k in list {
+        for i in k * block..(k + 1) * block {
+            for p in a_off[i]..a_off[i + 1] {
+                let j = a_cols[p];
+                let new = masked(i, j, a_vals[p]);
+                let old = mine.values()[p];
+                if new != old {
+                    entries.push((i, j, new - old));
+                    mine.values_mut()[p] = new;
+                }
+                if !changed[j / block] {
+                    sym.push((j, i));
+                }
+            }
+        }
+    }
+    // Entries (j, i) of unchanged rows j in the columns of changed DOFs i.
+    for (j, i) in sym {
+        let theirs = par::find(a, j, i);
+        let ours = par::find(mine, j, i);
+        match (theirs, ours) {
+            (Some(pa), Some(pm)) => {
+                let v = a_vals[pa];
+                if !v.is_finite() {
+                    return Err(SolverError::NonFinite { iterations: 0 });
+                }
+                let new = masked(j, i, v);
+                let old = mine.values()[pm];
+                if new != old {
+                    entries.push((j, i, new - old));
+                    mine.values_mut()[pm] = new;
+                }
+            }
+            (None, None) => {}
+            _ => return Err(pattern_error(j)),
+        }
+    }
+    Ok(entries)
+}

@@ -1,0 +1,123 @@
+//! AMG needs far fewer CG iterations than block-Jacobi, intact and damaged; plus an
+//! ignored measurement over lattice sizes.
+
+use std::time::Instant;
+
+use solver::{AmgSettings, Preconditioner};
+
+use super::super::common::random_vector;
+use super::lattice::{Lattice, block_jacobi, cg_solve};
+
+/// CG iterations (cold start, tension test, tolerance 1e-8) with AMG and block-Jacobi.
+fn iterations(lat: &Lattice) -> (usize, usize) {
+    let a = lat.assemble();
+    let free = lat.mask();
+    let (b, x0) = lat.tension_rhs(&a, &free);
+    let amg = lat.amg(&a, &free);
+    let (_, it_amg) = cg_solve(&a, &free, &amg, &b, &x0, 1e-8);
+    let bj = block_jacobi(&a, &free);
+    let (_, it_bj) = cg_solve(&a, &free, &bj, &b, &x0, 1e-8);
+    (it_amg, it_bj)
+}
+
+#[test]
+fn amg_iteration_counts_are_far_below_block_jacobi() {
+    let l = 12;
+    let intact = Lattice::new(l);
+    let mut damaged = Lattice::new(l);
+    damaged.damage(0.2, 21);
+    let mut cracked = Lattice::new(l);
+    cracked.crack(l / 2, 3 * l / 4);
+    for (label, lat) in [("intact", intact), ("20% broken", damaged), ("crack 3/4", cracked)] {
+        let (it_amg, it_bj) = iterations(&lat);
+        println!("L = {l}, {label}: AMG {it_amg} iterations, block-Jacobi {it_bj}");
+        assert!(it_amg <= 30, "{label}: AMG needed {it_amg} iterations");
+        assert!(it_bj > 100, "{label}: block-Jacobi needed only {it_bj}");
+        assert!(3 * it_amg < it_bj);
+    }
+}
+
+/// Mean wall time of `f` over `reps` runs, in milliseconds.
+fn time_ms(reps: usize, mut f: impl FnMut()) -> f64 {
+    let start = Instant::now();
+    for _ in 0..reps {
+        f();
+    }
+    start.elapsed().as_secs_f64() * 1e3 / reps as f64
+}
+
+/// Iteration counts, setup, update and V-cycle times over lattice sizes and damage states.
+/// Run with `cargo test --release -p solver amg_measurement -- --ignored --nocapture`.
+#[test]
+#[ignore = "measurement, prints a table"]
+fn amg_measurement() {
+    let sizes: Vec<usize> = std::env::var("AMG_SIZES")
+        .ok()
+        .map(|s| s.split(',').map(|x| x.trim().parse().expect("size")).collect())
+        .unwrap_or_else(|| vec![8, 16, 24, 32]);
+    println!(
+        "{:>3} {:>14} {:>6} {:>6} {:>7} {:>9} {:>9} {:>9} {:>8} {:>8}",
+        "L", "damage", "AMG", "BJ", "levels", "setup ms", "update ms", "vcycle ms", "matvec", "cost"
+    );
+    for &l in &sizes {
+        let states: Vec<(&str, Lattice)> = {
+            let intact = Lattice::new(l);
+            let mut d10 = Lattice::new(l);
+            d10.damage(0.1, 31);
+            let mut d30 = Lattice::new(l);
+            d30.damage(0.3, 32);
+            let mut crack = Lattice::new(l);
+            crack.crack(l / 2, 9 * l / 10);
+            vec![
+                ("intact", intact),
+                ("10% broken", d10),
+                ("30% broken", d30),
+                ("crack 90%", crack),
+            ]
+        };
+        for (label, lat) in states {
+            let a = lat.assemble();
+            let free = lat.mask();
+            let (b, x0) = lat.tension_rhs(&a, &free);
+            let t0 = Instant::now();
+            let mut amg = lat.amg_with(&a, &free, AmgSettings::default());
+            let setup = t0.elapsed().as_secs_f64() * 1e3;
+            let (_, it_amg) = cg_solve(&a, &free, &amg, &b, &x0, 1e-8);
+            let it_bj = if l <= 24 {
+                let bj = block_jacobi(&a, &free);
+                cg_solve(&a, &free, &bj, &b, &x0, 1e-8).1
+            } else {
+                0
+            };
+            let n = a.nrows();
+            let r = random_vector(n, 5);
+            let mut z = vec![0.0; n];
+            let vcycle = time_ms(10, || amg.apply(&r, &mut z));
+            let op = solver::Masked::new(&a, &free).expect("mask");
+            let matvec = time_ms(20, || solver::LinearOperator::apply(&op, &r, &mut z));
+            // Update cost: break 10 more beams, one update each.
+            let mut lat2 = lat.clone();
+            let candidates: Vec<usize> = (0..lat2.beams.len())
+                .filter(|&bm| lat2.intact[bm])
+                .step_by(97)
+                .take(10)
+                .collect();
+            let mut update = 0.0;
+            for &bm in &candidates {
+                lat2.intact[bm] = false;
+                let a2 = lat2.assemble();
+                let free2 = lat2.mask();
+                let (lo, hi, _) = lat2.beams[bm];
+                let t = Instant::now();
+                amg.update_rows(&a2, &free2, &[lo, hi]).expect("update");
+                update += t.elapsed().as_secs_f64() * 1e3;
+            }
+            update /= candidates.len().max(1) as f64;
+            println!(
+                "{l:>3} {label:>14} {it_amg:>6} {it_bj:>6} {:>7} {setup:>9.1} {update:>9.2} {vcycle:>9.2} {matvec:>8.2} {:>8.2}",
+                amg.num_levels(),
+                amg.vcycle_cost()
+            );
+        }
+    }
+}

@@ -1,0 +1,431 @@
+//! The campaign file (TOML), its resolved form, the compatibility hash, the per-sample seeds
+//! and the deterministic sample list with its shards.
+//!
+//! # File format
+//! ```toml
+//! name = "d2"                 # label; default output dir runs/campaigns/NAME ([A-Za-z0-9_.-])
+//! disorders = [2.0]           # D values
+//! sizes = [6, 8, 10]          # L values (≥ 3)
+//! samples = 40                # samples per (D, L) …
+//! base_seed = 1               # root of every sample's seed (see `sample_seed`)
+//!
+//! [samples_per_size]          # … except these sizes (optional)
+//! "10" = 20
+//!
+//! [solver]                    # fracture::SolverSettings, deserialised by fracture's serde;
+//! kind = "cg"                 # missing keys of the default kind (cg) take the defaults;
+//! preconditioner = "block-jacobi"  # lambda_tol = 0 switches the decision check off
+//! rel_tol = 1e-8
+//! lambda_tol = 1e-8
+//! max_iter = 50000
+//!
+//! [params]                    # beam_fem::BeamParams (optional; paper values by default)
+//! alpha = 1.0
+//!
+//! [fit]                       # ζ fit window: every size with min_l ≤ L ≤ max_l
+//! min_l = 6
+//! max_l = 10
+//!
+//! [fit_per_disorder]          # per-D override (optional); keys are D as written
+//! "-4" = { min_l = 8, max_l = 10 }
+//! ```
+//!
+//! # Compatibility
+//! Only what changes a sample's physics makes results incompatible: `base_seed` (hence every
+//! seed), the solver settings, the beam constants, the failure criterion and the seed rule.
+//! Their canonical JSON is hashed (SHA-256) into the campaign hash stored in every result.
+//! `name`, `disorders`, `sizes`, `samples`, `samples_per_size` and the fit window can change
+//! freely: seeds depend on (D, L, index) only, so a campaign can grow.
+//!
+//! # Seeds
+//! Sample `index` (0-based) of disorder `D` at size `L` gets
+//! `s = m(m(m(m(base_seed) ^ bits(D)) ^ L) ^ index)`, with `m` the SplitMix64 step
+//! (add `0x9e3779b97f4a7c15`, then its finaliser) and `bits(D)` the IEEE-754 bits of D
+//! (−0 taken as +0). Different (D, L) thus never share a threshold stream.
+//!
+//! # Order and shards
+//! The full sample list is ordered by disorder (file order), then size (file order), then
+//! index. `--shard I/N` (0-based, `0 ≤ I < N`, as Slurm's `SLURM_ARRAY_TASK_ID` with
+//! `--array=0-(N-1)`) owns the samples at positions `I, I + N, I + 2N, …` of that list.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail, ensure};
+use beam_fem::BeamParams;
+use fracture::{AxialBending, FailureCriterion, SolverSettings};
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
+use sha2::{Digest, Sha256};
+
+/// Format tag of the compatibility record.
+pub const COMPAT_FORMAT: &str = "beamfrac-campaign/1";
+/// Name of the seed rule (part of the hash).
+pub const SEED_RULE: &str = "splitmix64(splitmix64(splitmix64(splitmix64(base_seed) ^ bits(D)) ^ L) ^ index)";
+
+/// The campaign file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CampaignFile {
+    name: String,
+    disorders: Vec<f64>,
+    sizes: Vec<usize>,
+    samples: usize,
+    #[serde(default)]
+    samples_per_size: BTreeMap<String, usize>,
+    base_seed: u64,
+    #[serde(default)]
+    solver: Option<toml::Table>,
+    #[serde(default)]
+    params: Option<toml::Table>,
+    #[serde(default)]
+    fit: Option<FitWindow>,
+    #[serde(default)]
+    fit_per_disorder: BTreeMap<String, FitWindow>,
+}
+
+/// The ζ fit window: every size `min_l ≤ L ≤ max_l` that has data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitWindow {
+    /// Smallest size fitted.
+    pub min_l: usize,
+    /// Largest size fitted.
+    pub max_l: usize,
+}
+
+impl FitWindow {
+    /// Whether `l` is in the window.
+    pub fn contains(&self, l: usize) -> bool {
+        self.min_l <= l && l <= self.max_l
+    }
+}
+
+/// Everything that makes two samples' results comparable; hashed into the campaign hash.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Compat {
+    /// [`COMPAT_FORMAT`].
+    pub format: String,
+    /// [`SEED_RULE`].
+    pub seed_rule: String,
+    /// Root of the seeds.
+    pub base_seed: u64,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Beam constants.
+    pub params: BeamParams,
+    /// Failure criterion name.
+    pub criterion: String,
+}
+
+impl Compat {
+    /// SHA-256 (hex) of the canonical JSON of this record.
+    pub fn hash(&self) -> String {
+        let canonical = serde_json::to_string(self).expect("compat record serialises");
+        hex(&Sha256::digest(canonical.as_bytes()))
+    }
+
+    /// Human-readable differences from another record (for refusal messages).
+    pub fn differences(&self, other: &Compat) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.format != other.format {
+            out.push(format!("format {} vs {}", self.format, other.format));
+        }
+        if self.seed_rule != other.seed_rule {
+            out.push(format!("seed rule {} vs {}", self.seed_rule, other.seed_rule));
+        }
+        if self.base_seed != other.base_seed {
+            out.push(format!("base_seed {} vs {}", self.base_seed, other.base_seed));
+        }
+        if self.solver != other.solver {
+            out.push(format!("solver {} vs {}", show(&self.solver), show(&other.solver)));
+        }
+        if self.params != other.params {
+            out.push(format!("params {} vs {}", show(&self.params), show(&other.params)));
+        }
+        if self.criterion != other.criterion {
+            out.push(format!("criterion {} vs {}", self.criterion, other.criterion));
+        }
+        out
+    }
+}
+
+/// JSON rendering of a value, for messages.
+fn show<T: Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "?".into())
+}
+
+/// Lower-case hex of bytes.
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// One sample of the campaign.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleId {
+    /// Disorder exponent.
+    pub d: f64,
+    /// Lattice size.
+    pub l: usize,
+    /// Index within (D, L), from 0.
+    pub index: usize,
+    /// Seed of the thresholds.
+    pub seed: u64,
+}
+
+/// A parsed and checked campaign.
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    /// Label.
+    pub name: String,
+    /// Disorders, file order.
+    pub disorders: Vec<f64>,
+    /// Sizes, file order.
+    pub sizes: Vec<usize>,
+    /// Samples per size (every size present).
+    pub samples: BTreeMap<usize, usize>,
+    /// Fit window per disorder (in `disorders` order).
+    pub fits: Vec<(f64, FitWindow)>,
+    /// The physics that results depend on.
+    pub compat: Compat,
+    /// SHA-256 of the file's bytes (informational).
+    pub file_sha256: String,
+}
+
+/// SplitMix64: add the golden gamma, then the finaliser (a bijection on u64).
+pub fn splitmix64(z: u64) -> u64 {
+    let mut z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Seed of sample `index` of disorder `d` at size `l` (module docs, "Seeds").
+pub fn sample_seed(base_seed: u64, d: f64, l: usize, index: usize) -> u64 {
+    let d = if d == 0.0 { 0.0 } else { d };
+    let h = splitmix64(base_seed);
+    let h = splitmix64(h ^ d.to_bits());
+    let h = splitmix64(h ^ l as u64);
+    splitmix64(h ^ index as u64)
+}
+
+/// Fills the keys missing from `user` with those of `default` (when both have the same
+/// `kind`, or neither has one) and deserialises the result with `T`'s own serde impl.
+/// Keys the result does not hold (typos) are refused.
+fn with_defaults<T: Serialize + DeserializeOwned>(
+    what: &str,
+    user: Option<toml::Table>,
+    default: T,
+    off_keys: &[&str],
+) -> Result<T> {
+    let Some(mut table) = user else { return Ok(default) };
+    let mut defaults = match toml::Value::try_from(&default)? {
+        toml::Value::Table(t) => t,
+        _ => bail!("default {what} is not a table"),
+    };
+    // `key = 0` means "off" (None) for optional keys such as lambda_tol.
+    for key in off_keys {
+        let zero = table.get(*key).is_some_and(|v| v.as_float() == Some(0.0) || v.as_integer() == Some(0));
+        if zero {
+            table.remove(*key);
+            defaults.remove(*key);
+        }
+    }
+    if table.get("kind").is_none() || table.get("kind") == defaults.get("kind") {
+        for (k, v) in defaults {
+            table.entry(k).or_insert(v);
+        }
+    }
+    let given: Vec<String> = table.keys().cloned().collect();
+    let value: T = toml::Value::Table(table)
+        .try_into()
+        .with_context(|| format!("invalid [{what}] table"))?;
+    let back = match toml::Value::try_from(&value)? {
+        toml::Value::Table(t) => t,
+        _ => bail!("{what} is not a table"),
+    };
+    for key in given {
+        ensure!(back.contains_key(&key), "unknown key `{key}` in [{what}]");
+    }
+    Ok(value)
+}
+
+/// Parses a disorder key such as `"-4"` or `"0.5"`.
+fn parse_disorder_key(key: &str) -> Result<f64> {
+    key.trim().parse::<f64>().with_context(|| format!("`{key}` is not a disorder value"))
+}
+
+impl Campaign {
+    /// Reads and checks a campaign file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::str::from_utf8(&bytes).with_context(|| format!("{} is not UTF-8", path.display()))?;
+        Self::parse(text, hex(&Sha256::digest(&bytes))).with_context(|| format!("in {}", path.display()))
+    }
+
+    /// Parses and checks campaign TOML text.
+    pub fn parse(text: &str, file_sha256: String) -> Result<Self> {
+        let file: CampaignFile = toml::from_str(text)?;
+        ensure!(
+            !file.name.is_empty()
+                && file.name.chars().all(|c| c.is_ascii_alphanumeric() || "_.-".contains(c))
+                && !file.name.starts_with('.'),
+            "name `{}` must be non-empty and use only letters, digits, `_`, `-`, `.`",
+            file.name
+        );
+        ensure!(!file.disorders.is_empty(), "`disorders` is empty");
+        ensure!(!file.sizes.is_empty(), "`sizes` is empty");
+        for (i, d) in file.disorders.iter().enumerate() {
+            ensure!(d.is_finite(), "disorder {d} is not finite");
+            ensure!(!file.disorders[..i].contains(d), "disorder {d} is listed twice");
+        }
+        for (i, l) in file.sizes.iter().enumerate() {
+            ensure!(*l >= 3, "size {l} is too small: need L ≥ 3");
+            ensure!(!file.sizes[..i].contains(l), "size {l} is listed twice");
+        }
+        let mut samples: BTreeMap<usize, usize> = file.sizes.iter().map(|&l| (l, file.samples)).collect();
+        for (key, n) in &file.samples_per_size {
+            let l: usize = key.trim().parse().with_context(|| format!("`{key}` in [samples_per_size] is not a size"))?;
+            let slot = samples
+                .get_mut(&l)
+                .with_context(|| format!("[samples_per_size] names L = {l}, which is not in `sizes`"))?;
+            *slot = *n;
+        }
+        let mut fits = Vec::new();
+        let mut per_disorder = BTreeMap::new();
+        for (key, w) in &file.fit_per_disorder {
+            let d = parse_disorder_key(key)?;
+            ensure!(file.disorders.contains(&d), "[fit_per_disorder] names D = {d}, which is not in `disorders`");
+            per_disorder.insert(d.to_bits(), *w);
+        }
+        for &d in &file.disorders {
+            let w = per_disorder.get(&d.to_bits()).copied().or(file.fit).with_context(|| {
+                format!("no fit window for D = {d}: give `fit = {{ min_l = …, max_l = … }}` or a [fit_per_disorder] entry")
+            })?;
+            ensure!(w.min_l <= w.max_l, "fit window for D = {d} has min_l {} > max_l {}", w.min_l, w.max_l);
+            fits.push((d, w));
+        }
+        let solver = with_defaults("solver", file.solver, SolverSettings::default(), &["lambda_tol"])?;
+        solver.validate()?;
+        let params = with_defaults("params", file.params, BeamParams::default(), &[])?;
+        params.validate()?;
+        let compat = Compat {
+            format: COMPAT_FORMAT.into(),
+            seed_rule: SEED_RULE.into(),
+            base_seed: file.base_seed,
+            solver,
+            params,
+            criterion: AxialBending.name().into(),
+        };
+        Ok(Self {
+            name: file.name,
+            disorders: file.disorders,
+            sizes: file.sizes,
+            samples,
+            fits,
+            compat,
+            file_sha256,
+        })
+    }
+
+    /// The campaign hash (see [`Compat::hash`]).
+    pub fn hash(&self) -> String {
+        self.compat.hash()
+    }
+
+    /// The full sample list in its fixed order (module docs, "Order and shards").
+    pub fn samples(&self) -> Vec<SampleId> {
+        let mut out = Vec::new();
+        for &d in &self.disorders {
+            for &l in &self.sizes {
+                for index in 0..self.samples[&l] {
+                    out.push(SampleId { d, l, index, seed: sample_seed(self.compat.base_seed, d, l, index) });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `--shard I/N`: 0-based shard `I` of `N`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `0 ≤ index < count`.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (i, n) = s.split_once('/').ok_or_else(|| format!("`{s}` is not I/N"))?;
+        let index: usize = i.trim().parse().map_err(|_| format!("`{i}` is not a shard number"))?;
+        let count: usize = n.trim().parse().map_err(|_| format!("`{n}` is not a shard count"))?;
+        if count == 0 || index >= count {
+            return Err(format!("shard {index}/{count}: need 0 ≤ I < N (shards are 0-based)"));
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// The whole campaign.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// The samples of this shard: positions `index, index + count, …`.
+    pub fn select(&self, all: &[SampleId]) -> Vec<SampleId> {
+        all.iter().skip(self.index).step_by(self.count).copied().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASIC: &str = "name = \"t\"\ndisorders = [2.0, -4]\nsizes = [4, 5]\nsamples = 3\nbase_seed = 7\nfit = { min_l = 4, max_l = 5 }\n";
+
+    #[test]
+    fn parses_with_defaults() {
+        let c = Campaign::parse(BASIC, String::new()).unwrap();
+        assert_eq!(c.compat.solver, SolverSettings::default());
+        assert_eq!(c.samples().len(), 12);
+        assert_eq!(c.fits[1], (-4.0, FitWindow { min_l: 4, max_l: 5 }));
+    }
+
+    #[test]
+    fn solver_overrides_and_typos() {
+        let text = format!("{BASIC}[solver]\nrel_tol = 1e-6\nlambda_tol = 0\n");
+        let c = Campaign::parse(&text, String::new()).unwrap();
+        match c.compat.solver {
+            SolverSettings::Cg { rel_tol, lambda_tol, max_iter, .. } => {
+                assert_eq!((rel_tol, lambda_tol, max_iter), (1e-6, None, 50_000));
+            }
+            other => panic!("{other:?}"),
+        }
+        let direct = format!("{BASIC}[solver]\nkind = \"direct\"\n");
+        assert_eq!(Campaign::parse(&direct, String::new()).unwrap().compat.solver, SolverSettings::Direct);
+        let typo = format!("{BASIC}[solver]\nrel_tl = 1e-6\n");
+        assert!(Campaign::parse(&typo, String::new()).is_err());
+    }
+
+    #[test]
+    fn shards_partition() {
+        let c = Campaign::parse(BASIC, String::new()).unwrap();
+        let all = c.samples();
+        let mut joined: Vec<_> = (0..3).flat_map(|i| Shard { index: i, count: 3 }.select(&all)).collect();
+        joined.sort_by_key(|s| s.seed);
+        let mut sorted = all.clone();
+        sorted.sort_by_key(|s| s.seed);
+        assert_eq!(joined, sorted);
+        assert!("2/2".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn seeds_differ_across_disorders_and_sizes() {
+        let a = sample_seed(1, 2.0, 8, 0);
+        assert_ne!(a, sample_seed(1, 4.0, 8, 0));
+        assert_ne!(a, sample_seed(1, 2.0, 9, 0));
+        assert_ne!(a, sample_seed(1, 2.0, 8, 1));
+        assert_eq!(sample_seed(1, 0.0, 8, 0), sample_seed(1, -0.0, 8, 0));
+    }
+}
