@@ -1,8 +1,298 @@
-//! `cargo xtask campaign` (to be written).
+//! `cargo xtask campaign FILE [--out DIR] [--shard I/N] [--threads N] [--quiet]`: many samples
+//! over disorders and sizes, resumable, shardable, bit-reproducible.
+//!
+//! - The campaign file format, the compatibility hash, the seed rule and the shard rule are
+//!   documented in [`spec`]; the results layout and the atomic-write rules in [`store`].
+//! - Default output directory: `runs/campaigns/NAME` (relative to the current directory).
+//! - Samples run in parallel, one whole sample per worker thread, each worker with its own
+//!   one-thread rayon pool: the breaking loop of a sample never crosses threads, so results
+//!   are bit-identical for any `--threads` (default: the available cores), and throughput
+//!   scales with the cores. The largest samples are started first to shorten the tail.
+//! - Resume: a sample whose result file is finished (see [`store::check_sample`]) is skipped;
+//!   corrupt or foreign files and temporary leftovers of a killed run are redone. The first run
+//!   writes `DIR/campaign.json`; a later run whose campaign hash differs (other base seed,
+//!   solver settings, beam constants, criterion) is refused, while growing `samples`, `sizes`
+//!   or `disorders` is accepted and the manifest updated.
+//! - A progress bar on stderr shows samples done/total, breaks per second and the ETA; when
+//!   stderr is not a terminal (batch jobs) one line per finished sample is printed instead.
+//!   `--quiet` prints nothing but errors.
+//! - A sample that fails (solver error) is reported and left missing; the other samples go on
+//!   and the command then fails, so a re-run retries it.
+
+pub mod spec;
+pub mod store;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use anyhow::{Context, Result, bail, ensure};
+use fracture::{
+    AxialBending, BreakEvent, Control, Ending, FailureCriterion, Progress, RunSettings, SampleSummary,
+    Simulation, ThresholdSet,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use lattice::Lattice;
+
+use spec::{Campaign, SampleId, Shard};
+use store::{FileState, Manifest, Provenance, SAMPLE_FORMAT, SampleRecord};
 
 #[derive(Debug, clap::Args)]
-pub struct CampaignArgs {}
+pub struct CampaignArgs {
+    /// Campaign file (TOML), e.g. data/campaigns/smoke.toml.
+    pub file: PathBuf,
+    /// Results directory [default: runs/campaigns/NAME].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard I of N (0-based: I = 0…N−1, as SLURM_ARRAY_TASK_ID with --array=0-(N−1));
+    /// shard I owns the samples at positions I, I+N, I+2N, … of the campaign's sample list.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Samples run at the same time, one per thread [default: available cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar or messages.
+    #[arg(long)]
+    pub quiet: bool,
+}
 
-pub fn run(_: CampaignArgs) -> anyhow::Result<()> {
-    anyhow::bail!("not yet written")
+/// Everything a worker needs to run and record a sample.
+struct RunContext {
+    campaign: Campaign,
+    hash: String,
+    dir: PathBuf,
+    git_commit: Option<String>,
+    host: Option<String>,
+}
+
+/// What a worker reports back.
+enum Message {
+    Done { sample: SampleId, breaks: usize, wall: f64 },
+    Failed { sample: SampleId, error: anyhow::Error },
+}
+
+pub fn run(args: CampaignArgs) -> Result<()> {
+    let campaign = Campaign::load(&args.file)?;
+    let dir = args.out.clone().unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name));
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    let hash = campaign.hash();
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    check_manifest(&campaign, &args.file, &dir)?;
+
+    // What is left to do in this shard.
+    let mine = shard.select(&campaign.samples());
+    let (mut todo, mut redone, mut leftovers) = (Vec::new(), 0usize, 0usize);
+    for s in &mine {
+        let path = store::sample_path(&dir, s);
+        if let Some(parent) = path.parent() {
+            leftovers += store::remove_leftovers(parent, &store::sample_file_name(s.index));
+        }
+        match store::check_sample(&path, s, &hash, &campaign.compat) {
+            FileState::Done(_) => {}
+            FileState::Missing => todo.push(*s),
+            FileState::Invalid(why) => {
+                if !args.quiet {
+                    eprintln!("redoing {}: {why}", path.display());
+                }
+                redone += 1;
+                todo.push(*s);
+            }
+        }
+    }
+    let already = mine.len() - todo.len();
+    if !args.quiet && leftovers > 0 {
+        eprintln!("removed {leftovers} temporary file(s) left by an interrupted run");
+    }
+    // Largest first (stable, so the order is still deterministic) to shorten the tail.
+    todo.sort_by(|a, b| b.l.cmp(&a.l));
+
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(todo.len().max(1));
+    let ctx = RunContext { campaign, hash, dir: dir.clone(), git_commit: store::git_commit(), host: store::host_name() };
+    let label = format!(
+        "campaign {} (shard {}/{}): {} samples, {} already done{}, {} to run on {} thread(s)",
+        ctx.campaign.name,
+        shard.index,
+        shard.count,
+        mine.len(),
+        already,
+        if redone > 0 { format!(", {redone} invalid") } else { String::new() },
+        todo.len(),
+        threads
+    );
+    if !args.quiet {
+        eprintln!("{label}");
+    }
+    let failures = execute(&ctx, &todo, threads, args.quiet)?;
+    if !failures.is_empty() {
+        for (s, e) in &failures {
+            eprintln!("error: D = {} L = {} sample {} (seed {}): {e:#}", s.d, s.l, s.index, s.seed);
+        }
+        bail!("{} sample(s) failed; re-run the campaign to retry them", failures.len());
+    }
+    if !args.quiet {
+        eprintln!("campaign {}: shard {}/{} complete, results in {}", ctx.campaign.name, shard.index, shard.count, dir.display());
+    }
+    Ok(())
+}
+
+/// Writes `DIR/campaign.json` on the first run; refuses an incompatible campaign later.
+fn check_manifest(campaign: &Campaign, file: &Path, dir: &Path) -> Result<()> {
+    let new = Manifest::of(campaign, file);
+    if let Some(old) = Manifest::read(dir)? {
+        if old.hash != new.hash {
+            let diffs = old.compat.differences(&new.compat).join("; ");
+            bail!(
+                "{} holds results of campaign `{}` (hash {}), which are incompatible with {} \
+                 (hash {}): {}. Mixing them would combine samples computed with different \
+                 physics. Use another --out directory, or restore the campaign file. (Growing \
+                 samples, sizes or disorders is allowed; base_seed, [solver] and [params] are not.)",
+                dir.display(),
+                old.name,
+                &old.hash[..12],
+                file.display(),
+                &new.hash[..12],
+                if diffs.is_empty() { "format differs".to_string() } else { format!("stored vs now: {diffs}") }
+            );
+        }
+        if old == new {
+            return Ok(());
+        }
+    }
+    let text = serde_json::to_string_pretty(&new)?;
+    store::write_atomic(&dir.join(store::MANIFEST_FILE), text.as_bytes())
+}
+
+/// Runs the samples on `threads` workers; returns the failures.
+fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> Result<Vec<(SampleId, anyhow::Error)>> {
+    let next = AtomicUsize::new(0);
+    let breaks = AtomicU64::new(0);
+    let (tx, rx) = mpsc::channel::<Message>();
+    let tty = std::io::stderr().is_terminal();
+    let bar = if quiet || !tty {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(todo.len() as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} samples · {msg} · ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        bar.enable_steady_tick(Duration::from_millis(250));
+        bar
+    };
+    let start = Instant::now();
+    let mut failures = Vec::new();
+    std::thread::scope(|scope| -> Result<()> {
+        for _ in 0..threads {
+            let tx = tx.clone();
+            let (next, breaks) = (&next, &breaks);
+            scope.spawn(move || {
+                let pool = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+                    Ok(p) => p,
+                    Err(e) => {
+                        if let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
+                            let _ = tx.send(Message::Failed { sample, error: e.into() });
+                        }
+                        return;
+                    }
+                };
+                while let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
+                    let msg = match run_sample(ctx, &sample, &pool, breaks) {
+                        Ok(r) => Message::Done { sample, breaks: r.summary.broken, wall: r.provenance.wall_time_s },
+                        Err(error) => Message::Failed { sample, error },
+                    };
+                    if tx.send(msg).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut finished = 0usize;
+        loop {
+            match rx.recv_timeout(Duration::from_millis(250)) {
+                Ok(Message::Done { sample, breaks: b, wall }) => {
+                    finished += 1;
+                    bar.inc(1);
+                    if !quiet && !tty {
+                        eprintln!(
+                            "[{finished}/{}] D = {} L = {} sample {}: {b} breaks, {wall:.2} s",
+                            todo.len(),
+                            sample.d,
+                            sample.l,
+                            sample.index
+                        );
+                    }
+                }
+                Ok(Message::Failed { sample, error }) => {
+                    finished += 1;
+                    bar.inc(1);
+                    if !quiet {
+                        bar.suspend(|| eprintln!("failed: D = {} L = {} sample {}: {error:#}", sample.d, sample.l, sample.index));
+                    }
+                    failures.push((sample, error));
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            let rate = breaks.load(Ordering::Relaxed) as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("{rate:.0} breaks/s"));
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok(failures)
+}
+
+/// Runs one sample on a one-thread pool and writes its record atomically.
+fn run_sample(ctx: &RunContext, s: &SampleId, pool: &rayon::ThreadPool, breaks: &AtomicU64) -> Result<SampleRecord> {
+    let compat = &ctx.campaign.compat;
+    let thresholds = ThresholdSet::generate(&Lattice::new(s.l)?, s.d, s.seed)?;
+    let settings = RunSettings { params: compat.params, solver: compat.solver };
+    let simulation = Simulation::new(&thresholds, settings)?;
+    let mut iterations = 0u64;
+    let mut observer = |_: &BreakEvent, p: &Progress| {
+        breaks.fetch_add(1, Ordering::Relaxed);
+        iterations += p.iterations as u64;
+        Control::Continue
+    };
+    let clock = Instant::now();
+    let result = pool.install(|| simulation.run(&mut observer))?;
+    let wall = clock.elapsed().as_secs_f64();
+    ensure!(result.ending == Ending::Split, "the run stopped before the cube split");
+    let criterion = AxialBending.name();
+    ensure!(criterion == compat.criterion, "criterion {criterion} is not the campaign's {}", compat.criterion);
+    let summary = SampleSummary::new(&thresholds, &result, compat.params, compat.solver, criterion)
+        .context("a split run has a summary")?;
+    let record = SampleRecord {
+        format: SAMPLE_FORMAT.into(),
+        campaign: ctx.campaign.name.clone(),
+        campaign_hash: ctx.hash.clone(),
+        d: s.d,
+        l: s.l,
+        index: s.index,
+        seed: s.seed,
+        provenance: Provenance {
+            version: env!("CARGO_PKG_VERSION").into(),
+            git_commit: ctx.git_commit.clone(),
+            wall_time_s: wall,
+            threads: 1,
+            solver_iterations: iterations,
+            host: ctx.host.clone(),
+            finished_unix_s: SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()),
+        },
+        summary,
+    };
+    let text = serde_json::to_string_pretty(&record)?;
+    store::write_atomic(&store::sample_path(&ctx.dir, s), text.as_bytes())?;
+    Ok(record)
 }

@@ -28,6 +28,8 @@ pub(crate) enum Engine {
     },
     Direct {
         csr: StiffnessCsr,
+        /// The last factorization; its symbolic analysis is reused while the pattern holds.
+        factor: Option<DirectSolver>,
     },
 }
 
@@ -54,14 +56,16 @@ impl Engine {
                 let cg = ConjugateGradient::new(CgSettings { rel_tol, max_iter });
                 Engine::Iterative { op, pre, cg, work }
             }
-            SolverSettings::Direct => Engine::Direct { csr: StiffnessCsr::assemble(lattice, params, intact)? },
+            SolverSettings::Direct => {
+                Engine::Direct { csr: StiffnessCsr::assemble(lattice, params, intact)?, factor: None }
+            }
         })
     }
 
     pub fn stiffness(&self) -> &dyn Stiffness {
         match self {
             Engine::Iterative { op, .. } => op,
-            Engine::Direct { csr } => csr,
+            Engine::Direct { csr, .. } => csr,
         }
     }
 
@@ -81,8 +85,14 @@ impl Engine {
                 };
                 Ok(SolveStats { iterations: Some(report.iterations), residual: Some(report.relative_residual) })
             }
-            Engine::Direct { csr } => {
-                let direct = DirectSolver::factorize(csr.matrix(), Some(free))?;
+            Engine::Direct { csr, factor } => {
+                let direct = match factor {
+                    Some(f) => {
+                        f.refactorize(csr.matrix(), Some(free))?;
+                        f
+                    }
+                    None => factor.insert(DirectSolver::factorize(csr.matrix(), Some(free))?),
+                };
                 direct.solve(b, x)?;
                 Ok(SolveStats::default())
             }
@@ -111,7 +121,7 @@ impl Engine {
                     }
                 }
             }
-            Engine::Direct { csr } => csr.remove_beam(b)?,
+            Engine::Direct { csr, .. } => csr.remove_beam(b)?,
         }
         Ok(())
     }

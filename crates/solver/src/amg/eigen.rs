@@ -68,7 +68,7 @@ pub(crate) fn lambda_max(
         let beta = rz_new / rz;
         alphas.push(alpha);
         betas.push(beta);
-        if !(rz_new > 1e-28 * rz0) {
+        if rz_new.is_nan() || rz_new <= 1e-28 * rz0 {
             break; // Krylov space exhausted (or converged)
         }
         vector::xpby(&z, beta, &mut p);

@@ -8,16 +8,26 @@ use solver::{AmgSettings, Preconditioner};
 use super::super::common::random_vector;
 use super::lattice::{Lattice, block_jacobi, cg_solve};
 
-/// CG iterations (cold start, tension test, tolerance 1e-8) with AMG and block-Jacobi.
-fn iterations(lat: &Lattice) -> (usize, usize) {
+/// CG iterations (tolerance 1e-8, cold start) with AMG and block-Jacobi, for the tension
+/// test and for random forces on the free DOFs.
+fn iterations(lat: &Lattice, seed: u64) -> [(usize, usize); 2] {
     let a = lat.assemble();
     let free = lat.mask();
-    let (b, x0) = lat.tension_rhs(&a, &free);
     let amg = lat.amg(&a, &free);
-    let (_, it_amg) = cg_solve(&a, &free, &amg, &b, &x0, 1e-8);
     let bj = block_jacobi(&a, &free);
-    let (_, it_bj) = cg_solve(&a, &free, &bj, &b, &x0, 1e-8);
-    (it_amg, it_bj)
+    let (tension, x0) = lat.tension_rhs(&a, &free);
+    let mut random = random_vector(a.nrows(), seed);
+    for (r, &f) in random.iter_mut().zip(&free) {
+        if !f {
+            *r = 0.0;
+        }
+    }
+    let zero = vec![0.0; a.nrows()];
+    [(tension, x0), (random, zero)].map(|(b, x0)| {
+        let (_, it_amg) = cg_solve(&a, &free, &amg, &b, &x0, 1e-8);
+        let (_, it_bj) = cg_solve(&a, &free, &bj, &b, &x0, 1e-8);
+        (it_amg, it_bj)
+    })
 }
 
 #[test]
@@ -29,11 +39,16 @@ fn amg_iteration_counts_are_far_below_block_jacobi() {
     let mut cracked = Lattice::new(l);
     cracked.crack(l / 2, 3 * l / 4);
     for (label, lat) in [("intact", intact), ("20% broken", damaged), ("crack 3/4", cracked)] {
-        let (it_amg, it_bj) = iterations(&lat);
-        println!("L = {l}, {label}: AMG {it_amg} iterations, block-Jacobi {it_bj}");
-        assert!(it_amg <= 30, "{label}: AMG needed {it_amg} iterations");
-        assert!(it_bj > 100, "{label}: block-Jacobi needed only {it_bj}");
-        assert!(3 * it_amg < it_bj);
+        let [(t_amg, t_bj), (r_amg, r_bj)] = iterations(&lat, 22);
+        println!(
+            "L = {l}, {label}: tension load: AMG {t_amg} iterations, block-Jacobi {t_bj}; \
+             random load: AMG {r_amg}, block-Jacobi {r_bj}"
+        );
+        for (it_amg, it_bj) in [(t_amg, t_bj), (r_amg, r_bj)] {
+            assert!(it_amg <= 30, "{label}: AMG needed {it_amg} iterations");
+            assert!(4 * it_amg < it_bj, "{label}: AMG {it_amg} vs block-Jacobi {it_bj}");
+        }
+        assert!(r_bj > 100, "{label}: block-Jacobi needed only {r_bj}");
     }
 }
 

@@ -87,7 +87,7 @@ fn floating_node_is_constrained_by_an_update() {
     // Break every beam of an interior node, one update per beam; the last one leaves the
     // node floating and the mask constrains it.
     let n = node(l, 4, 4, 4);
-    let mut a = a0.clone();
+    let mut a;
     let mut free = free0.clone();
     for b in lat.incident(n) {
         if !lat.intact[b] {

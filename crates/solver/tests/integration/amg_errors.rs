@@ -1,0 +1,203 @@
+//! Bad input to the AMG hierarchy gives errors, never panics or wrong results.
+
+use nalgebra_sparse::{CooMatrix, CsrMatrix};
+use solver::{Amg, AmgSettings, NOT_AGGREGATED, Preconditioner, SolverError, rigid_body_modes_3d};
+
+use super::lattice::{B, Lattice};
+
+/// Lattice, matrix, mask, aggregates and rigid-body modes.
+type Setup = (Lattice, CsrMatrix<f64>, Vec<bool>, Vec<u32>, Vec<Vec<f64>>);
+
+fn setup() -> Setup {
+    let lat = Lattice::new(7);
+    let a = lat.assemble();
+    let free = lat.mask();
+    let agg = lat.aggregates();
+    let modes = rigid_body_modes_3d(&lat.coordinates());
+    (lat, a, free, agg, modes)
+}
+
+fn build(
+    a: &CsrMatrix<f64>,
+    free: &[bool],
+    block: usize,
+    agg: &[u32],
+    modes: &[Vec<f64>],
+) -> Result<Amg, SolverError> {
+    Amg::new(a, free, block, agg, modes, AmgSettings::default())
+}
+
+#[test]
+fn wrong_lengths_and_ids_are_rejected() {
+    let (_, a, free, agg, modes) = setup();
+    let n = a.nrows();
+    assert!(build(&a, &free, B, &agg, &modes).is_ok());
+    assert_eq!(
+        build(&a, &free[1..], B, &agg, &modes).unwrap_err(),
+        SolverError::DimensionMismatch {
+            expected: n,
+            found: n - 1
+        }
+    );
+    assert_eq!(
+        build(&a, &free, B, &agg[1..], &modes).unwrap_err(),
+        SolverError::DimensionMismatch {
+            expected: n / B,
+            found: n / B - 1
+        }
+    );
+    let mut bad = agg.clone();
+    bad[5] = (n / B) as u32;
+    assert_eq!(
+        build(&a, &free, B, &bad, &modes).unwrap_err(),
+        SolverError::AggregateOutOfRange {
+            block: 5,
+            aggregate: (n / B) as u32,
+            limit: n / B
+        }
+    );
+    let mut unaggregated = agg.clone();
+    unaggregated[..49].fill(NOT_AGGREGATED); // the clamped bottom plane
+    assert!(build(&a, &free, B, &unaggregated, &modes).is_ok());
+    assert!(matches!(
+        build(&a, &free, B, &agg, &[]).unwrap_err(),
+        SolverError::InvalidNearNullSpace { .. }
+    ));
+    let mut short = modes.clone();
+    short[2].pop();
+    assert!(matches!(
+        build(&a, &free, B, &agg, &short).unwrap_err(),
+        SolverError::DimensionMismatch { .. }
+    ));
+    let mut nan = modes.clone();
+    nan[4][10] = f64::NAN;
+    assert!(matches!(
+        build(&a, &free, B, &agg, &nan).unwrap_err(),
+        SolverError::InvalidNearNullSpace { .. }
+    ));
+    assert_eq!(
+        build(&a, &free, 0, &agg, &modes).unwrap_err(),
+        SolverError::InvalidBlockSize { dim: n, block: 0 }
+    );
+    assert_eq!(
+        build(&a, &free, 5, &agg, &modes).unwrap_err(),
+        SolverError::InvalidBlockSize { dim: n, block: 5 }
+    );
+    let rect = CsrMatrix::<f64>::zeros(6, 12);
+    assert!(matches!(
+        build(&rect, &[true; 6], B, &[0], &[vec![1.0; 6]]).unwrap_err(),
+        SolverError::DimensionMismatch { .. }
+    ));
+    let mut inf = a.clone();
+    inf.values_mut()[3] = f64::INFINITY;
+    assert_eq!(
+        build(&inf, &free, B, &agg, &modes).unwrap_err(),
+        SolverError::NonFinite { iterations: 0 }
+    );
+}
+
+#[test]
+fn invalid_settings_are_rejected() {
+    let (_, a, free, agg, modes) = setup();
+    let bad = [
+        AmgSettings {
+            max_levels: 0,
+            ..AmgSettings::default()
+        },
+        AmgSettings {
+            smoother_degree: 0,
+            ..AmgSettings::default()
+        },
+        AmgSettings {
+            chebyshev_ratio: 1.0,
+            ..AmgSettings::default()
+        },
+        AmgSettings {
+            eigen_safety: f64::NAN,
+            ..AmgSettings::default()
+        },
+        AmgSettings {
+            prolongator_damping: 2.5,
+            ..AmgSettings::default()
+        },
+        AmgSettings {
+            drop_tolerance: 0.0,
+            ..AmgSettings::default()
+        },
+    ];
+    for settings in bad {
+        assert!(matches!(
+            Amg::new(&a, &free, B, &agg, &modes, settings).unwrap_err(),
+            SolverError::InvalidSettings { .. }
+        ));
+    }
+}
+
+#[test]
+fn bad_updates_are_rejected() {
+    let (lat, a, free, agg, modes) = setup();
+    let mut amg = build(&a, &free, B, &agg, &modes).expect("build");
+    let nblocks = lat.nodes();
+    assert_eq!(
+        amg.update_rows(&a, &free, &[nblocks]).unwrap_err(),
+        SolverError::DimensionMismatch {
+            expected: nblocks,
+            found: nblocks + 1
+        }
+    );
+    assert!(matches!(
+        amg.update_rows(&a, &free[1..], &[0]).unwrap_err(),
+        SolverError::DimensionMismatch { .. }
+    ));
+    // A matrix without the explicit zeros of the fixed pattern.
+    let mut lat2 = lat.clone();
+    lat2.intact[0] = false;
+    let a2 = lat2.assemble();
+    let mut coo2 = CooMatrix::new(a.nrows(), a.ncols());
+    for (i, j, v) in a2.triplet_iter() {
+        if *v != 0.0 {
+            coo2.push(i, j, *v);
+        }
+    }
+    let pruned = CsrMatrix::from(&coo2);
+    let (lo, hi, _) = lat2.beams[0];
+    assert!(matches!(
+        amg.update_rows(&pruned, &free, &[lo, hi]).unwrap_err(),
+        SolverError::InvalidPattern { .. }
+    ));
+    // Refreshing from a bare operator is not possible.
+    assert!(matches!(
+        amg.refresh(&a).unwrap_err(),
+        SolverError::InvalidSettings { .. }
+    ));
+    // A correct update still works after the rejected ones (they changed nothing).
+    amg.update_rows(&a2, &lat2.mask(), &[lo, hi])
+        .expect("valid update");
+}
+
+#[test]
+fn singular_systems_are_reported() {
+    // Nothing constrained: the rigid-body modes make the operator singular.
+    let (_, a, _, agg, modes) = setup();
+    let all_free = vec![true; a.nrows()];
+    let err = build(&a, &all_free, B, &agg, &modes).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SolverError::NotPositiveDefinite { .. } | SolverError::BlockNotPositiveDefinite { .. }
+        ),
+        "{err:?}"
+    );
+    // An indefinite block.
+    let mut neg = a.clone();
+    for (i, j, v) in neg.triplet_iter_mut() {
+        if i == j && i == 6 * 100 {
+            *v = -1.0;
+        }
+    }
+    let (_, _, free, _, _) = setup();
+    assert!(matches!(
+        build(&neg, &free, B, &agg, &modes).unwrap_err(),
+        SolverError::BlockNotPositiveDefinite { block: 100, .. }
+    ));
+}

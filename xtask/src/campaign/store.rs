@@ -1,0 +1,326 @@
+//! The results directory: layout, records, atomic writes, and what counts as finished.
+//!
+//! ```text
+//! DIR/campaign.json                      manifest: campaign hash, compat record, lists, fit windows
+//! DIR/D{D}/L{L}/sample{index:05}.json    one finished sample (D as Rust prints it: 2, -4, 0.5)
+//! DIR/D{D}/L{L}/.sample{index:05}.json.{pid}.tmp   a write in progress (or a crash leftover)
+//! ```
+//!
+//! Every file is written to a temporary name in its own directory, fsynced, renamed, and the
+//! directory fsynced, so a killed process leaves either the complete old state or the complete
+//! new file, never a partial result under the final name. A result file is *finished* when it
+//! parses, has this format, the campaign's hash, and the (D, L, index, seed) it should have;
+//! anything else (truncated, garbage, other hash) is redone.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use fracture::SampleSummary;
+use serde::{Deserialize, Serialize};
+
+use super::spec::{Campaign, Compat, FitWindow, SEED_RULE, SampleId};
+
+/// Format tag of a sample record.
+pub const SAMPLE_FORMAT: &str = "beamfrac-campaign-sample/1";
+/// Format tag of `campaign.json`.
+pub const MANIFEST_FORMAT: &str = "beamfrac-campaign-manifest/1";
+/// Name of the manifest in a results directory.
+pub const MANIFEST_FILE: &str = "campaign.json";
+
+/// Where and how a sample was computed (not physics: excluded from result comparisons).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// Version of the xtask program.
+    pub version: String,
+    /// `git describe`-like commit of the workspace at run time (`-dirty` if modified), if known.
+    pub git_commit: Option<String>,
+    /// Wall time of the sample (one thread), seconds.
+    pub wall_time_s: f64,
+    /// Threads the sample ran on (always 1: samples run in parallel, not inside).
+    pub threads: usize,
+    /// Total CG iterations over all solves (0 for the direct solver).
+    pub solver_iterations: u64,
+    /// Host name, if known.
+    pub host: Option<String>,
+    /// Seconds since the Unix epoch when the sample finished.
+    pub finished_unix_s: u64,
+}
+
+/// One finished sample: `DIR/D{D}/L{L}/sample{index:05}.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleRecord {
+    /// [`SAMPLE_FORMAT`].
+    pub format: String,
+    /// Campaign name.
+    pub campaign: String,
+    /// Campaign hash (of the physics that matters, [`Compat::hash`]).
+    pub campaign_hash: String,
+    /// Disorder exponent.
+    #[serde(rename = "D")]
+    pub d: f64,
+    /// Lattice size.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// Index within (D, L), from 0.
+    pub index: usize,
+    /// Threshold seed (derived from the campaign's base seed).
+    pub seed: u64,
+    /// How it was computed.
+    pub provenance: Provenance,
+    /// The physics: `fracture::SampleSummary` (`broken` = breaks, `heights`, W's, solver…).
+    pub summary: SampleSummary,
+}
+
+/// Fit window of one disorder in the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DisorderFit {
+    /// Disorder exponent.
+    pub disorder: f64,
+    /// Fit window (sizes `min_l ≤ L ≤ max_l`).
+    #[serde(flatten)]
+    pub window: FitWindow,
+}
+
+/// Planned samples at one size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SizePlan {
+    /// Lattice size.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// Samples per disorder.
+    pub samples: usize,
+}
+
+/// `DIR/campaign.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// [`MANIFEST_FORMAT`].
+    pub format: String,
+    /// Campaign name.
+    pub name: String,
+    /// Campaign hash.
+    pub hash: String,
+    /// What the hash covers.
+    pub compat: Compat,
+    /// Seed rule in words.
+    pub seed_rule: String,
+    /// Disorders.
+    pub disorders: Vec<f64>,
+    /// Sizes and samples per size.
+    pub sizes: Vec<SizePlan>,
+    /// Fit window per disorder.
+    pub fit: Vec<DisorderFit>,
+    /// Campaign file as given on the command line.
+    pub campaign_file: String,
+    /// SHA-256 of the campaign file's bytes.
+    pub campaign_file_sha256: String,
+}
+
+impl Manifest {
+    /// The manifest of a campaign.
+    pub fn of(campaign: &Campaign, file: &Path) -> Self {
+        Self {
+            format: MANIFEST_FORMAT.into(),
+            name: campaign.name.clone(),
+            hash: campaign.hash(),
+            compat: campaign.compat.clone(),
+            seed_rule: SEED_RULE.into(),
+            disorders: campaign.disorders.clone(),
+            sizes: campaign.sizes.iter().map(|&l| SizePlan { l, samples: campaign.samples[&l] }).collect(),
+            fit: campaign.fits.iter().map(|&(disorder, window)| DisorderFit { disorder, window }).collect(),
+            campaign_file: file.display().to_string(),
+            campaign_file_sha256: campaign.file_sha256.clone(),
+        }
+    }
+
+    /// Reads `DIR/campaign.json` (`None` if absent).
+    pub fn read(dir: &Path) -> Result<Option<Self>> {
+        let path = dir.join(MANIFEST_FILE);
+        let text = match fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+        };
+        let m: Manifest = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a campaign manifest", path.display()))?;
+        if m.format != MANIFEST_FORMAT {
+            bail!("{} has format {}, expected {MANIFEST_FORMAT}", path.display(), m.format);
+        }
+        Ok(Some(m))
+    }
+
+    /// Planned samples per (D, L) at size `l` (0 if not planned).
+    pub fn planned(&self, l: usize) -> usize {
+        self.sizes.iter().find(|s| s.l == l).map_or(0, |s| s.samples)
+    }
+
+    /// The fit window of disorder `d`, if this campaign has `d`.
+    pub fn fit_of(&self, d: f64) -> Option<FitWindow> {
+        self.fit.iter().find(|f| f.disorder == d).map(|f| f.window)
+    }
+}
+
+/// Directory of the results at (D, L).
+pub fn size_dir(dir: &Path, d: f64, l: usize) -> PathBuf {
+    dir.join(format!("D{d}")).join(format!("L{l}"))
+}
+
+/// File name of sample `index`.
+pub fn sample_file_name(index: usize) -> String {
+    format!("sample{index:05}.json")
+}
+
+/// Path of a sample's result file.
+pub fn sample_path(dir: &Path, s: &SampleId) -> PathBuf {
+    size_dir(dir, s.d, s.l).join(sample_file_name(s.index))
+}
+
+/// Writes `bytes` to `path` atomically: temporary file in the same directory, fsync, rename,
+/// fsync of the directory.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().context("a result path has a parent directory")?;
+    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let name = path.file_name().context("a result path has a file name")?.to_string_lossy();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        fs::rename(&tmp, path)?;
+        // Make the rename itself durable; not every filesystem supports syncing directories.
+        if let Ok(d) = fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    };
+    write().map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+    })
+}
+
+/// State of one sample's result file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FileState {
+    /// Finished and valid.
+    Done(Box<SampleRecord>),
+    /// No file.
+    Missing,
+    /// A file that is not a valid result for this sample (to be redone).
+    Invalid(String),
+}
+
+/// Checks the result file of sample `s` against the campaign.
+pub fn check_sample(path: &Path, s: &SampleId, hash: &str, compat: &Compat) -> FileState {
+    let text = match fs::read(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return FileState::Missing,
+        Err(e) => return FileState::Invalid(format!("unreadable: {e}")),
+    };
+    let r: SampleRecord = match serde_json::from_slice(&text) {
+        Ok(r) => r,
+        Err(e) => return FileState::Invalid(format!("does not parse: {e}")),
+    };
+    let problem = if r.format != SAMPLE_FORMAT {
+        Some(format!("format {}", r.format))
+    } else if r.campaign_hash != hash {
+        Some(format!("campaign hash {} (expected {hash})", r.campaign_hash))
+    } else if r.d.to_bits() != s.d.to_bits() || r.l != s.l || r.index != s.index || r.seed != s.seed {
+        Some(format!("holds D = {}, L = {}, index {}, seed {}", r.d, r.l, r.index, r.seed))
+    } else if r.summary.l != s.l
+        || r.summary.d.to_bits() != s.d.to_bits()
+        || r.summary.seed != s.seed
+        || r.summary.solver != compat.solver
+        || r.summary.params != compat.params
+        || r.summary.heights.len() != s.l
+        || r.summary.heights.iter().any(|row| row.len() != s.l)
+    {
+        Some("summary does not match the sample".to_string())
+    } else {
+        None
+    };
+    match problem {
+        Some(p) => FileState::Invalid(p),
+        None => FileState::Done(Box::new(r)),
+    }
+}
+
+/// Removes leftovers of interrupted writes of sample file `name` in `dir`
+/// (`.{name}.*.tmp`); returns how many were removed.
+pub fn remove_leftovers(dir: &Path, name: &str) -> usize {
+    let Ok(entries) = fs::read_dir(dir) else { return 0 };
+    let prefix = format!(".{name}.");
+    entries
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let n = e.file_name();
+            let n = n.to_string_lossy();
+            n.starts_with(&prefix) && n.ends_with(".tmp")
+        })
+        .filter(|e| fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
+/// Every sample record file under a results directory: `D*/L*/sample*.json`.
+pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    let subdirs = |p: &Path, prefix: &str| -> Result<Vec<PathBuf>> {
+        let mut v: Vec<PathBuf> = fs::read_dir(p)
+            .with_context(|| format!("cannot list {}", p.display()))?
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
+            .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
+            .map(|e| e.path())
+            .collect();
+        v.sort();
+        Ok(v)
+    };
+    for d in subdirs(dir, "D")? {
+        for l in subdirs(&d, "L")? {
+            let mut files: Vec<PathBuf> = fs::read_dir(&l)?
+                .filter_map(|e| e.ok())
+                .map(|e| e.path())
+                .filter(|p| {
+                    p.file_name().is_some_and(|n| {
+                        let n = n.to_string_lossy();
+                        n.starts_with("sample") && n.ends_with(".json")
+                    })
+                })
+                .collect();
+            files.sort();
+            out.extend(files);
+        }
+    }
+    Ok(out)
+}
+
+/// Program version and the workspace's git commit at run time (`-dirty` when the work tree
+/// has changes), if git is available.
+pub fn git_commit() -> Option<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
+    let out = std::process::Command::new("git").arg("-C").arg(root).args(["rev-parse", "HEAD"]).output().ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let commit = String::from_utf8(out.stdout).ok()?.trim().to_string();
+    let dirty = std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["status", "--porcelain", "--untracked-files=no"])
+        .output()
+        .ok()
+        .is_some_and(|o| o.status.success() && !o.stdout.is_empty());
+    Some(if dirty { format!("{commit}-dirty") } else { commit })
+}
+
+/// Host name from the kernel, if readable.
+pub fn host_name() -> Option<String> {
+    fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+}
