@@ -16,6 +16,9 @@ pub struct BoundaryConditions {
     values: Vec<f64>,
     reaction_dofs: Vec<usize>,
     start: Vec<f64>,
+    /// Nodes whose rows of `K u_p` can be non-zero: those with a non-zero prescribed value
+    /// and their neighbours, ascending.
+    load_nodes: Vec<NodeId>,
 }
 
 impl BoundaryConditions {
@@ -42,7 +45,8 @@ impl BoundaryConditions {
         for n in 0..lattice.node_count() {
             start[lattice.dof(n, 2)] = lattice.coords(n).2 as f64 / (l - 1) as f64;
         }
-        Self { prescribed, values, reaction_dofs, start }
+        let load_nodes = load_nodes(lattice, &values);
+        Self { prescribed, values, reaction_dofs, start, load_nodes }
     }
 
     /// Number of DOFs described.
@@ -66,6 +70,11 @@ impl BoundaryConditions {
     /// tolerance.
     pub fn intact_solution(&self) -> &[f64] {
         &self.start
+    }
+
+    /// Nodes where `K u_p` can be non-zero (prescribed non-zero values and their neighbours).
+    pub fn load_nodes(&self) -> &[NodeId] {
+        &self.load_nodes
     }
 
     /// DOFs whose reactions add up to the force `F`.
@@ -93,4 +102,18 @@ impl BoundaryConditions {
             free[6 * n..6 * n + 6].fill(false);
         }
     }
+}
+
+/// Nodes with a non-zero prescribed value, and their neighbours, ascending.
+fn load_nodes(lattice: &Lattice, values: &[f64]) -> Vec<NodeId> {
+    let mut mark = vec![false; lattice.node_count()];
+    for n in 0..lattice.node_count() {
+        if values[6 * n..6 * n + 6].iter().any(|&v| v != 0.0) {
+            mark[n] = true;
+            for (_, m) in lattice.incident_beams(n) {
+                mark[m] = true;
+            }
+        }
+    }
+    (0..lattice.node_count()).filter(|&n| mark[n]).collect()
 }

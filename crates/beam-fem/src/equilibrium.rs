@@ -8,7 +8,8 @@ use lattice::{BeamId, Lattice};
 use crate::{BoundaryConditions, ElementStiffness, EndForces, Stiffness, element::end_forces};
 
 /// `b = −K u_p` on free DOFs, 0 on the others: the right-hand side for the constrained
-/// operator. `scratch` is a work vector of the same length.
+/// operator. Only the rows of [`BoundaryConditions::load_nodes`] are computed (elsewhere
+/// `K u_p` vanishes); `scratch` is a work vector of the same length.
 pub fn load_vector<S: Stiffness + ?Sized>(
     k: &S,
     bc: &BoundaryConditions,
@@ -16,9 +17,14 @@ pub fn load_vector<S: Stiffness + ?Sized>(
     b: &mut [f64],
     scratch: &mut [f64],
 ) {
-    k.apply_stiffness(bc.prescribed_values(), scratch);
-    for ((bi, &s), &f) in b.iter_mut().zip(scratch.iter()).zip(free) {
-        *bi = if f { -s } else { 0.0 };
+    b.fill(0.0);
+    k.stiffness_rows(bc.prescribed_values(), bc.load_nodes(), scratch);
+    for &n in bc.load_nodes() {
+        for d in 6 * n..6 * n + 6 {
+            if free[d] {
+                b[d] = -scratch[d];
+            }
+        }
     }
 }
 

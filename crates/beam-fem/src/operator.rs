@@ -265,6 +265,12 @@ impl Stiffness for LatticeOperator {
         Ok(())
     }
 
+    fn stiffness_rows(&self, x: &[f64], nodes: &[NodeId], y: &mut [f64]) {
+        for &n in nodes {
+            self.node_row::<false>(n, x, &mut y[6 * n..6 * n + 6]);
+        }
+    }
+
     fn reaction(&self, u: &[f64], dofs: &[usize]) -> f64 {
         let mut row = [0.0; 6];
         dofs.iter()

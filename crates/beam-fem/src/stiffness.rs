@@ -1,6 +1,6 @@
 //! What both stiffness operators offer besides the solver's [`solver::LinearOperator`].
 
-use lattice::{BeamId, Lattice};
+use lattice::{BeamId, Lattice, NodeId};
 
 use crate::FemError;
 
@@ -17,6 +17,16 @@ pub trait Stiffness: Sync {
 
     /// Removes beam `b`; O(1).
     fn remove_beam(&mut self, b: BeamId) -> Result<(), FemError>;
+
+    /// Writes the rows of `K x` belonging to `nodes` (6 entries each) into `y`, leaving the
+    /// other entries of `y` untouched. The default applies all of `K`.
+    fn stiffness_rows(&self, x: &[f64], nodes: &[NodeId], y: &mut [f64]) {
+        let mut full = vec![0.0; x.len()];
+        self.apply_stiffness(x, &mut full);
+        for &n in nodes {
+            y[6 * n..6 * n + 6].copy_from_slice(&full[6 * n..6 * n + 6]);
+        }
+    }
 
     /// `Σ_{d ∈ dofs} (K u)_d`: the summed reaction on those DOFs. The default applies all of
     /// `K`; implementations may compute only the rows needed.

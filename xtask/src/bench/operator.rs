@@ -12,7 +12,7 @@ use super::Config;
 use super::fixtures::{Damage, Problem};
 use super::machine::thread_counts;
 use super::table::{Align, Table, heading, num, ratio};
-use super::timing::with_threads;
+use super::timing::{Timing, with_threads};
 
 /// Floating-point operations of the matrix-free kernel per beam end, counted from
 /// `beam_fem::end_forces` / `nodal_forces` for the end whose row is computed:
@@ -109,13 +109,13 @@ fn apply(kernel: Kernel, p: &Problem, csr: &StiffnessCsr, x: &[f64], y: &mut [f6
     }
 }
 
-/// Median seconds per product for every kernel that runs on a pool of `threads`.
+/// Time per product of every kernel that runs on a pool of `threads`.
 fn time_kernels(
     config: &Config,
     p: &Problem,
     csr: &StiffnessCsr,
     threads: usize,
-) -> Result<Vec<(Kernel, f64)>> {
+) -> Result<Vec<(Kernel, Timing)>> {
     let x = p.test_vector();
     let mut y = vec![0.0; p.dim()];
     with_threads(threads, || {
@@ -123,11 +123,11 @@ fn time_kernels(
             .into_iter()
             .filter(|k| k.runs_on(threads))
             .map(|k| {
-                let t = config.timer.median(|| {
+                let t = config.timer.measure(|| {
                     apply(k, p, csr, black_box(&x), &mut y);
                     black_box(&mut y);
                 });
-                (k, t.as_secs_f64())
+                (k, t)
             })
             .collect()
     })
@@ -153,6 +153,7 @@ pub fn section(config: &Config) -> Result<String> {
         ("kernel", Align::Left),
         ("threads", Align::Right),
         ("µs/apply", Align::Right),
+        ("fastest µs", Align::Right),
         ("CSR time / this", Align::Right),
         ("GB/s", Align::Right),
         ("GFLOP/s", Align::Right),
@@ -185,9 +186,12 @@ pub fn section(config: &Config) -> Result<String> {
             ));
             for threads in thread_counts(config) {
                 let times = time_kernels(config, &p, &csr, threads)?;
-                let of = |k: Kernel| times.iter().find(|(kk, _)| *kk == k).map(|&(_, t)| t);
+                let of = |k: Kernel| {
+                    times.iter().find(|(kk, _)| *kk == k).map(|(_, t)| t.median.as_secs_f64())
+                };
                 let csr_time = of(Kernel::CsrParallel).unwrap_or(f64::NAN);
-                for &(k, t) in &times {
+                for &(k, timing) in &times {
+                    let t = timing.median.as_secs_f64();
                     let w = work(k, &p, nnz);
                     detail.push(vec![
                         l.to_string(),
@@ -195,6 +199,7 @@ pub fn section(config: &Config) -> Result<String> {
                         k.label().into(),
                         threads.to_string(),
                         num(t * 1e6),
+                        num(timing.min.as_secs_f64() * 1e6),
                         if k == Kernel::CsrParallel { "1×".into() } else { ratio(csr_time / t) },
                         num(w.bytes / t / 1e9),
                         num(w.flops / t / 1e9),

@@ -49,7 +49,12 @@ impl Timer {
     }
 
     /// Median wall time of one call of `f`.
-    pub fn median<F: FnMut()>(&self, mut f: F) -> Duration {
+    pub fn median<F: FnMut()>(&self, f: F) -> Duration {
+        self.measure(f).median
+    }
+
+    /// Median and fastest sample of the time of one call of `f`.
+    pub fn measure<F: FnMut()>(&self, mut f: F) -> Timing {
         let first = time_once(&mut f);
         for _ in 1..self.warmup {
             f();
@@ -65,8 +70,18 @@ impl Timer {
                 start.elapsed() / batch
             })
             .collect();
-        median(&mut samples)
+        Timing { median: median(&mut samples), min: samples[0] }
     }
+}
+
+/// What [`Timer::measure`] found: the median sample, and the fastest one (on a machine
+/// shared with other work, the fastest sample is the better guess of the uncontended cost).
+#[derive(Debug, Clone, Copy)]
+pub struct Timing {
+    /// Median time per call.
+    pub median: Duration,
+    /// Fastest sample's time per call.
+    pub min: Duration,
 }
 
 /// Calls per sample so that a sample lasts at least `min_sample`.
@@ -83,7 +98,7 @@ pub fn time_once<F: FnMut()>(f: &mut F) -> Duration {
     start.elapsed()
 }
 
-/// Median of durations (mean of the two middle ones for an even count).
+/// Median of durations (mean of the two middle ones for an even count); sorts `samples`.
 pub fn median(samples: &mut [Duration]) -> Duration {
     assert!(!samples.is_empty(), "median of no samples");
     samples.sort_unstable();
