@@ -35,6 +35,8 @@ pub enum PreconditionerChoice {
     Jacobi,
     /// Inverse 6×6 node blocks.
     BlockJacobi,
+    /// Smoothed-aggregation algebraic multigrid (fastest from L ≈ 8 on).
+    Amg,
 }
 
 #[derive(Debug, clap::Args)]

@@ -53,6 +53,7 @@ fn solver_settings(args: &RunArgs) -> SolverSettings {
             preconditioner: match args.preconditioner {
                 PreconditionerChoice::Jacobi => PreconditionerKind::Jacobi,
                 PreconditionerChoice::BlockJacobi => PreconditionerKind::BlockJacobi,
+                PreconditionerChoice::Amg => PreconditionerKind::Amg,
             },
             rel_tol: args.tol,
             lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),

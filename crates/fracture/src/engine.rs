@@ -1,11 +1,19 @@
 //! The equilibrium engines behind the loop: matrix-free CG, or direct Cholesky.
 
-use beam_fem::{BoundaryConditions, LatticeOperator, Stiffness, StiffnessCsr, load_vector};
+use beam_fem::{BeamParams, LatticeOperator, Stiffness, StiffnessCsr};
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
-use solver::{BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver, Jacobi, SolverError};
+use solver::{
+    Amg, AmgSettings, BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver,
+    Jacobi, NOT_AGGREGATED, RebuildPolicy, SolverError, box_aggregates, rigid_body_modes_3d,
+};
 
 use crate::{FractureError, PreconditionerKind, SolverSettings};
-use beam_fem::BeamParams;
+
+/// First-level multigrid aggregates: boxes of this many nodes along each axis.
+pub const AGGREGATE_SIZE: usize = 3;
+/// The multigrid hierarchy is rebuilt when a solve needs more than this factor times the
+/// iterations of the first solve after the last (re)build.
+pub const REBUILD_FACTOR: f64 = 2.0;
 
 /// Figures of one solve.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -14,9 +22,18 @@ pub(crate) struct SolveStats {
     pub residual: Option<f64>,
 }
 
+/// Smoothed-aggregation multigrid with the assembled matrix it is built from.
+pub(crate) struct Multigrid {
+    csr: StiffnessCsr,
+    amg: Amg,
+    policy: RebuildPolicy,
+    rebuilds: usize,
+}
+
 pub(crate) enum Preconditioner {
     Jacobi(Jacobi),
     Block(BlockJacobi),
+    Multigrid(Box<Multigrid>),
 }
 
 pub(crate) enum Engine {
@@ -33,6 +50,31 @@ pub(crate) enum Engine {
     },
 }
 
+fn at_start(e: SolverError) -> FractureError {
+    FractureError::Solver { step: 1, source: e }
+}
+
+/// Geometric `3×3×3` node aggregates; nodes of the fixed planes belong to none.
+fn aggregates(lattice: &Lattice) -> Vec<u32> {
+    let l = lattice.size();
+    let mut agg = box_aggregates([l, l, l], [AGGREGATE_SIZE; 3]);
+    for n in lattice.plane(0).chain(lattice.plane(l - 1)) {
+        agg[n] = NOT_AGGREGATED;
+    }
+    agg
+}
+
+/// The six rigid-body modes of the lattice's nodes.
+fn rigid_modes(lattice: &Lattice) -> Vec<Vec<f64>> {
+    let coords: Vec<[f64; 3]> = (0..lattice.node_count())
+        .map(|n| {
+            let (x, y, z) = lattice.coords(n);
+            [x as f64, y as f64, z as f64]
+        })
+        .collect();
+    rigid_body_modes_3d(&coords)
+}
+
 impl Engine {
     pub fn new(
         lattice: &Lattice,
@@ -45,11 +87,24 @@ impl Engine {
             SolverSettings::Cg { preconditioner, rel_tol, max_iter, .. } => {
                 let mut op = LatticeOperator::new(lattice, params, intact)?;
                 op.set_free_dofs(free)?;
-                let wrap = |e| FractureError::Solver { step: 1, source: e };
                 let pre = match preconditioner {
-                    PreconditionerKind::Jacobi => Preconditioner::Jacobi(Jacobi::new(&op).map_err(wrap)?),
+                    PreconditionerKind::Jacobi => Preconditioner::Jacobi(Jacobi::new(&op).map_err(at_start)?),
                     PreconditionerKind::BlockJacobi => {
-                        Preconditioner::Block(BlockJacobi::new(&op, 6).map_err(wrap)?)
+                        Preconditioner::Block(BlockJacobi::new(&op, 6).map_err(at_start)?)
+                    }
+                    PreconditionerKind::Amg => {
+                        let csr = StiffnessCsr::assemble(lattice, params, intact)?;
+                        let amg = Amg::new(
+                            csr.matrix(),
+                            free,
+                            6,
+                            &aggregates(lattice),
+                            &rigid_modes(lattice),
+                            AmgSettings::default(),
+                        )
+                        .map_err(at_start)?;
+                        let policy = RebuildPolicy::new(REBUILD_FACTOR);
+                        Preconditioner::Multigrid(Box::new(Multigrid { csr, amg, policy, rebuilds: 0 }))
                     }
                 };
                 let work = CgWorkspace::new(lattice.dof_count());
@@ -69,12 +124,8 @@ impl Engine {
         }
     }
 
-    /// Right-hand side of the unit-load problem.
-    pub fn load_vector(&self, bc: &BoundaryConditions, free: &[bool], b: &mut [f64], scratch: &mut [f64]) {
-        load_vector(self.stiffness(), bc, free, b, scratch);
-    }
-
-    /// Solves the constrained system; `x` holds the warm start and receives the solution.
+    /// Solves the constrained system to relative residual `tol`; `x` holds the warm start
+    /// and receives the solution.
     pub fn solve(&mut self, free: &[bool], b: &[f64], x: &mut [f64], tol: f64) -> Result<SolveStats, SolverError> {
         match self {
             Engine::Iterative { op, pre, cg, work } => {
@@ -82,6 +133,7 @@ impl Engine {
                 let report = match pre {
                     Preconditioner::Jacobi(p) => cg.solve(op, p, b, x, work)?,
                     Preconditioner::Block(p) => cg.solve(op, p, b, x, work)?,
+                    Preconditioner::Multigrid(m) => cg.solve(op, &m.amg, b, x, work)?,
                 };
                 Ok(SolveStats { iterations: Some(report.iterations), residual: Some(report.relative_residual) })
             }
@@ -99,15 +151,46 @@ impl Engine {
         }
     }
 
-    /// Removes a broken beam and constrains newly floating nodes, refreshing what depends on
-    /// them (only the touched preconditioner blocks).
-    pub fn break_beam(&mut self, lattice: &Lattice, b: BeamId, floating: &[NodeId]) -> Result<(), FractureError> {
+    /// Tells the engine how many iterations a break's solves took; the multigrid hierarchy
+    /// is rebuilt when they grew past [`REBUILD_FACTOR`] times the count after the last build.
+    pub fn observe_iterations(&mut self, iterations: usize, free: &[bool], step: usize) -> Result<(), FractureError> {
+        if let Engine::Iterative { pre: Preconditioner::Multigrid(m), .. } = self
+            && m.policy.observe(iterations)
+        {
+            m.amg
+                .rebuild_from_stored(m.csr.matrix(), free)
+                .map_err(|source| FractureError::Solver { step, source })?;
+            m.policy.rebuilt();
+            m.rebuilds += 1;
+        }
+        Ok(())
+    }
+
+    /// Number of multigrid rebuilds so far (0 for other solvers).
+    #[allow(dead_code)]
+    pub fn rebuilds(&self) -> usize {
+        match self {
+            Engine::Iterative { pre: Preconditioner::Multigrid(m), .. } => m.rebuilds,
+            _ => 0,
+        }
+    }
+
+    /// Removes a broken beam and constrains newly floating nodes (`free` already updated),
+    /// refreshing what depends on them (only the touched preconditioner blocks).
+    pub fn break_beam(
+        &mut self,
+        lattice: &Lattice,
+        b: BeamId,
+        floating: &[NodeId],
+        free: &[bool],
+        step: usize,
+    ) -> Result<(), FractureError> {
+        let wrap = |source| FractureError::Solver { step, source };
+        let (lo, hi) = lattice.beam_ends(b);
         match self {
             Engine::Iterative { op, pre, .. } => {
                 op.remove_beam(b)?;
                 op.constrain_nodes(floating);
-                let (lo, hi) = lattice.beam_ends(b);
-                let wrap = |e| FractureError::Solver { step: 0, source: e };
                 match pre {
                     Preconditioner::Block(p) => {
                         p.update_blocks(op, &[lo, hi]).map_err(wrap)?;
@@ -117,6 +200,18 @@ impl Engine {
                         for n in [lo, hi].iter().chain(floating) {
                             let dofs: [usize; 6] = std::array::from_fn(|c| 6 * n + c);
                             p.update_entries(op, &dofs).map_err(wrap)?;
+                        }
+                    }
+                    Preconditioner::Multigrid(m) => {
+                        m.csr.remove_beam(b)?;
+                        let mut changed = Vec::with_capacity(2 + floating.len());
+                        changed.extend([lo, hi]);
+                        changed.extend_from_slice(floating);
+                        if m.amg.update_rows(m.csr.matrix(), free, &changed).is_err() {
+                            // a frozen hierarchy that no longer fits: build it afresh
+                            m.amg.rebuild_from_stored(m.csr.matrix(), free).map_err(wrap)?;
+                            m.policy.rebuilt();
+                            m.rebuilds += 1;
                         }
                     }
                 }

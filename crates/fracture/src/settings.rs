@@ -10,6 +10,10 @@ pub enum PreconditionerKind {
     Jacobi,
     /// Inverse 6×6 node blocks (default).
     BlockJacobi,
+    /// Smoothed-aggregation multigrid: 3×3×3 node aggregates, rigid-body modes as near-null
+    /// space, Galerkin coarse operators updated per break, rebuilt when the iteration count
+    /// doubles.
+    Amg,
 }
 
 /// Solver of the unit-load equilibrium at each break.

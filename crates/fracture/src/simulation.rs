@@ -11,7 +11,7 @@
 //! next beam) and Eq. 25 for the roughness.
 
 use beam_fem::{
-    BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, reaction_force,
+    BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, load_vector, reaction_force,
     total_displacement,
 };
 use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
@@ -124,7 +124,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let mut candidate: Option<(usize, f64, f64)> = None;
         let ending = loop {
             let step = events.len() + 1;
-            engine.load_vector(&bc, &free, &mut b, &mut scratch);
+            load_vector(engine.stiffness(), &bc, &free, &mut b, &mut scratch);
             let mut tol = self.settings.solver.initial_tolerance();
             let mut iterations = 0;
             let (beam, stats) = loop {
@@ -190,11 +190,12 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
             };
             let split = outcome == BreakOutcome::Split;
             if !split {
-                engine.break_beam(&lat, beam, newly_floating)?;
                 BoundaryConditions::constrain_nodes(newly_floating, &mut free);
+                engine.break_beam(&lat, beam, newly_floating, &free, step)?;
                 for &n in newly_floating {
                     x[6 * n..6 * n + 6].fill(0.0);
                 }
+                engine.observe_iterations(iterations, &free, step)?;
             }
             let progress = Progress {
                 broken: step,

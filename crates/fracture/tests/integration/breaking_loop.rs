@@ -55,6 +55,16 @@ fn iterative_equals_direct_break_for_break() {
 }
 
 #[test]
+fn multigrid_equals_direct_break_for_break() {
+    for (l, d, seed) in [(6, 2.0, 1), (7, -4.0, 2), (6, 4.0, 3)] {
+        let t = thresholds(l, d, seed);
+        let direct = run(&t, SolverSettings::Direct);
+        let amg = run(&t, cg(PreconditionerKind::Amg));
+        assert_same_sequence(&direct, &amg, 1e-6, &format!("AMG L={l} D={d} seed={seed}"));
+    }
+}
+
+#[test]
 fn jacobi_gives_the_same_sequence() {
     let t = thresholds(5, 2.0, 5);
     let a = run(&t, cg(PreconditionerKind::Jacobi));
