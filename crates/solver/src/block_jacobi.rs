@@ -241,7 +241,11 @@ impl AsMut<[f64]> for Buffer {
 }
 
 fn vec_or_stack(b: usize) -> Buffer {
-    if b <= 16 { Buffer::Stack([0.0; 16]) } else { Buffer::Heap(vec![0.0; b]) }
+    if b <= 16 {
+        Buffer::Stack([0.0; 16])
+    } else {
+        Buffer::Heap(vec![0.0; b])
+    }
 }
 
 /// `z = A⁻¹ r` for one block holding the explicit inverse.

@@ -43,7 +43,10 @@ pub fn box_aggregates(dims: [usize; 3], size: [usize; 3]) -> Vec<u32> {
 
 /// Checks a caller's aggregate map (one id per block, `< nblocks` or [`NOT_AGGREGATED`]) and
 /// renumbers the ids that occur to `0 .. count` in increasing id order.
-pub(crate) fn compact(aggregates: &[u32], nblocks: usize) -> Result<(Vec<u32>, usize), SolverError> {
+pub(crate) fn compact(
+    aggregates: &[u32],
+    nblocks: usize,
+) -> Result<(Vec<u32>, usize), SolverError> {
     if aggregates.len() != nblocks {
         return Err(SolverError::DimensionMismatch {
             expected: nblocks,
@@ -215,6 +218,75 @@ pub(crate) fn greedy(a: &CsrMatrix<f64>, blocks: &Blocks, theta: f64) -> (Vec<u3
     (agg, count as usize)
 }
 
+/// Splits every aggregate into its connected components in the graph of non-zero block
+/// couplings (e.g. across a crack, the two sides of an aggregate are not coupled), then
+/// merges components made of a single block into the neighbouring multi-block component
+/// they are most strongly coupled to, if any. Components are numbered in the order of
+/// their first block. Returns the new map and count.
+pub(crate) fn split_disconnected(
+    a: &CsrMatrix<f64>,
+    blocks: &Blocks,
+    aggregates: &[u32],
+) -> (Vec<u32>, usize) {
+    let nb = blocks.len();
+    let graph = StrengthGraph::new(a, blocks, 0.0);
+    let mut comp = vec![NOT_AGGREGATED; nb];
+    let mut size: Vec<usize> = Vec::new();
+    let mut stack = Vec::new();
+    for k in 0..nb {
+        if aggregates[k] == NOT_AGGREGATED || comp[k] != NOT_AGGREGATED {
+            continue;
+        }
+        let id = size.len() as u32;
+        comp[k] = id;
+        let mut count = 1;
+        stack.push(k);
+        while let Some(i) = stack.pop() {
+            for (j, _) in graph.neighbours(i) {
+                if comp[j] == NOT_AGGREGATED && aggregates[j] == aggregates[k] {
+                    comp[j] = id;
+                    count += 1;
+                    stack.push(j);
+                }
+            }
+        }
+        size.push(count);
+    }
+    // Single blocks join their strongest multi-block neighbour (decided on the split map).
+    let mut merged = comp.clone();
+    for k in 0..nb {
+        let c = comp[k];
+        if c == NOT_AGGREGATED || size[c as usize] > 1 {
+            continue;
+        }
+        let mut best: Option<(f64, u32)> = None;
+        for (j, w) in graph.neighbours(k) {
+            let cj = comp[j];
+            if cj != NOT_AGGREGATED && size[cj as usize] > 1 && best.is_none_or(|(bw, _)| w > bw) {
+                best = Some((w, cj));
+            }
+        }
+        if let Some((_, cj)) = best {
+            merged[k] = cj;
+        }
+    }
+    // Renumber in order of first block.
+    let mut new_id = vec![NOT_AGGREGATED; size.len()];
+    let mut count = 0u32;
+    for m in merged.iter_mut() {
+        if *m == NOT_AGGREGATED {
+            continue;
+        }
+        let c = *m as usize;
+        if new_id[c] == NOT_AGGREGATED {
+            new_id[c] = count;
+            count += 1;
+        }
+        *m = new_id[c];
+    }
+    (merged, count as usize)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -236,7 +308,32 @@ mod tests {
         assert_eq!(map, vec![2, NOT_AGGREGATED, 1, 2, 1, 0]);
         assert!(matches!(
             compact(&[0, 7], 2),
-            Err(SolverError::AggregateOutOfRange { block: 1, aggregate: 7, limit: 2 })
+            Err(SolverError::AggregateOutOfRange {
+                block: 1,
+                aggregate: 7,
+                limit: 2
+            })
         ));
+    }
+
+    #[test]
+    fn disconnected_aggregates_are_split_and_single_blocks_merged() {
+        use nalgebra_sparse::CooMatrix;
+        // Chain 0-1-2  3-4 (no coupling 2-3), plus block 5 coupled only to 4.
+        let mut coo = CooMatrix::new(6, 6);
+        for i in 0..6 {
+            coo.push(i, i, 2.0);
+        }
+        for (i, j) in [(0, 1), (1, 2), (3, 4), (4, 5)] {
+            coo.push(i, j, -1.0);
+            coo.push(j, i, -1.0);
+        }
+        coo.push(2, 3, 0.0); // stored zero: not a coupling
+        coo.push(3, 2, 0.0);
+        let a = CsrMatrix::from(&coo);
+        let blocks = Blocks::uniform(6, 1);
+        let (map, count) = split_disconnected(&a, &blocks, &[0, 0, 0, 0, 0, 1]);
+        assert_eq!(count, 2);
+        assert_eq!(map, vec![0, 0, 0, 1, 1, 1]);
     }
 }

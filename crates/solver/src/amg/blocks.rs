@@ -342,7 +342,17 @@ mod tests {
         let inv = BlockInverse::new(&a, &blocks, Some(&free)).expect("SPD");
         let m = inv.block(0);
         // Inverse of [[4, 1], [1, 3]] = [[3, -1], [-1, 4]] / 11.
-        let expected = [3.0 / 11.0, -1.0 / 11.0, 0.0, -1.0 / 11.0, 4.0 / 11.0, 0.0, 0.0, 0.0, 0.0];
+        let expected = [
+            3.0 / 11.0,
+            -1.0 / 11.0,
+            0.0,
+            -1.0 / 11.0,
+            4.0 / 11.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ];
         for (x, y) in m.iter().zip(&expected) {
             assert!((x - y).abs() < 1e-15, "{m:?}");
         }

@@ -91,38 +91,58 @@ impl Chebyshev {
 
 /// One fused smoother step over all blocks: `d ← c_d d + c_w D⁻¹ r`, then `x ← d`
 /// (`overwrite`) or `x ← x + d`.
-fn step(level: &Level, r: &[f64], d: &mut [f64], x: &mut [f64], c_d: f64, c_w: f64, overwrite: bool) {
+fn step(
+    level: &Level,
+    r: &[f64],
+    d: &mut [f64],
+    x: &mut [f64],
+    c_d: f64,
+    c_w: f64,
+    overwrite: bool,
+) {
     let blocks: &Blocks = &level.blocks;
     let dinv = &level.dinv;
-    for_block_groups(blocks.ptr(), (x, d, r), &|range: Range<usize>, (x, d, r)| {
-        let first = blocks.ptr()[range.start];
-        let mut w = [0.0f64; 64];
-        for k in range {
-            let dofs = blocks.range(k);
-            let local = dofs.start - first..dofs.end - first;
-            let s = local.len();
-            if s > w.len() {
-                // Unusually large block: no scratch on the stack, go entry by entry.
-                let m = dinv.block(k);
-                for a in 0..s {
-                    let mut acc = 0.0;
-                    for b in 0..s {
-                        acc += m[a * s + b] * r[local.start + b];
+    for_block_groups(
+        blocks.ptr(),
+        (x, d, r),
+        &|range: Range<usize>, (x, d, r)| {
+            let first = blocks.ptr()[range.start];
+            let mut w = [0.0f64; 64];
+            for k in range {
+                let dofs = blocks.range(k);
+                let local = dofs.start - first..dofs.end - first;
+                let s = local.len();
+                if s > w.len() {
+                    // Unusually large block: no scratch on the stack, go entry by entry.
+                    let m = dinv.block(k);
+                    for a in 0..s {
+                        let mut acc = 0.0;
+                        for b in 0..s {
+                            acc += m[a * s + b] * r[local.start + b];
+                        }
+                        let i = local.start + a;
+                        d[i] = if c_d == 0.0 {
+                            c_w * acc
+                        } else {
+                            c_d * d[i] + c_w * acc
+                        };
+                        x[i] = if overwrite { d[i] } else { x[i] + d[i] };
                     }
+                    continue;
+                }
+                block_mul(dinv.block(k), &r[local.clone()], &mut w[..s]);
+                for (a, &wa) in w[..s].iter().enumerate() {
                     let i = local.start + a;
-                    d[i] = if c_d == 0.0 { c_w * acc } else { c_d * d[i] + c_w * acc };
+                    d[i] = if c_d == 0.0 {
+                        c_w * wa
+                    } else {
+                        c_d * d[i] + c_w * wa
+                    };
                     x[i] = if overwrite { d[i] } else { x[i] + d[i] };
                 }
-                continue;
             }
-            block_mul(dinv.block(k), &r[local.clone()], &mut w[..s]);
-            for (a, &wa) in w[..s].iter().enumerate() {
-                let i = local.start + a;
-                d[i] = if c_d == 0.0 { c_w * wa } else { c_d * d[i] + c_w * wa };
-                x[i] = if overwrite { d[i] } else { x[i] + d[i] };
-            }
-        }
-    });
+        },
+    );
 }
 
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.

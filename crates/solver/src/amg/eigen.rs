@@ -77,7 +77,14 @@ pub(crate) fn lambda_max(
     // Lanczos tridiagonal from the CG coefficients.
     let m = alphas.len();
     let diag: Vec<f64> = (0..m)
-        .map(|j| 1.0 / alphas[j] + if j > 0 { betas[j - 1] / alphas[j - 1] } else { 0.0 })
+        .map(|j| {
+            1.0 / alphas[j]
+                + if j > 0 {
+                    betas[j - 1] / alphas[j - 1]
+                } else {
+                    0.0
+                }
+        })
         .collect();
     let off: Vec<f64> = (0..m.saturating_sub(1))
         .map(|j| betas[j].max(0.0).sqrt() / alphas[j])

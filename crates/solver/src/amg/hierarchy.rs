@@ -3,7 +3,7 @@
 
 use nalgebra_sparse::CsrMatrix;
 
-use super::aggregation::{compact, greedy};
+use super::aggregation::{compact, greedy, split_disconnected};
 use super::blocks::{BlockInverse, Blocks};
 use super::coarse::DenseCholesky;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
@@ -50,6 +50,8 @@ pub(crate) struct Hierarchy {
     pub(crate) levels: Vec<Level>,
     pub(crate) coarsest: Coarsest,
     pub(crate) free: Vec<bool>,
+    /// DOFs per fine block.
+    pub(crate) block: usize,
 }
 
 /// Reusable buffers of [`Hierarchy::update`].
@@ -103,7 +105,12 @@ impl Hierarchy {
                 break;
             }
             let (agg, count) = if depth == 0 {
-                compact(aggregates, cur_blocks.len())?
+                let (agg, count) = compact(aggregates, cur_blocks.len())?;
+                if settings.split_disconnected {
+                    split_disconnected(&cur_a, &cur_blocks, &agg)
+                } else {
+                    (agg, count)
+                }
             } else {
                 greedy(&cur_a, &cur_blocks, settings.strength_threshold)
             };
@@ -170,6 +177,7 @@ impl Hierarchy {
                 chol,
             },
             free: free.to_vec(),
+            block,
         })
     }
 
@@ -196,7 +204,11 @@ impl Hierarchy {
     }
 
     /// Recomputes every operator from the new fine matrix with the prolongators kept.
-    pub(crate) fn recompute(&mut self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
+    pub(crate) fn recompute(
+        &mut self,
+        a: &CsrMatrix<f64>,
+        free: &[bool],
+    ) -> Result<(), SolverError> {
         self.free.copy_from_slice(free);
         *self.operator_mut(0) = masked_copy(a, free);
         self.recompute_below(0)
@@ -236,14 +248,7 @@ impl Hierarchy {
         changed: &[usize],
         scratch: &mut UpdateScratch,
     ) -> Result<(), SolverError> {
-        let block = {
-            let b0 = if self.levels.is_empty() {
-                &self.coarsest.blocks
-            } else {
-                &self.levels[0].blocks
-            };
-            b0.range(0).len()
-        };
+        let block = self.block;
         let nblocks = self.free.len() / block;
         // The changed fine blocks: listed ones and those with a changed mask entry.
         scratch.changed.clear();
@@ -381,7 +386,10 @@ fn update_fine_values(
                 {
                     return Err(pattern_error(i));
                 }
-                if a_vals[a_off[i]..a_off[i + 1]].iter().any(|v| !v.is_finite()) {
+                if a_vals[a_off[i]..a_off[i + 1]]
+                    .iter()
+                    .any(|v| !v.is_finite())
+                {
                     return Err(SolverError::NonFinite { iterations: 0 });
                 }
             }

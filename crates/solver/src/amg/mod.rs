@@ -1,128 +1,14 @@
-//! Smoothed-aggregation algebraic multigrid (SA-AMG) preconditioning.
+//! Smoothed-aggregation algebraic multigrid (SA-AMG) preconditioning: [`Amg`] (whose
+//! documentation describes the method, the cost of a V-cycle, the update and rebuild policy
+//! and the reference), the helpers [`box_aggregates`] and [`rigid_body_modes_3d`], and
+//! [`RebuildPolicy`].
 //!
-//! [`Amg`] is a [`Preconditioner`] whose application is one multigrid V-cycle for the
-//! masked operator `P A P + (I − P)` (identity rows and columns on constrained DOFs, exactly
-//! as [`Masked`](crate::Masked)), built from a [`CsrMatrix`] of the unconstrained stiffness,
-//! a first-level aggregation of the blocks (nodes) and a near-null space (for beam
-//! lattices: the six rigid-body modes, [`rigid_body_modes_3d`]).
-//!
-//! # When to use it
-//!
-//! Block-Jacobi ([`BlockJacobi`](crate::BlockJacobi)) costs next to nothing per iteration
-//! but the CG iteration count grows like the lattice size `L` (100–200 and more at
-//! `L = 8`): it only sees one node at a time. The AMG V-cycle costs about as much as five
-//! applications of the fine operator (see below) and needs 20–30 CG iterations whatever `L`
-//! and whatever the damage; it pays off from about `L = 8` and wins by a growing factor
-//! beyond. Use block-Jacobi for tiny lattices and as the reference; use AMG for production
-//! runs on `L ≥ 8`.
-//!
-//! # Construction
-//!
-//! - **Tentative prolongator**: per aggregate, a thin QR factorization (modified
-//!   Gram–Schmidt, re-orthogonalized) of the near-null vectors restricted to the
-//!   aggregate's free DOFs; `Q` is the aggregate's block of `P_tent`, the `R` factors form
-//!   the coarse near-null space. Columns that are dependent (or an aggregate with fewer
-//!   free DOFs than vectors) are dropped, so coarse blocks have `0 ..= k` DOFs.
-//! - **Smoothed prolongator** `P = (I − ω D⁻¹ A) P_tent`, `D` the block diagonal (exact
-//!   inverses of the diagonal blocks), `ω = 4 / (3 λ)`, `λ` a Lanczos estimate of
-//!   `λ_max(D⁻¹A)` (fixed pseudo-random start, [`AmgSettings::eigen_iterations`] steps).
-//! - **Galerkin coarse operators** `A_c = Pᵀ A P` (sparse, structural pattern: values that
-//!   happen to vanish stay stored, so later local changes never leave the pattern).
-//! - **Coarse levels** are aggregated automatically by the greedy algorithm of Vaněk,
-//!   Mandel & Brezina on the block graph of the coarse operator, until a level has at most
-//!   [`AmgSettings::max_coarse_dofs`] DOFs; it is solved by a dense Cholesky factorization.
-//!   The first level uses the caller's aggregates (e.g. `3 × 3 × 3` node boxes from
-//!   [`box_aggregates`]).
-//!
-//! # Cost of a V-cycle
-//!
-//! On every level but the coarsest: Chebyshev smoothing of degree `k`
-//! ([`AmgSettings::smoother_degree`], default 2) before and after the coarse correction,
-//! `k` operator applications each (the first step from the zero guess is free, the last
-//! pre-smoothing step delivers the residual to restrict), one application of `Pᵀ` and one
-//! of `P`, and `D⁻¹` (dense `6 × 6` block products) `2k` times. With `3 × 3 × 3`
-//! aggregates `P` has about 0.4 times as many entries as `A`, the first coarse operator
-//! about 0.15 times; one V-cycle with `k = 2` therefore costs about **5 fine-operator
-//! applications** (`2k + 0.9` on the fine level plus about 0.3 below);
-//! [`Amg::vcycle_cost`] reports the exact figure for a given hierarchy. A CG iteration
-//! adds one more operator application.
-//!
-//! # Updates after a break, and rebuilds
-//!
-//! [`Amg::update_rows`] takes the new matrix (same pattern) and the blocks whose rows
-//! changed (the two end nodes of a broken beam; newly constrained blocks are detected from
-//! the mask). The prolongators stay fixed; the fine copy, the Galerkin operators
-//! (`A_c += Pᵀ ΔA P`, level by level: exact up to rounding, ≤ 1e-12 relative from a fresh
-//! product with the same `P`), the affected block inverses and the coarsest factorization
-//! (`n_c³/3` flops, under a millisecond for the default 600 DOFs) are refreshed. Newly
-//! constrained DOFs are handled as a change that zeroes their rows and columns: the
-//! preconditioner stays symmetric positive definite on the free DOFs.
-//!
-//! A frozen `P` slowly loses quality as damage accumulates. The intended policy
-//! ([`RebuildPolicy`]): remember the CG iteration count of the first solve after a
-//! (re)build, update incrementally after every break, and call [`Amg::rebuild`] (or
-//! [`Amg::rebuild_from_stored`]) once the count exceeds twice that reference. Also
-//! rebuild after an error from [`Amg::update_rows`] (e.g. a coarse operator that became
-//! singular): the hierarchy must not be used until a rebuild succeeds.
-//!
-//! The Chebyshev bound `λ_max(D⁻¹A)` is estimated at (re)build time and kept by updates,
-//! with the safety factor [`AmgSettings::eigen_safety`]. On the fine level of a beam
-//! lattice it cannot grow: for any matrix assembled from two-node symmetric positive
-//! semi-definite elements, `λ_max(D⁻¹A) ≤ 2` with `D` the node blocks.
-//!
-//! # Determinism
-//!
-//! Every kernel splits work only between independent rows or blocks, sums in a fixed order
-//! and uses the deterministic reductions of [`vector`](crate::vector): the same inputs give
-//! bit-identical hierarchies and V-cycles whatever the rayon thread count.
-//!
-//! # Example
-//!
-//! A 1D Poisson problem with one DOF per block, the constant vector as near-null space
-//! and aggregates of three blocks, both ends constrained:
-//!
-//! ```
-//! use nalgebra_sparse::{CooMatrix, CsrMatrix};
-//! use solver::{Amg, AmgSettings, CgSettings, CgWorkspace, ConjugateGradient, Masked, box_aggregates};
-//!
-//! let n = 200;
-//! let mut coo = CooMatrix::new(n, n);
-//! for i in 0..n {
-//!     coo.push(i, i, if i == 0 || i == n - 1 { 1.0 } else { 2.0 });
-//!     if i + 1 < n {
-//!         coo.push(i, i + 1, -1.0);
-//!         coo.push(i + 1, i, -1.0);
-//!     }
-//! }
-//! let k = CsrMatrix::from(&coo); // singular: constant vector in its null space
-//! let mut free = vec![true; n];
-//! free[0] = false;
-//! free[n - 1] = false;
-//! let aggregates = box_aggregates([n, 1, 1], [3, 1, 1]);
-//! let near_null = vec![vec![1.0; n]];
-//! let settings = AmgSettings { max_coarse_dofs: 10, ..AmgSettings::default() };
-//! let amg = Amg::new(&k, &free, 1, &aggregates, &near_null, settings)?;
-//! assert!(amg.num_levels() >= 3);
-//!
-//! let op = Masked::new(&k, &free)?;
-//! let mut b = vec![1.0; n];
-//! b[0] = 0.0;
-//! b[n - 1] = 0.0;
-//! let mut x = vec![0.0; n];
-//! let mut ws = CgWorkspace::new(n);
-//! let report = ConjugateGradient::new(CgSettings::default()).solve(&op, &amg, &b, &mut x, &mut ws)?;
-//! assert!(report.iterations <= 15, "{} iterations", report.iterations);
-//! # Ok::<(), solver::SolverError>(())
-//! ```
-//!
-//! # Reference
-//!
-//! P. Vaněk, J. Mandel and M. Brezina, "Algebraic multigrid by smoothed aggregation for
-//! second and fourth order elliptic problems", *Computing* 56 (1996) 179–196: aggregation,
-//! tentative prolongator from the near-null space (here the rigid-body modes), prolongator
-//! smoothing and Galerkin coarse operators. Chebyshev smoothing as in M. Adams, M. Brezina,
-//! J. Hu and R. Tuminaro, "Parallel multigrid smoothing: polynomial versus Gauss–Seidel",
-//! *J. Comput. Phys.* 188 (2003) 593–610.
+//! One file per job: `settings` (tuning), `aggregation` (first-level map, boxes, greedy
+//! coarse aggregation, splitting at cracks), `tentative` (per-aggregate QR), `eigen`
+//! (Lanczos `λ_max(D⁻¹A)`), `blocks` (block inverses), `prolongator` (smoothing),
+//! `galerkin` (`Pᵀ A P` and its incremental update), `hierarchy` (setup and updates),
+//! `cycle` (Chebyshev smoother, V-cycle), `coarse` (dense Cholesky), `par` (deterministic
+//! parallel kernels), `policy` (rebuild rule), `nullspace` (rigid-body modes).
 
 mod aggregation;
 mod blocks;
@@ -168,11 +54,148 @@ pub struct AmgLevelInfo {
     pub lambda_max: Option<f64>,
 }
 
-/// Smoothed-aggregation algebraic multigrid preconditioner: one V-cycle per application.
-/// See the [module documentation](self) for the method, its cost and the update policy.
+/// Smoothed-aggregation algebraic multigrid (SA-AMG) preconditioner.
 ///
-/// The hierarchy keeps its own copy of the (masked) fine matrix, so the caller may keep
+/// [`Amg`] is a [`Preconditioner`] whose application is one multigrid V-cycle for the
+/// masked operator `P A P + (I − P)` (identity rows and columns on constrained DOFs, exactly
+/// as [`Masked`](crate::Masked)), built from a [`CsrMatrix`] of the unconstrained stiffness,
+/// a first-level aggregation of the blocks (nodes) and a near-null space (for beam
+/// lattices: the six rigid-body modes, [`rigid_body_modes_3d`]).
+///
+/// The hierarchy keeps its own copy of the (masked) fine matrix (memory: about that of the
+/// matrix again, plus 0.5 times for `P`, `Pᵀ` and the coarse levels), so the caller may keep
 /// modifying its matrix in place and hand it back to [`update_rows`](Self::update_rows).
+///
+/// # When to use it
+///
+/// Block-Jacobi ([`BlockJacobi`](crate::BlockJacobi)) costs next to nothing per iteration
+/// (about 1.2 fine-operator applications with the CG vector work) but only sees one node
+/// at a time: its CG iteration count grows like the lattice size `L` and with damage
+/// (measured, tension test to `1e-8`: 40–110 iterations at `L = 8`, 80–210 at `L = 16`,
+/// 120–320 at `L = 24`). One AMG-preconditioned iteration costs about 6.5 fine-operator
+/// applications, but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
+/// intact, randomly damaged or cracked. Use block-Jacobi for `L < 8`, as the reference and
+/// where setup time matters more than solve time; use AMG from `L ≈ 12` on, where it wins
+/// by a factor growing with `L` (2–3× in wall time at `L = 24`).
+///
+/// # Construction
+///
+/// - **Tentative prolongator**: per aggregate, a thin QR factorization (modified
+///   Gram–Schmidt, re-orthogonalized) of the near-null vectors restricted to the
+///   aggregate's free DOFs; `Q` is the aggregate's block of `P_tent`, the `R` factors form
+///   the coarse near-null space. Columns that are dependent (or an aggregate with fewer
+///   free DOFs than vectors) are dropped, so coarse blocks have `0 ..= k` DOFs.
+/// - **Smoothed prolongator** `P = (I − ω D⁻¹ A) P_tent`, `D` the block diagonal (exact
+///   inverses of the diagonal blocks), `ω = 4 / (3 λ)`, `λ` a Lanczos estimate of
+///   `λ_max(D⁻¹A)` (fixed pseudo-random start, [`AmgSettings::eigen_iterations`] steps).
+/// - **Galerkin coarse operators** `A_c = Pᵀ A P` (sparse, structural pattern: values that
+///   happen to vanish stay stored, so later local changes never leave the pattern).
+/// - **Coarse levels** are aggregated automatically by the greedy algorithm of Vaněk,
+///   Mandel & Brezina on the block graph of the coarse operator, until a level has at most
+///   [`AmgSettings::max_coarse_dofs`] DOFs; it is solved by a dense Cholesky factorization.
+///   The first level uses the caller's aggregates (e.g. `3 × 3 × 3` node boxes from
+///   [`box_aggregates`]), each split into its connected components in the graph of
+///   non-zero node couplings ([`AmgSettings::split_disconnected`]).
+///
+/// # Cost of a V-cycle
+///
+/// On every level but the coarsest: Chebyshev smoothing of degree `k`
+/// ([`AmgSettings::smoother_degree`], default 2) before and after the coarse correction,
+/// `k` operator applications each (the first step from the zero guess is free, the last
+/// pre-smoothing step delivers the residual to restrict), one application of `Pᵀ` and one
+/// of `P`, and `2k` applications of `D⁻¹` (dense block products, 6 entries per row). With
+/// `3 × 3 × 3` aggregates on a beam lattice `P` has about 0.2 times as many entries as `A`
+/// and the first coarse operator about 0.1 times, so one V-cycle with `k = 2` costs about
+/// **5.2–5.7 fine-operator applications** (`L = 8 … 32`); [`Amg::vcycle_cost`] reports the
+/// figure for a given hierarchy. A CG iteration adds one operator application. Degree 1
+/// (damped block-Jacobi) halves the cost but raises the iteration count by 40–70 %
+/// (over 30 for damaged lattices), degree 3 saves 25 % of the iterations for 45 % more
+/// cost: all three do about the same total work, degree 2 keeps the counts lowest for its
+/// cost.
+///
+/// # Updates after a break, and rebuilds
+///
+/// [`Amg::update_rows`] takes the new matrix (same pattern) and the blocks whose rows
+/// changed (the two end nodes of a broken beam; newly constrained blocks are detected from
+/// the mask). The prolongators stay fixed; the fine copy, the Galerkin operators
+/// (`A_c += Pᵀ ΔA P`, level by level: exact up to rounding, ≤ 1e-12 relative from a fresh
+/// product with the same `P`), the affected block inverses and the coarsest factorization
+/// (`n_c³/3` flops: a few milliseconds at most for the default 600 DOFs) are refreshed.
+/// Measured: 0.1–2 ms per broken beam for `L = 8 … 32`, against 0.01–3 s for the setup.
+/// Newly constrained DOFs are handled as a change that zeroes their rows and columns: the
+/// preconditioner stays symmetric positive definite on the free DOFs.
+///
+/// A frozen `P` slowly loses quality as damage accumulates: aggregates cut by a growing
+/// crack keep tying both of its faces together. The intended policy ([`RebuildPolicy`]):
+/// remember the CG iteration count of the first solve after a (re)build, update
+/// incrementally after every break, and call [`Amg::rebuild`] (or
+/// [`Amg::rebuild_from_stored`]) once the count exceeds twice that reference; a rebuild
+/// costs about as much as one solve. With a crack growing through the middle plane of a
+/// lattice this keeps warm-started solves at 30 iterations at most (`L = 8 … 32`; 3
+/// rebuilds for a crack across the whole `32 × 32` section); use a factor of 1.5 for more
+/// margin. Rebuilds split first-level aggregates cut by cracks
+/// ([`AmgSettings::split_disconnected`]). Also rebuild after an error from
+/// [`Amg::update_rows`] (e.g. a coarse operator that became singular): the hierarchy must
+/// not be used until a rebuild succeeds.
+///
+/// The Chebyshev bound `λ_max(D⁻¹A)` is estimated at (re)build time and kept by updates,
+/// with the safety factor [`AmgSettings::eigen_safety`]. On the fine level of a beam
+/// lattice it cannot grow: for any matrix assembled from two-node symmetric positive
+/// semi-definite elements, `λ_max(D⁻¹A) ≤ 2` with `D` the node blocks.
+///
+/// # Determinism
+///
+/// Every kernel splits work only between independent rows or blocks, sums in a fixed order
+/// and uses the deterministic reductions of [`vector`](crate::vector): the same inputs give
+/// bit-identical hierarchies and V-cycles whatever the rayon thread count.
+///
+/// # Example
+///
+/// A 1D Poisson problem with one DOF per block, the constant vector as near-null space
+/// and aggregates of three blocks, both ends constrained:
+///
+/// ```
+/// use nalgebra_sparse::{CooMatrix, CsrMatrix};
+/// use solver::{Amg, AmgSettings, CgSettings, CgWorkspace, ConjugateGradient, Masked, box_aggregates};
+///
+/// let n = 200;
+/// let mut coo = CooMatrix::new(n, n);
+/// for i in 0..n {
+///     coo.push(i, i, if i == 0 || i == n - 1 { 1.0 } else { 2.0 });
+///     if i + 1 < n {
+///         coo.push(i, i + 1, -1.0);
+///         coo.push(i + 1, i, -1.0);
+///     }
+/// }
+/// let k = CsrMatrix::from(&coo); // singular: constant vector in its null space
+/// let mut free = vec![true; n];
+/// free[0] = false;
+/// free[n - 1] = false;
+/// let aggregates = box_aggregates([n, 1, 1], [3, 1, 1]);
+/// let near_null = vec![vec![1.0; n]];
+/// let settings = AmgSettings { max_coarse_dofs: 10, ..AmgSettings::default() };
+/// let amg = Amg::new(&k, &free, 1, &aggregates, &near_null, settings)?;
+/// assert!(amg.num_levels() >= 3);
+///
+/// let op = Masked::new(&k, &free)?;
+/// let mut b = vec![1.0; n];
+/// b[0] = 0.0;
+/// b[n - 1] = 0.0;
+/// let mut x = vec![0.0; n];
+/// let mut ws = CgWorkspace::new(n);
+/// let report = ConjugateGradient::new(CgSettings::default()).solve(&op, &amg, &b, &mut x, &mut ws)?;
+/// assert!(report.iterations <= 20, "{} iterations", report.iterations);
+/// # Ok::<(), solver::SolverError>(())
+/// ```
+///
+/// # Reference
+///
+/// P. Vaněk, J. Mandel and M. Brezina, "Algebraic multigrid by smoothed aggregation for
+/// second and fourth order elliptic problems", *Computing* 56 (1996) 179–196: aggregation,
+/// tentative prolongator from the near-null space (here the rigid-body modes), prolongator
+/// smoothing and Galerkin coarse operators. Chebyshev smoothing as in M. Adams, M. Brezina,
+/// J. Hu and R. Tuminaro, "Parallel multigrid smoothing: polynomial versus Gauss–Seidel",
+/// *J. Comput. Phys.* 188 (2003) 593–610.
 pub struct Amg {
     settings: AmgSettings,
     block: usize,
@@ -279,8 +302,7 @@ impl Amg {
     ) -> Result<(), SolverError> {
         let (nn, k) = check_inputs(a, free, self.block, near_null)?;
         aggregation::compact(aggregates, a.nrows() / self.block)?;
-        let hierarchy =
-            Hierarchy::build(a, free, self.block, aggregates, &nn, k, &self.settings)?;
+        let hierarchy = Hierarchy::build(a, free, self.block, aggregates, &nn, k, &self.settings)?;
         self.install(hierarchy);
         self.aggregates = aggregates.to_vec();
         self.near_null = nn;

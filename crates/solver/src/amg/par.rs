@@ -163,12 +163,7 @@ pub(crate) fn residual(a: &CsrMatrix<f64>, b: &[f64], x: &[f64], r: &mut [f64]) 
 /// Computes the rows of a sparse matrix in parallel (`row(i, cols, vals)` appends row `i`'s
 /// entries), concatenated in row order into a CSR matrix with `ncols` columns. Every row is
 /// computed independently, so the result does not depend on the thread count.
-pub(crate) fn build_rows<S, I, F>(
-    nrows: usize,
-    ncols: usize,
-    init: I,
-    row: F,
-) -> CsrMatrix<f64>
+pub(crate) fn build_rows<S, I, F>(nrows: usize, ncols: usize, init: I, row: F) -> CsrMatrix<f64>
 where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, usize, &mut Vec<usize>, &mut Vec<f64>) + Sync + Send,

@@ -39,6 +39,12 @@ pub struct AmgSettings {
     /// tentative prolongator when it is dependent on the previous ones to this relative
     /// tolerance (default `1e-8`).
     pub drop_tolerance: f64,
+    /// Split every first-level aggregate into its connected components in the graph of
+    /// non-zero block couplings before building the tentative prolongator (default
+    /// `true`): the two sides of a crack through an aggregate then get independent coarse
+    /// DOFs. Components of a single block join their most strongly coupled neighbouring
+    /// component.
+    pub split_disconnected: bool,
     /// Coarsening also stops when a coarse level would keep more than this fraction of the
     /// DOFs of the level above (default 0.8).
     pub max_coarsening_ratio: f64,
@@ -56,6 +62,7 @@ impl Default for AmgSettings {
             prolongator_damping: 4.0 / 3.0,
             strength_threshold: 0.0,
             drop_tolerance: 1e-8,
+            split_disconnected: true,
             max_coarsening_ratio: 0.8,
         }
     }

@@ -132,7 +132,10 @@ fn single_level_hierarchy_is_an_exact_solve() {
     assert_eq!(amg.num_levels(), 1);
     let (b, x0) = lat.tension_rhs(&a, &free);
     let (_, iterations) = cg_solve(&a, &free, &amg, &b, &x0, 1e-10);
-    assert!(iterations <= 2, "{iterations} iterations with an exact preconditioner");
+    assert!(
+        iterations <= 2,
+        "{iterations} iterations with an exact preconditioner"
+    );
 }
 
 #[test]

@@ -51,7 +51,10 @@ fn amg_is_bit_identical_across_thread_counts() {
     assert!(one.1 > 3);
     assert_eq!(one.1, two.1);
     assert_eq!(one.3, two.3);
-    assert!(one.0 == two.0, "CG solutions differ between 1 and 2 threads");
+    assert!(
+        one.0 == two.0,
+        "CG solutions differ between 1 and 2 threads"
+    );
     assert!(one.2 == two.2, "CG solutions after update differ");
     assert!(one.4 == two.4, "level operators differ");
 }

@@ -201,3 +201,13 @@ fn singular_systems_are_reported() {
         SolverError::BlockNotPositiveDefinite { block: 100, .. }
     ));
 }
+
+#[test]
+fn empty_system_is_harmless() {
+    let a = CsrMatrix::<f64>::zeros(0, 0);
+    let mut amg = Amg::new(&a, &[], B, &[], &[vec![]], AmgSettings::default()).expect("empty");
+    let mut z: [f64; 0] = [];
+    amg.apply(&[], &mut z);
+    amg.update_rows(&a, &[], &[]).expect("empty update");
+    assert_eq!(amg.num_levels(), 1);
+}

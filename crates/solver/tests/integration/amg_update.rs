@@ -52,7 +52,10 @@ fn incremental_update_equals_recomputation_with_the_same_prolongators() {
         amg.update_rows(&a, &free, &[lo, hi]).expect("update");
     }
     let changed = matrix_rel_diff(amg.level_operator(1).expect("coarse"), &coarse_before);
-    assert!(changed > 1e-6, "the update did not change the coarse operator");
+    assert!(
+        changed > 1e-6,
+        "the update did not change the coarse operator"
+    );
     // Reference: the original hierarchy, operators recomputed from scratch.
     let mut reference = lat_amg_for(&lat, &a0, &free0);
     reference.recompute_operators(&a, &free).expect("recompute");
@@ -99,7 +102,10 @@ fn floating_node_is_constrained_by_an_update() {
         let (lo, hi, _) = lat.beams[b];
         amg.update_rows(&a, &free, &[lo, hi]).expect("update");
     }
-    assert!(free[B * n..B * n + B].iter().all(|f| !f), "node is floating");
+    assert!(
+        free[B * n..B * n + B].iter().all(|f| !f),
+        "node is floating"
+    );
     // A floating pair: break the beams around two neighbouring nodes, and tell the update
     // nothing about the pair itself (its mask change is detected).
     let (p, q) = (node(l, 2, 6, 3), node(l, 3, 6, 3));
@@ -175,13 +181,20 @@ fn many_updates_then_rebuild() {
     let (mut z1, mut z2) = (vec![0.0; a.nrows()], vec![0.0; a.nrows()]);
     amg.apply(&r, &mut z1);
     fresh.apply(&r, &mut z2);
-    assert_eq!(bits(&z1), bits(&z2), "rebuild_from_stored differs from a fresh build");
+    assert_eq!(
+        bits(&z1),
+        bits(&z2),
+        "rebuild_from_stored differs from a fresh build"
+    );
     let (x_new, it_rebuilt) = cg_solve(&a, &free, &amg, &b, &x0, 1e-8);
     println!(
         "crack through 90 %: {it_start} iterations intact, {it_updated} with updated \
          hierarchy, {it_rebuilt} after rebuild"
     );
-    assert!(it_updated <= 40, "{it_updated} iterations with the updated hierarchy");
+    assert!(
+        it_updated <= 40,
+        "{it_updated} iterations with the updated hierarchy"
+    );
     assert!(it_rebuilt <= 30, "{it_rebuilt} iterations after rebuild");
     assert!(rel_diff(&x_upd, &x_new) <= 1e-6);
     // A rebuild with explicit aggregates and modes works too.
