@@ -38,7 +38,10 @@ pub struct RunSettings {
 
 impl Default for RunSettings {
     fn default() -> Self {
-        Self { params: BeamParams::default(), solver: SolverSettings::default() }
+        Self {
+            params: BeamParams::default(),
+            solver: SolverSettings::default(),
+        }
     }
 }
 
@@ -69,10 +72,12 @@ pub struct RunResult {
 impl RunResult {
     /// The break with the largest force (the first one on ties).
     pub fn peak(&self) -> Option<&BreakEvent> {
-        self.events.iter().fold(None, |best: Option<&BreakEvent>, e| match best {
-            Some(b) if b.force >= e.force => Some(b),
-            _ => Some(e),
-        })
+        self.events
+            .iter()
+            .fold(None, |best: Option<&BreakEvent>, e| match best {
+                Some(b) if b.force >= e.force => Some(b),
+                _ => Some(e),
+            })
     }
 }
 
@@ -100,7 +105,12 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
     ) -> Result<Self, FractureError> {
         settings.params.validate()?;
         settings.solver.validate()?;
-        Ok(Self { lattice: *thresholds.lattice(), thresholds, settings, criterion })
+        Ok(Self {
+            lattice: *thresholds.lattice(),
+            thresholds,
+            settings,
+            criterion,
+        })
     }
 
     /// Breaks beams until the cube splits (or the observer stops the run).
@@ -112,9 +122,19 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
         let mut free = bc.free_dofs(conn.floating());
-        let mut engine = Engine::new(&lat, &self.settings.params, &intact, &free, &self.settings.solver)?;
-        let (mut b, mut scratch, mut x, mut u) =
-            (vec![0.0; dofs], vec![0.0; dofs], vec![0.0; dofs], vec![0.0; dofs]);
+        let mut engine = Engine::new(
+            &lat,
+            &self.settings.params,
+            &intact,
+            &free,
+            &self.settings.solver,
+        )?;
+        let (mut b, mut scratch, mut x, mut u) = (
+            vec![0.0; dofs],
+            vec![0.0; dofs],
+            vec![0.0; dofs],
+            vec![0.0; dofs],
+        );
         for (xi, (&s, &f)) in x.iter_mut().zip(bc.intact_solution().iter().zip(&free)) {
             *xi = if f { s } else { 0.0 };
         }
@@ -141,7 +161,9 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
                         FractureError::NoLoadedBeam(step)
                     });
                 };
-                let Some(refine) = self.settings.solver.refinement() else { break (beam, stats) };
+                let Some(refine) = self.settings.solver.refinement() else {
+                    break (beam, stats);
+                };
                 // Decision check: is the weakest beam and its λ_c stable when the solve is
                 // made `REFINE_FACTOR` times tighter?
                 match candidate {
@@ -158,7 +180,10 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
                 tol = (tol / REFINE_FACTOR).max(MIN_TOLERANCE);
             };
             candidate = None;
-            let stats = SolveStats { iterations: stats.iterations.map(|_| iterations), ..stats };
+            let stats = SolveStats {
+                iterations: stats.iterations.map(|_| iterations),
+                ..stats
+            };
             let unit_force = reaction_force(engine.stiffness(), &bc, &u);
             if !unit_force.is_finite() {
                 return Err(FractureError::NonFinite(step));
@@ -222,7 +247,13 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         } else {
             (None, None)
         };
-        Ok(RunResult { events, ending, heights, roughness, lower_part: lower })
+        Ok(RunResult {
+            events,
+            ending,
+            heights,
+            roughness,
+            lower_part: lower,
+        })
     }
 }
 
@@ -238,20 +269,27 @@ impl<C: FailureCriterion> Simulation<'_, C> {
         lambda_c: &mut [f64],
     ) {
         let lat = &self.lattice;
-        lambda_c.par_iter_mut().enumerate().with_min_len(4096).for_each(|(beam, lc)| {
-            *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
-                f64::INFINITY
-            } else {
-                let (lo, hi) = lat.beam_ends(beam);
-                if floating[lo] || floating[hi] {
+        lambda_c
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(beam, lc)| {
+                *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
                     f64::INFINITY
                 } else {
-                    let t = self.thresholds.get(beam).expect("intact beams have thresholds");
-                    let f = beam_end_forces(lat, k, u, beam);
-                    self.criterion.critical_load(&f, &t)
-                }
-            };
-        });
+                    let (lo, hi) = lat.beam_ends(beam);
+                    if floating[lo] || floating[hi] {
+                        f64::INFINITY
+                    } else {
+                        let t = self
+                            .thresholds
+                            .get(beam)
+                            .expect("intact beams have thresholds");
+                        let f = beam_end_forces(lat, k, u, beam);
+                        self.criterion.critical_load(&f, &t)
+                    }
+                };
+            });
     }
 }
 
@@ -276,7 +314,11 @@ fn runner_up_gap(lambda_c: &[f64], beam: usize) -> f64 {
 /// much less than the gap to the runner-up (or, for a tie, than the tie window).
 fn is_settled(previous: f64, current: f64, gap: f64, refine: f64) -> bool {
     let change = ((current - previous) / current).abs();
-    let margin = if gap <= TIE_TOLERANCE { TIE_TOLERANCE } else { gap };
+    let margin = if gap <= TIE_TOLERANCE {
+        TIE_TOLERANCE
+    } else {
+        gap
+    };
     change <= refine && change <= 0.01 * margin
 }
 
@@ -299,15 +341,9 @@ pub fn pick_weakest(lambda_c: &[f64]) -> Option<usize> {
     lambda_c.iter().position(|&l| l <= limit)
 }
 
-/// `h(x, y)`: the largest z of a lower-part node in each column (SPEC "Crack surface").
+/// `h(x, y)`: the largest z of a lower-part node in each column (SPEC "Crack surface"); the
+/// bottom plane belongs to the lower part, so every column has one.
 pub fn crack_surface(lattice: &Lattice, lower: &[bool]) -> Result<HeightMap, FractureError> {
     let l = lattice.size();
-    let mut values = Vec::with_capacity(l * l);
-    for x in 0..l {
-        for y in 0..l {
-            let h = (0..l).rev().find(|&z| lower[lattice.node(x, y, z)]).unwrap_or(0);
-            values.push(h as f64);
-        }
-    }
-    Ok(HeightMap::new(l, l, values)?)
+    Ok(HeightMap::from_occupancy(l, l, l, |x, y, z| lower[lattice.node(x, y, z)])?)
 }
