@@ -86,11 +86,18 @@ fn cutting_a_layer_splits() {
     let lat = Lattice::new(4).unwrap();
     let mut intact = IntactBeams::all(&lat);
     let mut conn = Connectivity::new(&lat);
-    let layer: Vec<_> = lat.plane(1).map(|n| lat.beam(n, Axis::Z).unwrap()).collect();
+    let layer: Vec<_> = lat
+        .plane(1)
+        .map(|n| lat.beam(n, Axis::Z).unwrap())
+        .collect();
     for (i, &b) in layer.iter().enumerate() {
         intact.remove(b).unwrap();
         let out = conn.after_break(&lat, &intact, b);
-        assert_eq!(out == BreakOutcome::Split, i + 1 == layer.len(), "break {i}: {out:?}");
+        assert_eq!(
+            out == BreakOutcome::Split,
+            i + 1 == layer.len(),
+            "break {i}: {out:?}"
+        );
     }
     let lower = lower_part(&lat, &intact);
     for n in 0..lat.node_count() {
@@ -109,13 +116,17 @@ fn brute_classes(lat: &Lattice, intact: &IntactBeams) -> (Vec<bool>, bool) {
         }
         a
     }
-    let mut join = |p: &mut Vec<usize>, a: usize, b: usize| {
+    let join = |p: &mut Vec<usize>, a: usize, b: usize| {
         let (ra, rb) = (find(p, a), find(p, b));
         p[ra] = rb;
     };
     let l = lat.size();
     for n in lat.plane(0).chain(lat.plane(l - 1)) {
-        let first = if lat.coords(n).2 == 0 { 0 } else { lat.node(0, 0, l - 1) };
+        let first = if lat.coords(n).2 == 0 {
+            0
+        } else {
+            lat.node(0, 0, l - 1)
+        };
         join(&mut parent, n, first);
     }
     for b in intact.iter() {
@@ -141,7 +152,10 @@ fn incremental_connectivity_matches_brute_force() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
-        let mut order: Vec<_> = lat.beams().filter(|&b| !lat.in_fixed_plane_beam(b)).collect();
+        let mut order: Vec<_> = lat
+            .beams()
+            .filter(|&b| !lat.in_fixed_plane_beam(b))
+            .collect();
         // Fisher-Yates
         for i in (1..order.len()).rev() {
             let j = rng.random_range(0..=i);
@@ -159,7 +173,11 @@ fn incremental_connectivity_matches_brute_force() {
                 assert_eq!(out, BreakOutcome::Split, "seed {seed}");
                 break;
             }
-            assert_eq!(conn.floating(), &floating[..], "seed {seed}, beam {b}: {out:?}");
+            assert_eq!(
+                conn.floating(),
+                &floating[..],
+                "seed {seed}, beam {b}: {out:?}"
+            );
         }
     }
 }
