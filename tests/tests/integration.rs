@@ -8,8 +8,14 @@ use lattice::Lattice;
 
 fn sample(l: usize, d: f64, seed: u64) -> RunResult {
     let t = ThresholdSet::generate(&Lattice::new(l).unwrap(), d, seed).unwrap();
-    let settings = RunSettings { solver: SolverSettings::default(), ..RunSettings::default() };
-    Simulation::new(&t, settings).unwrap().run(&mut Silent).unwrap()
+    let settings = RunSettings {
+        solver: SolverSettings::default(),
+        ..RunSettings::default()
+    };
+    Simulation::new(&t, settings)
+        .unwrap()
+        .run(&mut Silent)
+        .unwrap()
 }
 
 fn round(v: f64) -> String {

@@ -81,6 +81,15 @@ pub struct Config {
 }
 
 impl Config {
+    /// 1 and, when there are more, all threads.
+    pub fn thread_counts(&self) -> Vec<usize> {
+        if self.threads > 1 {
+            vec![1, self.threads]
+        } else {
+            vec![1]
+        }
+    }
+
     fn from_args(args: &BenchArgs) -> Result<Self> {
         let quick = args.quick;
         let pick = |quick_sizes: &[usize], default: &[usize]| -> Vec<usize> {
@@ -111,7 +120,11 @@ impl Config {
         }
         Ok(Self {
             quick,
-            timer: if quick { Timer::quick(reps) } else { Timer::thorough(reps) },
+            timer: if quick {
+                Timer::quick(reps)
+            } else {
+                Timer::thorough(reps)
+            },
             kernel_sizes: pick(&[8, 16], &[8, 16, 24, 32]),
             iteration_sizes: pick(&[8], &[8, 12, 16]),
             sample_sizes,
@@ -145,7 +158,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
             6 => samples::campaign_section(&config)?,
             _ => unreachable!("checked above"),
         };
-        eprintln!("[bench] section {s} done in {:.1} s", started.elapsed().as_secs_f64());
+        eprintln!(
+            "[bench] section {s} done in {:.1} s",
+            started.elapsed().as_secs_f64()
+        );
         println!("{text}");
         report.push_str(&text);
     }
@@ -154,7 +170,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         clock.elapsed().as_secs_f64(),
         machine::load_average()
     ));
-    let out = args.out.clone().unwrap_or_else(|| workspace_root().join("docs/benchmarks.md"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| workspace_root().join("docs/benchmarks.md"));
     write_report(&out, &report)?;
     eprintln!("[bench] report written to {}", out.display());
     Ok(())

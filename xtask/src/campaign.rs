@@ -13,7 +13,8 @@
 //!   writes `DIR/campaign.json`; a later run whose campaign hash differs (other base seed,
 //!   solver settings, beam constants, criterion) is refused, while growing `samples`, `sizes`
 //!   or `disorders` is accepted and the manifest updated.
-//! - A progress bar on stderr shows samples done/total, breaks per second and the ETA; when
+//! - A progress bar on stderr shows samples done/total, breaks per second and the ETA (the bar
+//!   advances by an estimated cost ∝ L⁷ per sample, so the ETA is not fooled by sizes); when
 //!   stderr is not a terminal (batch jobs) one line per finished sample is printed instead.
 //!   `--quiet` prints nothing but errors.
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
@@ -30,8 +31,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail, ensure};
 use fracture::{
-    AxialBending, BreakEvent, Control, Ending, FailureCriterion, Progress, RunSettings, SampleSummary,
-    Simulation, ThresholdSet,
+    AxialBending, BreakEvent, Control, Ending, FailureCriterion, Progress, RunSettings,
+    SampleSummary, Simulation, ThresholdSet,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use lattice::Lattice;
@@ -69,13 +70,23 @@ struct RunContext {
 
 /// What a worker reports back.
 enum Message {
-    Done { sample: SampleId, breaks: usize, wall: f64 },
-    Failed { sample: SampleId, error: anyhow::Error },
+    Done {
+        sample: SampleId,
+        breaks: usize,
+        wall: f64,
+    },
+    Failed {
+        sample: SampleId,
+        error: anyhow::Error,
+    },
 }
 
 pub fn run(args: CampaignArgs) -> Result<()> {
     let campaign = Campaign::load(&args.file)?;
-    let dir = args.out.clone().unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name));
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name));
     let shard = args.shard.unwrap_or(Shard::ALL);
     if args.threads == Some(0) {
         bail!("--threads must be at least 1");
@@ -109,13 +120,19 @@ pub fn run(args: CampaignArgs) -> Result<()> {
         eprintln!("removed {leftovers} temporary file(s) left by an interrupted run");
     }
     // Largest first (stable, so the order is still deterministic) to shorten the tail.
-    todo.sort_by(|a, b| b.l.cmp(&a.l));
+    todo.sort_by_key(|s| std::cmp::Reverse(s.l));
 
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .min(todo.len().max(1));
-    let ctx = RunContext { campaign, hash, dir: dir.clone(), git_commit: store::git_commit(), host: store::host_name() };
+    let ctx = RunContext {
+        campaign,
+        hash,
+        dir: dir.clone(),
+        git_commit: store::git_commit(),
+        host: store::host_name(),
+    };
     let label = format!(
         "campaign {} (shard {}/{}): {} samples, {} already done{}, {} to run on {} thread(s)",
         ctx.campaign.name,
@@ -123,7 +140,11 @@ pub fn run(args: CampaignArgs) -> Result<()> {
         shard.count,
         mine.len(),
         already,
-        if redone > 0 { format!(", {redone} invalid") } else { String::new() },
+        if redone > 0 {
+            format!(", {redone} invalid")
+        } else {
+            String::new()
+        },
         todo.len(),
         threads
     );
@@ -133,12 +154,24 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     let failures = execute(&ctx, &todo, threads, args.quiet)?;
     if !failures.is_empty() {
         for (s, e) in &failures {
-            eprintln!("error: D = {} L = {} sample {} (seed {}): {e:#}", s.d, s.l, s.index, s.seed);
+            eprintln!(
+                "error: D = {} L = {} sample {} (seed {}): {e:#}",
+                s.d, s.l, s.index, s.seed
+            );
         }
-        bail!("{} sample(s) failed; re-run the campaign to retry them", failures.len());
+        bail!(
+            "{} sample(s) failed; re-run the campaign to retry them",
+            failures.len()
+        );
     }
     if !args.quiet {
-        eprintln!("campaign {}: shard {}/{} complete, results in {}", ctx.campaign.name, shard.index, shard.count, dir.display());
+        eprintln!(
+            "campaign {}: shard {}/{} complete, results in {}",
+            ctx.campaign.name,
+            shard.index,
+            shard.count,
+            dir.display()
+        );
     }
     Ok(())
 }
@@ -159,7 +192,11 @@ fn check_manifest(campaign: &Campaign, file: &Path, dir: &Path) -> Result<()> {
                 &old.hash[..12],
                 file.display(),
                 &new.hash[..12],
-                if diffs.is_empty() { "format differs".to_string() } else { format!("stored vs now: {diffs}") }
+                if diffs.is_empty() {
+                    "format differs".to_string()
+                } else {
+                    format!("stored vs now: {diffs}")
+                }
             );
         }
         if old == new {
@@ -170,8 +207,19 @@ fn check_manifest(campaign: &Campaign, file: &Path, dir: &Path) -> Result<()> {
     store::write_atomic(&dir.join(store::MANIFEST_FILE), text.as_bytes())
 }
 
+/// Relative cost of a sample of size `l` for the progress bar's ETA (time per sample grows
+/// about as L⁷: L³ breaks, each a CG solve of L³ unknowns in O(L) iterations).
+fn cost(l: usize) -> u64 {
+    (l as u64).saturating_pow(7)
+}
+
 /// Runs the samples on `threads` workers; returns the failures.
-fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> Result<Vec<(SampleId, anyhow::Error)>> {
+fn execute(
+    ctx: &RunContext,
+    todo: &[SampleId],
+    threads: usize,
+    quiet: bool,
+) -> Result<Vec<(SampleId, anyhow::Error)>> {
     let next = AtomicUsize::new(0);
     let breaks = AtomicU64::new(0);
     let (tx, rx) = mpsc::channel::<Message>();
@@ -179,10 +227,10 @@ fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> 
     let bar = if quiet || !tty {
         ProgressBar::hidden()
     } else {
-        let bar = ProgressBar::new(todo.len() as u64);
+        let bar = ProgressBar::new(todo.iter().map(|s| cost(s.l)).sum());
         bar.set_style(
             ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} samples · {msg} · ETA {eta}",
+                "{spinner} [{elapsed_precise}] {wide_bar} {msg} · ETA {eta}",
             )
             .expect("valid template"),
         );
@@ -200,14 +248,21 @@ fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> 
                     Ok(p) => p,
                     Err(e) => {
                         if let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
-                            let _ = tx.send(Message::Failed { sample, error: e.into() });
+                            let _ = tx.send(Message::Failed {
+                                sample,
+                                error: e.into(),
+                            });
                         }
                         return;
                     }
                 };
                 while let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
                     let msg = match run_sample(ctx, &sample, &pool, breaks) {
-                        Ok(r) => Message::Done { sample, breaks: r.summary.broken, wall: r.provenance.wall_time_s },
+                        Ok(r) => Message::Done {
+                            sample,
+                            breaks: r.summary.broken,
+                            wall: r.provenance.wall_time_s,
+                        },
                         Err(error) => Message::Failed { sample, error },
                     };
                     if tx.send(msg).is_err() {
@@ -218,11 +273,16 @@ fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> 
         }
         drop(tx);
         let mut finished = 0usize;
+        bar.set_message(format!("0/{} samples", todo.len()));
         loop {
             match rx.recv_timeout(Duration::from_millis(250)) {
-                Ok(Message::Done { sample, breaks: b, wall }) => {
+                Ok(Message::Done {
+                    sample,
+                    breaks: b,
+                    wall,
+                }) => {
                     finished += 1;
-                    bar.inc(1);
+                    bar.inc(cost(sample.l));
                     if !quiet && !tty {
                         eprintln!(
                             "[{finished}/{}] D = {} L = {} sample {}: {b} breaks, {wall:.2} s",
@@ -235,17 +295,26 @@ fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> 
                 }
                 Ok(Message::Failed { sample, error }) => {
                     finished += 1;
-                    bar.inc(1);
+                    bar.inc(cost(sample.l));
                     if !quiet {
-                        bar.suspend(|| eprintln!("failed: D = {} L = {} sample {}: {error:#}", sample.d, sample.l, sample.index));
+                        bar.suspend(|| {
+                            eprintln!(
+                                "failed: D = {} L = {} sample {}: {error:#}",
+                                sample.d, sample.l, sample.index
+                            )
+                        });
                     }
                     failures.push((sample, error));
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             }
-            let rate = breaks.load(Ordering::Relaxed) as f64 / start.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("{rate:.0} breaks/s"));
+            let rate =
+                breaks.load(Ordering::Relaxed) as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!(
+                "{finished}/{} samples · {rate:.0} breaks/s",
+                todo.len()
+            ));
         }
         Ok(())
     })?;
@@ -254,10 +323,18 @@ fn execute(ctx: &RunContext, todo: &[SampleId], threads: usize, quiet: bool) -> 
 }
 
 /// Runs one sample on a one-thread pool and writes its record atomically.
-fn run_sample(ctx: &RunContext, s: &SampleId, pool: &rayon::ThreadPool, breaks: &AtomicU64) -> Result<SampleRecord> {
+fn run_sample(
+    ctx: &RunContext,
+    s: &SampleId,
+    pool: &rayon::ThreadPool,
+    breaks: &AtomicU64,
+) -> Result<SampleRecord> {
     let compat = &ctx.campaign.compat;
     let thresholds = ThresholdSet::generate(&Lattice::new(s.l)?, s.d, s.seed)?;
-    let settings = RunSettings { params: compat.params, solver: compat.solver };
+    let settings = RunSettings {
+        params: compat.params,
+        solver: compat.solver,
+    };
     let simulation = Simulation::new(&thresholds, settings)?;
     let mut iterations = 0u64;
     let mut observer = |_: &BreakEvent, p: &Progress| {
@@ -268,11 +345,24 @@ fn run_sample(ctx: &RunContext, s: &SampleId, pool: &rayon::ThreadPool, breaks: 
     let clock = Instant::now();
     let result = pool.install(|| simulation.run(&mut observer))?;
     let wall = clock.elapsed().as_secs_f64();
-    ensure!(result.ending == Ending::Split, "the run stopped before the cube split");
+    ensure!(
+        result.ending == Ending::Split,
+        "the run stopped before the cube split"
+    );
     let criterion = AxialBending.name();
-    ensure!(criterion == compat.criterion, "criterion {criterion} is not the campaign's {}", compat.criterion);
-    let summary = SampleSummary::new(&thresholds, &result, compat.params, compat.solver, criterion)
-        .context("a split run has a summary")?;
+    ensure!(
+        criterion == compat.criterion,
+        "criterion {criterion} is not the campaign's {}",
+        compat.criterion
+    );
+    let summary = SampleSummary::new(
+        &thresholds,
+        &result,
+        compat.params,
+        compat.solver,
+        criterion,
+    )
+    .context("a split run has a summary")?;
     let record = SampleRecord {
         format: SAMPLE_FORMAT.into(),
         campaign: ctx.campaign.name.clone(),
@@ -288,7 +378,9 @@ fn run_sample(ctx: &RunContext, s: &SampleId, pool: &rayon::ThreadPool, breaks: 
             threads: 1,
             solver_iterations: iterations,
             host: ctx.host.clone(),
-            finished_unix_s: SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs()),
+            finished_unix_s: SystemTime::now()
+                .duration_since(UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs()),
         },
         summary,
     };

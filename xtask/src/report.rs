@@ -27,7 +27,7 @@ mod plot;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use roughness::{FitKind, HeightMap, Roughness, RoughnessEnsemble, SizePoint, fit_power_law};
@@ -196,10 +196,19 @@ struct Loaded {
 }
 
 fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
-    let mut loaded = Loaded { manifests: BTreeMap::new(), records: BTreeMap::new(), sources: Vec::new(), duplicates: 0 };
+    let mut loaded = Loaded {
+        manifests: BTreeMap::new(),
+        records: BTreeMap::new(),
+        sources: Vec::new(),
+        duplicates: 0,
+    };
     for dir in dirs {
         let manifest = Manifest::read(dir)?.with_context(|| {
-            format!("{} has no {}: not a campaign results directory", dir.display(), store::MANIFEST_FILE)
+            format!(
+                "{} has no {}: not a campaign results directory",
+                dir.display(),
+                store::MANIFEST_FILE
+            )
         })?;
         let (mut files, mut invalid) = (0, 0);
         for path in store::result_files(dir)? {
@@ -211,7 +220,11 @@ fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
                 Ok(r) => {
                     invalid += 1;
                     if !quiet {
-                        eprintln!("skipping {}: not a result of this campaign (hash {})", path.display(), r.campaign_hash);
+                        eprintln!(
+                            "skipping {}: not a result of this campaign (hash {})",
+                            path.display(),
+                            r.campaign_hash
+                        );
                     }
                     continue;
                 }
@@ -224,7 +237,12 @@ fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
                 }
             };
             files += 1;
-            let key = (record.campaign_hash.clone(), record.d.to_bits(), record.l, record.index);
+            let key = (
+                record.campaign_hash.clone(),
+                record.d.to_bits(),
+                record.l,
+                record.index,
+            );
             match loaded.records.get(&key) {
                 Some(old) if old.summary == record.summary => loaded.duplicates += 1,
                 Some(_) => bail!(
@@ -255,7 +273,9 @@ fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
 
 fn reference(args: &ReportArgs) -> Result<Reference> {
     let text = match &args.reference {
-        Some(p) => std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+        Some(p) => {
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?
+        }
         None => REFERENCE.to_string(),
     };
     serde_json::from_str(&text).context("invalid reference file")
@@ -302,8 +322,9 @@ fn aggregate(loaded: &Loaded, reference: &Reference) -> Result<Report> {
             let mut ensemble = RoughnessEnsemble::new();
             let (mut breaks, mut wall) = (0.0, 0.0);
             for r in samples {
-                let map = HeightMap::from_nested(&r.summary.heights)
-                    .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))?;
+                let map = HeightMap::from_nested(&r.summary.heights).with_context(|| {
+                    format!("D = {d} L = {l} sample {}: bad height map", r.index)
+                })?;
                 let rough = Roughness::of(&map);
                 if (rough.w - r.summary.w).abs() > 1e-9 * r.summary.w.max(1.0) {
                     bail!(
@@ -340,13 +361,19 @@ fn aggregate(loaded: &Loaded, reference: &Reference) -> Result<Report> {
             });
             points.push(point);
         }
-        let in_window: Vec<SizePoint> = points.iter().filter(|p| window.contains(p.l as usize)).copied().collect();
+        let in_window: Vec<SizePoint> = points
+            .iter()
+            .filter(|p| window.contains(p.l as usize))
+            .copied()
+            .collect();
         let fit = fit_power_law(&in_window, ..);
         let (fit, fit_error) = match fit {
             Ok(f) => (Some(f), None),
             Err(e) => (None, Some(e.to_string())),
         };
-        let fitted: Vec<usize> = fit.as_ref().map_or(Vec::new(), |f| f.sizes.iter().map(|&l| l as usize).collect());
+        let fitted: Vec<usize> = fit.as_ref().map_or(Vec::new(), |f| {
+            f.sizes.iter().map(|&l| l as usize).collect()
+        });
         for row in &mut rows {
             row.in_fit = fitted.contains(&row.l);
         }
@@ -372,7 +399,11 @@ fn aggregate(loaded: &Loaded, reference: &Reference) -> Result<Report> {
             fit_min_l: window.min_l,
             fit_max_l: window.max_l,
             window: fitted,
-            paper: reference.disorders.iter().find(|p| p.disorder == d).cloned(),
+            paper: reference
+                .disorders
+                .iter()
+                .find(|p| p.disorder == d)
+                .cloned(),
             samples: records.len(),
             cpu_time_s: rows.iter().map(|r| r.cpu_time_s).sum(),
             sizes: rows,
@@ -400,7 +431,11 @@ fn pm(v: Option<f64>, e: Option<f64>, digits: usize) -> String {
 }
 
 fn list(sizes: &[usize]) -> String {
-    sizes.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", ")
+    sizes
+        .iter()
+        .map(|l| l.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Hours, minutes or seconds.
@@ -437,31 +472,52 @@ fn markdown(report: &Report) -> String {
             s.campaign,
             &s.hash[..12.min(s.hash.len())],
             s.files,
-            if s.invalid > 0 { format!(", {} invalid skipped", s.invalid) } else { String::new() }
+            if s.invalid > 0 {
+                format!(", {} invalid skipped", s.invalid)
+            } else {
+                String::new()
+            }
         );
     }
     if report.duplicates > 0 {
         let _ = writeln!(md, "- {} duplicate sample files merged", report.duplicates);
     }
     let _ = writeln!(md, "\n## Summary\n");
-    let _ = writeln!(md, "| D | ζ (ours) | sizes fitted | ζ (paper) | paper's sizes |");
+    let _ = writeln!(
+        md,
+        "| D | ζ (ours) | sizes fitted | ζ (paper) | paper's sizes |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|");
     for d in &report.disorders {
         let (pz, pw) = match &d.paper {
             Some(p) => (format!("{} ± {}", p.zeta, p.zeta_err), list(&p.window)),
             None => ("—".into(), "—".into()),
         };
-        let _ = writeln!(md, "| {} | {} | {} | {} | {} |", d.disorder, pm(d.zeta, d.zeta_err, 3), list(&d.window), pz, pw);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            d.disorder,
+            pm(d.zeta, d.zeta_err, 3),
+            list(&d.window),
+            pz,
+            pw
+        );
     }
     let _ = writeln!(md, "\nReference: {}.", report.reference);
     for d in &report.disorders {
         let _ = writeln!(md, "\n## D = {}\n", d.disorder);
         let _ = writeln!(md, "Fit window: {}.\n", d.fit_rule);
-        let _ = writeln!(md, "| L | samples | W | ± | W_x | W_y | breaks (mean) | wall/sample | fitted |");
+        let _ = writeln!(
+            md,
+            "| L | samples | W | ± | W_x | W_y | breaks (mean) | wall/sample | fitted |"
+        );
         let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|:---:|");
         for r in &d.sizes {
-            let samples =
-                if r.planned > 0 && r.planned != r.samples { format!("{} of {}", r.samples, r.planned) } else { r.samples.to_string() };
+            let samples = if r.planned > 0 && r.planned != r.samples {
+                format!("{} of {}", r.samples, r.planned)
+            } else {
+                r.samples.to_string()
+            };
             let _ = writeln!(
                 md,
                 "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {:.1} | {:.2} s | {} |",
@@ -502,7 +558,11 @@ fn markdown(report: &Report) -> String {
                 p.zeta,
                 p.zeta_err,
                 list(&p.window),
-                if p.note.is_empty() { String::new() } else { format!(" {}.", p.note.trim_end_matches('.')) }
+                if p.note.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}.", p.note.trim_end_matches('.'))
+                }
             );
         }
         let stem = plot_stem(d.disorder);
@@ -512,7 +572,9 @@ fn markdown(report: &Report) -> String {
 }
 
 fn csv(report: &Report) -> String {
-    let mut s = String::from("disorder,L,samples,planned,w,w_err,w_x,w_y,breaks_mean,wall_mean_s,cpu_time_s,in_fit\n");
+    let mut s = String::from(
+        "disorder,L,samples,planned,w,w_err,w_x,w_y,breaks_mean,wall_mean_s,cpu_time_s,in_fit\n",
+    );
     for d in &report.disorders {
         for r in &d.sizes {
             let _ = writeln!(
@@ -540,28 +602,52 @@ pub fn run(args: ReportArgs) -> Result<()> {
     let reference = reference(&args)?;
     let loaded = load(&args.dirs, args.quiet)?;
     if loaded.records.is_empty() {
-        bail!("no finished samples in {}", args.dirs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>().join(", "));
+        bail!(
+            "no finished samples in {}",
+            args.dirs
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let report = aggregate(&loaded, &reference)?;
-    let out = args.out.clone().unwrap_or_else(|| args.dirs[0].join("report"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.dirs[0].join("report"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     store::write_atomic(&out.join("report.md"), markdown(&report).as_bytes())?;
     store::write_atomic(&out.join("report.csv"), csv(&report).as_bytes())?;
-    store::write_atomic(&out.join("report.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    store::write_atomic(
+        &out.join("report.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
     for d in &report.disorders {
         plot::plot_disorder(d, &out.join(plot_stem(d.disorder)))?;
     }
     if !args.quiet {
         for d in &report.disorders {
-            let paper = d.paper.as_ref().map_or(String::new(), |p| format!(" (paper: {} ± {})", p.zeta, p.zeta_err));
+            let paper = d.paper.as_ref().map_or(String::new(), |p| {
+                format!(" (paper: {} ± {})", p.zeta, p.zeta_err)
+            });
             println!(
                 "D = {}: ζ = {} over L = {}{paper}",
                 d.disorder,
                 pm(d.zeta, d.zeta_err, 3),
-                if d.window.is_empty() { "—".into() } else { list(&d.window) }
+                if d.window.is_empty() {
+                    "—".into()
+                } else {
+                    list(&d.window)
+                }
             );
         }
-        println!("{} samples, CPU time {}; report in {}", report.samples, duration(report.cpu_time_s), out.display());
+        println!(
+            "{} samples, CPU time {}; report in {}",
+            report.samples,
+            duration(report.cpu_time_s),
+            out.display()
+        );
     }
     Ok(())
 }

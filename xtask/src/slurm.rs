@@ -58,7 +58,11 @@ pub struct SlurmArgs {
 
 /// Quotes a word for the shell when needed.
 fn sh(word: &str) -> String {
-    if !word.is_empty() && word.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@%".contains(c)) {
+    if !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@%".contains(c))
+    {
         word.to_string()
     } else {
         format!("'{}'", word.replace('\'', r"'\''"))
@@ -66,7 +70,11 @@ fn sh(word: &str) -> String {
 }
 
 fn absolute(p: &Path) -> Result<PathBuf> {
-    Ok(if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir()?.join(p) })
+    Ok(if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir()?.join(p)
+    })
 }
 
 /// The three scripts: (array, report, submit).
@@ -118,7 +126,10 @@ pub fn scripts(args: &SlurmArgs, campaign: &Campaign, paths: &Paths) -> Scripts 
         last = n - 1,
         cpus = args.cpus_per_task,
         time = args.time,
-        mem = args.mem_per_cpu.as_ref().map_or(String::new(), |m| format!("#SBATCH --mem-per-cpu={m}\n")),
+        mem = args
+            .mem_per_cpu
+            .as_ref()
+            .map_or(String::new(), |m| format!("#SBATCH --mem-per-cpu={m}\n")),
         logs = logs.display(),
         root = sh(&paths.workspace.display().to_string()),
     );
@@ -141,7 +152,10 @@ pub fn scripts(args: &SlurmArgs, campaign: &Campaign, paths: &Paths) -> Scripts 
         report_dir = sh(&paths.results.join("report").display().to_string()),
     );
     let build = if paths.build {
-        format!("cargo build --release -p xtask --manifest-path {}\n", sh(&paths.workspace.join("Cargo.toml").display().to_string()))
+        format!(
+            "cargo build --release -p xtask --manifest-path {}\n",
+            sh(&paths.workspace.join("Cargo.toml").display().to_string())
+        )
     } else {
         String::new()
     };
@@ -166,7 +180,11 @@ pub fn scripts(args: &SlurmArgs, campaign: &Campaign, paths: &Paths) -> Scripts 
         report_script = sh(&paths.report.display().to_string()),
         results_plain = paths.results.display(),
     );
-    Scripts { array, report, submit }
+    Scripts {
+        array,
+        report,
+        submit,
+    }
 }
 
 /// Absolute paths used in the scripts.
@@ -191,14 +209,30 @@ pub struct Paths {
 
 pub fn run(args: SlurmArgs) -> Result<()> {
     ensure!(args.shards >= 1, "--shards must be at least 1");
-    ensure!(args.cpus_per_task >= 1, "--cpus-per-task must be at least 1");
+    ensure!(
+        args.cpus_per_task >= 1,
+        "--cpus-per-task must be at least 1"
+    );
     let campaign = Campaign::load(&args.file)?;
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().context("xtask lives in the workspace")?.to_path_buf();
-    let array = absolute(&args.out.clone().unwrap_or_else(|| Path::new("runs/slurm").join(format!("{}.sbatch", campaign.name))))?;
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .context("xtask lives in the workspace")?
+        .to_path_buf();
+    let array = absolute(
+        &args
+            .out
+            .clone()
+            .unwrap_or_else(|| Path::new("runs/slurm").join(format!("{}.sbatch", campaign.name))),
+    )?;
     let stem = array.with_extension("");
     let paths = Paths {
         campaign: absolute(&args.file)?,
-        results: absolute(&args.results.clone().unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name)))?,
+        results: absolute(
+            &args
+                .results
+                .clone()
+                .unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name)),
+        )?,
         binary: match &args.binary {
             Some(b) => absolute(b)?,
             None => workspace.join("target/release/xtask"),
@@ -213,7 +247,11 @@ pub fn run(args: SlurmArgs) -> Result<()> {
     if let Some(dir) = paths.array.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    for (path, text) in [(&paths.array, &s.array), (&paths.report, &s.report), (&paths.submit, &s.submit)] {
+    for (path, text) in [
+        (&paths.array, &s.array),
+        (&paths.report, &s.report),
+        (&paths.submit, &s.submit),
+    ] {
         std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
         #[cfg(unix)]
         {

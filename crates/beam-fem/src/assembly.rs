@@ -78,8 +78,10 @@ impl StiffnessCsr {
         let mut values = Vec::new();
         row_offsets.push(0);
         for n in 0..nodes {
-            let mut partners: Vec<(NodeId, Option<BeamId>)> =
-                lattice.incident_beams(n).map(|(b, m)| (m, Some(b))).collect();
+            let mut partners: Vec<(NodeId, Option<BeamId>)> = lattice
+                .incident_beams(n)
+                .map(|(b, m)| (m, Some(b)))
+                .collect();
             partners.push((n, None));
             partners.sort_unstable_by_key(|p| p.0);
             let diag = node_diagonal_block(lattice, &blocks, intact, n);
@@ -105,7 +107,12 @@ impl StiffnessCsr {
         let dofs = lattice.dof_count();
         let matrix = CsrMatrix::try_from_csr_data(dofs, dofs, row_offsets, col_indices, values)
             .expect("assembled pattern is a valid CSR structure");
-        Ok(Self { lattice: *lattice, blocks, intact: intact.clone(), matrix })
+        Ok(Self {
+            lattice: *lattice,
+            blocks,
+            intact: intact.clone(),
+            matrix,
+        })
     }
 
     /// The assembled matrix.

@@ -46,7 +46,13 @@ impl BoundaryConditions {
             start[lattice.dof(n, 2)] = lattice.coords(n).2 as f64 / (l - 1) as f64;
         }
         let load_nodes = load_nodes(lattice, &values);
-        Self { prescribed, values, reaction_dofs, start, load_nodes }
+        Self {
+            prescribed,
+            values,
+            reaction_dofs,
+            start,
+            load_nodes,
+        }
     }
 
     /// Number of DOFs described.

@@ -147,11 +147,13 @@ impl LatticeOperator {
     fn apply_impl<const MASKED: bool>(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.dim(), "x has the wrong length");
         assert_eq!(y.len(), self.dim(), "y has the wrong length");
-        y.par_chunks_mut(6 * NODE_CHUNK).enumerate().for_each(|(ci, yc)| {
-            for (k, yn) in yc.chunks_exact_mut(6).enumerate() {
-                self.node_row::<MASKED>(ci * NODE_CHUNK + k, x, yn);
-            }
-        });
+        y.par_chunks_mut(6 * NODE_CHUNK)
+            .enumerate()
+            .for_each(|(ci, yc)| {
+                for (k, yn) in yc.chunks_exact_mut(6).enumerate() {
+                    self.node_row::<MASKED>(ci * NODE_CHUNK + k, x, yn);
+                }
+            });
     }
 
     /// The constrained 6×6 diagonal block of node `n`, row-major.
@@ -205,7 +207,11 @@ fn add<const N: usize>(acc: &mut [f64; N], v: &[f64; N]) {
 }
 
 fn check_len(expected: usize, found: usize) -> Result<(), FemError> {
-    if expected == found { Ok(()) } else { Err(FemError::DimensionMismatch { expected, found }) }
+    if expected == found {
+        Ok(())
+    } else {
+        Err(FemError::DimensionMismatch { expected, found })
+    }
 }
 
 impl LinearOperator for LatticeOperator {
@@ -281,4 +287,3 @@ impl Stiffness for LatticeOperator {
             .sum()
     }
 }
-

@@ -18,16 +18,24 @@ pub struct BeamParams {
 impl Default for BeamParams {
     /// The paper's values: α = 1, β = 30/7, γ = 60/7, ε = 1.
     fn default() -> Self {
-        Self { alpha: 1.0, beta: 30.0 / 7.0, gamma: 60.0 / 7.0, epsilon: 1.0 }
+        Self {
+            alpha: 1.0,
+            beta: 30.0 / 7.0,
+            gamma: 60.0 / 7.0,
+            epsilon: 1.0,
+        }
     }
 }
 
 impl BeamParams {
     /// Checks that every constant is finite and positive.
     pub fn validate(&self) -> Result<(), crate::FemError> {
-        for (name, v) in
-            [("alpha", self.alpha), ("beta", self.beta), ("gamma", self.gamma), ("epsilon", self.epsilon)]
-        {
+        for (name, v) in [
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("gamma", self.gamma),
+            ("epsilon", self.epsilon),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(crate::FemError::BadParameter { name, value: v });
             }

@@ -3,6 +3,6 @@
 mod integration {
     pub mod common;
     mod element;
-    mod lattice_operator;
     mod equilibrium;
+    mod lattice_operator;
 }

@@ -13,14 +13,21 @@ pub const RUN_FILES: [&str; 3] = ["summary.json", "events.jsonl", "thresholds.js
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.exists() {
         if !dir.is_dir() {
-            bail!("output path {} exists and is not a directory", dir.display());
+            bail!(
+                "output path {} exists and is not a directory",
+                dir.display()
+            );
         }
         let existing: Vec<_> = RUN_FILES.iter().filter(|f| dir.join(f).exists()).collect();
         if !existing.is_empty() && !force {
             bail!(
                 "output directory {} already holds a run ({}); choose another or pass --force",
                 dir.display(),
-                existing.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+                existing
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
         }
         for f in RUN_FILES {
@@ -39,7 +46,9 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
 /// synced, then renamed.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     let mut w = AtomicFile::create(path)?;
-    w.writer().write_all(contents).with_context(|| format!("cannot write {}", path.display()))?;
+    w.writer()
+        .write_all(contents)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     w.commit()
 }
 
@@ -53,10 +62,18 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Opens `<dir>/.<name>.partial` for writing.
     pub fn create(target: &Path) -> Result<Self> {
-        let name = target.file_name().context("output file has no name")?.to_string_lossy();
+        let name = target
+            .file_name()
+            .context("output file has no name")?
+            .to_string_lossy();
         let temp = target.with_file_name(format!(".{name}.partial"));
-        let file = File::create(&temp).with_context(|| format!("cannot create {}", temp.display()))?;
-        Ok(Self { target: target.to_path_buf(), temp, writer: Some(BufWriter::new(file)) })
+        let file =
+            File::create(&temp).with_context(|| format!("cannot create {}", temp.display()))?;
+        Ok(Self {
+            target: target.to_path_buf(),
+            temp,
+            writer: Some(BufWriter::new(file)),
+        })
     }
 
     /// The writer.
@@ -67,7 +84,10 @@ impl AtomicFile {
     /// Flushes, syncs and renames into place.
     pub fn commit(mut self) -> Result<()> {
         let w = self.writer.take().expect("commit once");
-        let file = w.into_inner().map_err(|e| e.into_error()).context("cannot flush output")?;
+        let file = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .context("cannot flush output")?;
         file.sync_all().context("cannot sync output")?;
         fs::rename(&self.temp, &self.target)
             .with_context(|| format!("cannot move {} into place", self.target.display()))?;

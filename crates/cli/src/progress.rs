@@ -26,7 +26,11 @@ impl RunObserver {
             );
             bar
         });
-        Self { bar, events, error: None }
+        Self {
+            bar,
+            events,
+            error: None,
+        }
     }
 
     /// The events file and any write error met on the way.

@@ -13,7 +13,14 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
-        println!("{} × {} height map: W_x = {}, W_y = {}, W = {}", map.lx(), map.ly(), r.w_x, r.w_y, r.w);
+        println!(
+            "{} × {} height map: W_x = {}, W_y = {}, W = {}",
+            map.lx(),
+            map.ly(),
+            r.w_x,
+            r.w_y,
+            r.w
+        );
     }
     Ok(())
 }

@@ -20,30 +20,47 @@ const DEFAULT_SEED: u64 = 1;
 
 fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
     if let Some(path) = &args.thresholds {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let set = ThresholdSet::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let set =
+            ThresholdSet::from_json(&text).with_context(|| format!("in {}", path.display()))?;
         let l = set.lattice().size();
         if args.size.is_some_and(|s| s != l) {
-            bail!("--size {} contradicts the thresholds file (L = {l})", args.size.unwrap_or(0));
+            bail!(
+                "--size {} contradicts the thresholds file (L = {l})",
+                args.size.unwrap_or(0)
+            );
         }
         if args.disorder.is_some_and(|d| d != set.disorder()) {
-            bail!("--disorder contradicts the thresholds file (D = {})", set.disorder());
+            bail!(
+                "--disorder contradicts the thresholds file (D = {})",
+                set.disorder()
+            );
         }
         if args.seed.is_some_and(|s| s != set.seed()) {
-            bail!("--seed contradicts the thresholds file (seed = {})", set.seed());
+            bail!(
+                "--seed contradicts the thresholds file (seed = {})",
+                set.seed()
+            );
         }
         return Ok(set);
     }
     let l = args.size.unwrap_or(DEFAULT_SIZE);
     if l < 3 {
-        bail!("--size {l} is too small: need L ≥ 3, so that free nodes lie between the clamped planes");
+        bail!(
+            "--size {l} is too small: need L ≥ 3, so that free nodes lie between the clamped planes"
+        );
     }
     let d = args.disorder.unwrap_or(DEFAULT_DISORDER);
     if !d.is_finite() {
         bail!("--disorder must be a finite number, not {d}");
     }
     let lattice = Lattice::new(l)?;
-    Ok(ThresholdSet::generate(&lattice, d, args.seed.unwrap_or(DEFAULT_SEED))?)
+    Ok(ThresholdSet::generate(
+        &lattice,
+        d,
+        args.seed.unwrap_or(DEFAULT_SEED),
+    )?)
 }
 
 fn solver_settings(args: &RunArgs) -> SolverSettings {
@@ -72,10 +89,16 @@ pub fn run(args: RunArgs) -> Result<()> {
         .build()
         .context("cannot start worker threads")?;
     let thresholds = thresholds(&args)?;
-    let settings = RunSettings { solver: solver_settings(&args), ..RunSettings::default() };
+    let settings = RunSettings {
+        solver: solver_settings(&args),
+        ..RunSettings::default()
+    };
     let simulation = Simulation::new(&thresholds, settings)?;
     prepare_dir(&args.out, args.force)?;
-    write_atomic(&args.out.join("thresholds.json"), thresholds.to_json().as_bytes())?;
+    write_atomic(
+        &args.out.join("thresholds.json"),
+        thresholds.to_json().as_bytes(),
+    )?;
 
     let lattice = *thresholds.lattice();
     let events = AtomicFile::create(&args.out.join("events.jsonl"))?;
@@ -92,8 +115,14 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     events.commit()?;
     let criterion = fracture::AxialBending.name();
-    let summary = SampleSummary::new(&thresholds, &result, settings.params, settings.solver, criterion)
-        .context("a split run has a summary")?;
+    let summary = SampleSummary::new(
+        &thresholds,
+        &result,
+        settings.params,
+        settings.solver,
+        criterion,
+    )
+    .context("a split run has a summary")?;
     let text = serde_json::to_string_pretty(&summary)?;
     write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
     let elapsed = start.elapsed().as_secs_f64();

@@ -5,7 +5,10 @@ use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn beamfrac(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_beamfrac")).args(args).output().expect("binary runs")
+    Command::new(env!("CARGO_BIN_EXE_beamfrac"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
 /// A fresh, empty scratch directory.
@@ -39,7 +42,10 @@ fn assert_clean_error(out: &Output, needle: &str) {
     assert!(!out.status.success(), "should fail: {stderr}");
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     assert!(stderr.starts_with("error"), "{stderr}");
-    assert!(stderr.trim().lines().count() <= 3, "short message: {stderr}");
+    assert!(
+        stderr.trim().lines().count() <= 3,
+        "short message: {stderr}"
+    );
     assert!(stderr.contains(needle), "expected {needle:?} in {stderr}");
 }
 
@@ -49,16 +55,26 @@ fn run_writes_consistent_files_and_replays() {
     let out_dir = dir.join("a");
     let o = out_dir.to_str().unwrap();
     let out = beamfrac(&["run", "-L", "4", "-D", "2", "-s", "3", "--out", o]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("beams broke") && stdout.contains("W ="), "{stdout}");
+    assert!(
+        stdout.contains("beams broke") && stdout.contains("W ="),
+        "{stdout}"
+    );
 
     let summary = json(&out_dir.join("summary.json"));
     let evs = events(&out_dir);
     assert_eq!(summary["broken"].as_u64().unwrap() as usize, evs.len());
     assert_eq!(summary["L"], 4);
     assert_eq!(summary["seed"], 3);
-    let peak = evs.iter().map(|e| e["force"].as_f64().unwrap()).fold(0.0, f64::max);
+    let peak = evs
+        .iter()
+        .map(|e| e["force"].as_f64().unwrap())
+        .fold(0.0, f64::max);
     assert_eq!(summary["peak_force"].as_f64().unwrap(), peak);
     // W from the heights written, recomputed by the roughness crate
     let heights: Vec<Vec<f64>> = serde_json::from_value(summary["heights"].clone()).unwrap();
@@ -83,20 +99,49 @@ fn run_writes_consistent_files_and_replays() {
     let replay = dir.join("b");
     let th = out_dir.join("thresholds.json");
     let out = beamfrac(&[
-        "run", "--thresholds", th.to_str().unwrap(), "--out", replay.to_str().unwrap(), "-q", "--threads", "1",
+        "run",
+        "--thresholds",
+        th.to_str().unwrap(),
+        "--out",
+        replay.to_str().unwrap(),
+        "-q",
+        "--threads",
+        "1",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.stdout.is_empty(), "--quiet prints nothing");
-    assert_eq!(std::fs::read(replay.join("events.jsonl")).unwrap(), std::fs::read(out_dir.join("events.jsonl")).unwrap());
+    assert_eq!(
+        std::fs::read(replay.join("events.jsonl")).unwrap(),
+        std::fs::read(out_dir.join("events.jsonl")).unwrap()
+    );
 
     // --force overwrites
-    let out = beamfrac(&["run", "-L", "4", "-D", "-4", "-s", "1", "--out", o, "-q", "--force"]);
+    let out = beamfrac(&[
+        "run", "-L", "4", "-D", "-4", "-s", "1", "--out", o, "-q", "--force",
+    ]);
     assert!(out.status.success());
     assert_eq!(json(&out_dir.join("summary.json"))["D"], -4.0);
 
     // the direct solver gives the same break sequence
     let direct = dir.join("c");
-    let out = beamfrac(&["run", "-L", "4", "-D", "-4", "-s", "1", "--solver", "direct", "-q", "--out", direct.to_str().unwrap()]);
+    let out = beamfrac(&[
+        "run",
+        "-L",
+        "4",
+        "-D",
+        "-4",
+        "-s",
+        "1",
+        "--solver",
+        "direct",
+        "-q",
+        "--out",
+        direct.to_str().unwrap(),
+    ]);
     assert!(out.status.success());
     let (a, b) = (events(&out_dir), events(&direct));
     assert_eq!(a.len(), b.len());
@@ -112,30 +157,72 @@ fn bad_input_is_a_clear_error() {
     let o = dir.join("out");
     let o = o.to_str().unwrap();
     assert_clean_error(&beamfrac(&["run", "-L", "2", "--out", o]), "too small");
-    assert_clean_error(&beamfrac(&["run", "-L", "4", "-D", "NaN", "--out", o]), "finite");
-    assert_clean_error(&beamfrac(&["run", "-L", "4", "-D", "inf", "--out", o]), "finite");
-    assert_clean_error(&beamfrac(&["run", "-L", "4", "--tol", "2", "--out", o]), "tolerance");
-    assert_clean_error(&beamfrac(&["run", "--thresholds", "/nonexistent/t.json", "--out", o]), "cannot read");
+    assert_clean_error(
+        &beamfrac(&["run", "-L", "4", "-D", "NaN", "--out", o]),
+        "finite",
+    );
+    assert_clean_error(
+        &beamfrac(&["run", "-L", "4", "-D", "inf", "--out", o]),
+        "finite",
+    );
+    assert_clean_error(
+        &beamfrac(&["run", "-L", "4", "--tol", "2", "--out", o]),
+        "tolerance",
+    );
+    assert_clean_error(
+        &beamfrac(&["run", "--thresholds", "/nonexistent/t.json", "--out", o]),
+        "cannot read",
+    );
 
     // a thresholds file of the wrong size, and one with a non-positive value
     let good = dir.join("good");
-    assert!(beamfrac(&["run", "-L", "3", "--out", good.to_str().unwrap(), "-q"]).status.success());
+    assert!(
+        beamfrac(&["run", "-L", "3", "--out", good.to_str().unwrap(), "-q"])
+            .status
+            .success()
+    );
     let mut t = json(&good.join("thresholds.json"));
     t["t_A"].as_array_mut().unwrap().pop();
     let short = dir.join("short.json");
     std::fs::write(&short, t.to_string()).unwrap();
-    assert_clean_error(&beamfrac(&["run", "--thresholds", short.to_str().unwrap(), "--out", o]), "entries");
+    assert_clean_error(
+        &beamfrac(&["run", "--thresholds", short.to_str().unwrap(), "--out", o]),
+        "entries",
+    );
     let mut t = json(&good.join("thresholds.json"));
     t["t_M"][0] = serde_json::json!(-0.5);
     let negative = dir.join("negative.json");
     std::fs::write(&negative, t.to_string()).unwrap();
-    assert_clean_error(&beamfrac(&["run", "--thresholds", negative.to_str().unwrap(), "--out", o]), "positive");
+    assert_clean_error(
+        &beamfrac(&[
+            "run",
+            "--thresholds",
+            negative.to_str().unwrap(),
+            "--out",
+            o,
+        ]),
+        "positive",
+    );
     let garbage = dir.join("garbage.json");
     std::fs::write(&garbage, "{\"L\": 3").unwrap();
-    assert_clean_error(&beamfrac(&["run", "--thresholds", garbage.to_str().unwrap(), "--out", o]), "thresholds");
+    assert_clean_error(
+        &beamfrac(&["run", "--thresholds", garbage.to_str().unwrap(), "--out", o]),
+        "thresholds",
+    );
     // a size that contradicts the file
     let th = good.join("thresholds.json");
-    assert_clean_error(&beamfrac(&["run", "--thresholds", th.to_str().unwrap(), "-L", "5", "--out", o]), "contradicts");
+    assert_clean_error(
+        &beamfrac(&[
+            "run",
+            "--thresholds",
+            th.to_str().unwrap(),
+            "-L",
+            "5",
+            "--out",
+            o,
+        ]),
+        "contradicts",
+    );
     // nothing was written for the failed runs
     assert!(!Path::new(o).join("summary.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();
@@ -148,7 +235,11 @@ fn roughness_of_height_map_files() {
     // h(x, y) = x: flat along Y, a pure tilt along X → zero after drift removal
     std::fs::write(&csv, "0,0,0\n1,1,1\n2,2,2\n").unwrap();
     let out = beamfrac(&["roughness", csv.to_str().unwrap(), "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["w"].as_f64().unwrap().abs() < 1e-12);
     // a step along X: W_x² = mean variance of the detrended trace [0, 0, 1, 1]
@@ -156,12 +247,23 @@ fn roughness_of_height_map_files() {
     let out = beamfrac(&["roughness", csv.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // residuals of [0,0,1,1] about its least-squares line: 0.1, -0.3, 0.3, -0.1 → variance 0.05
-    assert!((v["w_x"].as_f64().unwrap() - 0.05f64.sqrt()).abs() < 1e-12, "{v}");
+    assert!(
+        (v["w_x"].as_f64().unwrap() - 0.05f64.sqrt()).abs() < 1e-12,
+        "{v}"
+    );
     assert_eq!(v["w_y"].as_f64().unwrap(), 0.0);
     // a summary.json is a height map file too
     let run = dir.join("run");
-    assert!(beamfrac(&["run", "-L", "4", "--out", run.to_str().unwrap(), "-q"]).status.success());
-    let out = beamfrac(&["roughness", run.join("summary.json").to_str().unwrap(), "--json"]);
+    assert!(
+        beamfrac(&["run", "-L", "4", "--out", run.to_str().unwrap(), "-q"])
+            .status
+            .success()
+    );
+    let out = beamfrac(&[
+        "roughness",
+        run.join("summary.json").to_str().unwrap(),
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["w"], json(&run.join("summary.json"))["w"]);
     assert_clean_error(&beamfrac(&["roughness", "/nonexistent.csv"]), "cannot read");

@@ -110,7 +110,12 @@ impl ThresholdSet {
                 })
             })
             .collect();
-        Ok(Self { lattice: *lattice, disorder, seed, values })
+        Ok(Self {
+            lattice: *lattice,
+            disorder,
+            seed,
+            values,
+        })
     }
 
     /// The thresholds of beam `b` (`None` for a slot without a beam).
@@ -165,7 +170,9 @@ impl ThresholdSet {
             let (ta, tm) = (file.t_a[b], file.t_m[b]);
             if lattice.beam_exists(b) {
                 let (Some(axial), Some(bending)) = (ta, tm) else {
-                    return Err(FractureError::BadThresholds(format!("beam {b} has a null threshold")));
+                    return Err(FractureError::BadThresholds(format!(
+                        "beam {b} has a null threshold"
+                    )));
                 };
                 for (name, t) in [("t_A", axial), ("t_M", bending)] {
                     if !(t.is_finite() && t > 0.0) {
@@ -184,7 +191,12 @@ impl ThresholdSet {
                 values.push(None);
             }
         }
-        Ok(Self { lattice, disorder: file.d, seed: file.seed, values })
+        Ok(Self {
+            lattice,
+            disorder: file.d,
+            seed: file.seed,
+            values,
+        })
     }
 
     /// Parses and validates `thresholds.json` text.
@@ -201,5 +213,9 @@ impl ThresholdSet {
 }
 
 fn check_disorder(d: f64) -> Result<(), FractureError> {
-    if d.is_finite() { Ok(()) } else { Err(FractureError::BadDisorder(d)) }
+    if d.is_finite() {
+        Ok(())
+    } else {
+        Err(FractureError::BadDisorder(d))
+    }
 }

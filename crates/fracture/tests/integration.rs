@@ -1,8 +1,8 @@
 //! Integration tests of the fracture crate.
 
 mod integration {
+    mod breaking_loop;
     pub mod common;
     mod criterion;
     mod disorder;
-    mod breaking_loop;
 }

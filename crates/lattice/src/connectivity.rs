@@ -134,7 +134,11 @@ impl Connectivity {
             }
             _ => return BreakOutcome::Split,
         };
-        let mut nodes: Vec<NodeId> = self.visited[loose].iter().copied().filter(|&v| v < n).collect();
+        let mut nodes: Vec<NodeId> = self.visited[loose]
+            .iter()
+            .copied()
+            .filter(|&v| v < n)
+            .collect();
         nodes.sort_unstable();
         for &v in &nodes {
             self.floating[v] = true;
@@ -171,7 +175,11 @@ impl Connectivity {
             for col in lattice.plane(z) {
                 let b = 3 * col + Axis::Z.index();
                 if intact.is_intact(b) {
-                    let other = if plane == Plane::Bottom { col + l * l } else { col };
+                    let other = if plane == Plane::Bottom {
+                        col + l * l
+                    } else {
+                        col
+                    };
                     if visit(self, vertex(lattice, other)) {
                         return true;
                     }
@@ -203,8 +211,24 @@ fn vertex(lattice: &Lattice, m: NodeId) -> usize {
 /// Nodes joined to the bottom plane by intact beams (the lower part of a broken sample).
 /// Every node of the bottom plane belongs to it.
 pub fn lower_part(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
+    reached_from(lattice, intact, lattice.plane(0))
+}
+
+/// Nodes joined by intact beams to neither plane, by a full search (O(L³)); use
+/// [`Connectivity`] to follow them break by break instead.
+pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
+    let planes = lattice.plane(0).chain(lattice.plane(lattice.size() - 1));
+    reached_from(lattice, intact, planes).iter().map(|&r| !r).collect()
+}
+
+/// Breadth-first search over intact beams from `seeds`.
+fn reached_from(
+    lattice: &Lattice,
+    intact: &IntactBeams,
+    seeds: impl Iterator<Item = NodeId>,
+) -> Vec<bool> {
     let mut inside = vec![false; lattice.node_count()];
-    let mut queue: VecDeque<NodeId> = lattice.plane(0).collect();
+    let mut queue: VecDeque<NodeId> = seeds.collect();
     for &n in &queue {
         inside[n] = true;
     }

@@ -13,8 +13,14 @@ pub struct IntactBeams {
 impl IntactBeams {
     /// Every beam of the lattice intact.
     pub fn all(lattice: &Lattice) -> Self {
-        let flags: Vec<bool> = (0..lattice.slot_count()).map(|b| lattice.beam_exists(b)).collect();
-        Self { lattice: *lattice, count: lattice.beam_count(), flags }
+        let flags: Vec<bool> = (0..lattice.slot_count())
+            .map(|b| lattice.beam_exists(b))
+            .collect();
+        Self {
+            lattice: *lattice,
+            count: lattice.beam_count(),
+            flags,
+        }
     }
 
     /// Whether slot `b` holds an intact beam (false for slots without a beam).
@@ -40,7 +46,10 @@ impl IntactBeams {
 
     /// Intact beams in index order.
     pub fn iter(&self) -> impl Iterator<Item = BeamId> + '_ {
-        self.flags.iter().enumerate().filter_map(|(b, &f)| f.then_some(b))
+        self.flags
+            .iter()
+            .enumerate()
+            .filter_map(|(b, &f)| f.then_some(b))
     }
 
     /// Removes beam `b`.

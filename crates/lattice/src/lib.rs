@@ -3,7 +3,8 @@
 //! Use [`Lattice`] for every index computation (nodes, beam slots, DOFs) so that all crates
 //! agree with the conventions of `SPEC.md`; [`IntactBeams`] to record which beams are still
 //! there; [`Connectivity`] to learn, after each break, whether a cluster came loose
-//! (floating) or the cube split in two; [`lower_part`] for the nodes still joined to the
+//! (floating) or the cube split in two; [`floating_nodes`] for the same answer by a full
+//! search of any set of intact beams; [`lower_part`] for the nodes still joined to the
 //! bottom plane at the end of a run, from which the crack surface is read.
 //!
 //! # Conventions
@@ -40,7 +41,7 @@ mod error;
 mod geometry;
 mod intact;
 
-pub use connectivity::{BreakOutcome, Connectivity, lower_part};
+pub use connectivity::{BreakOutcome, Connectivity, floating_nodes, lower_part};
 pub use error::LatticeError;
 pub use geometry::{Axis, BeamId, Lattice, NodeId};
 pub use intact::IntactBeams;

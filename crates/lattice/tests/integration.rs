@@ -1,7 +1,7 @@
 //! Integration tests of the lattice crate: indexing per SPEC and connectivity against a
 //! brute-force search.
 
-use lattice::{Axis, BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
+use lattice::{Axis, BreakOutcome, Connectivity, IntactBeams, Lattice, floating_nodes, lower_part};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -178,6 +178,7 @@ fn incremental_connectivity_matches_brute_force() {
                 &floating[..],
                 "seed {seed}, beam {b}: {out:?}"
             );
+            assert_eq!(floating_nodes(&lat, &intact), floating, "full search");
         }
     }
 }

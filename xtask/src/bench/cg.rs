@@ -11,7 +11,6 @@ use solver::{
 
 use super::Config;
 use super::fixtures::{Damage, Problem};
-use super::machine::thread_counts;
 use super::table::{Align, Table, heading, num};
 use super::timing::{Timer, with_threads};
 
@@ -56,7 +55,10 @@ struct ColdSolve {
 
 /// Times cold-start solves (`x = 0`) of `p` with preconditioner `pre`.
 fn cold_solve(timer: &Timer, p: &Problem, pre: &dyn Preconditioner, b: &[f64]) -> ColdSolve {
-    let cg = ConjugateGradient::new(CgSettings { rel_tol: REL_TOL, max_iter: MAX_ITER });
+    let cg = ConjugateGradient::new(CgSettings {
+        rel_tol: REL_TOL,
+        max_iter: MAX_ITER,
+    });
     let mut x = vec![0.0; p.dim()];
     let mut work = CgWorkspace::new(p.dim());
     let mut outcome = Err(SolverError::InvalidSettings { reason: "not run" });
@@ -85,7 +87,11 @@ fn apply_time(timer: &Timer, p: &Problem) -> f64 {
 /// Section 3.
 pub fn section(config: &Config) -> Result<String> {
     // Whole solves are long: one warm-up run, and a single timed run once a solve is long.
-    let timer = Timer { warmup: 1, long_reps: 1, ..config.timer };
+    let timer = Timer {
+        warmup: 1,
+        long_reps: 1,
+        ..config.timer
+    };
     let mut table = Table::new(&[
         ("L", Align::Right),
         ("lattice", Align::Left),
@@ -102,7 +108,7 @@ pub fn section(config: &Config) -> Result<String> {
         for damage in Damage::BOTH {
             let p = Problem::new(l, damage)?;
             let b = p.rhs();
-            for threads in thread_counts(config) {
+            for threads in config.thread_counts() {
                 let rows = with_threads(threads, || -> Result<Vec<Vec<String>>> {
                     let apply = apply_time(&timer, &p);
                     let mut rows = Vec::new();
@@ -115,10 +121,14 @@ pub fn section(config: &Config) -> Result<String> {
                         let pre = kind.build(&p.op)?;
                         let solve = cold_solve(&timer, &p, pre.as_ref(), &b);
                         let (iterations, per_iter) = match &solve.outcome {
-                            Ok(r) => (r.iterations.to_string(), solve.seconds / r.iterations.max(1) as f64),
-                            Err(SolverError::NotConverged { iterations, .. }) => {
-                                (format!("> {iterations} (not converged)"), solve.seconds / *iterations as f64)
-                            }
+                            Ok(r) => (
+                                r.iterations.to_string(),
+                                solve.seconds / r.iterations.max(1) as f64,
+                            ),
+                            Err(SolverError::NotConverged { iterations, .. }) => (
+                                format!("> {iterations} (not converged)"),
+                                solve.seconds / *iterations as f64,
+                            ),
                             Err(e) => (format!("failed: {e}"), f64::NAN),
                         };
                         rows.push(vec![

@@ -1,7 +1,6 @@
 //! Benchmark problems: intact or randomly damaged lattices under the open-cube loading, with
 //! floating clusters found and constrained; the preconditioners, kept in one list.
 
-use std::collections::VecDeque;
 
 use anyhow::{Context, Result};
 use beam_fem::{BeamParams, BoundaryConditions, LatticeOperator, StiffnessCsr, load_vector};
@@ -82,9 +81,17 @@ fn enum_variant_names<T: serde::de::DeserializeOwned>() -> &'static [&'static st
 /// The default solver settings of the breaking loop with another preconditioner.
 pub fn cg_settings_with(kind: PreconditionerKind) -> SolverSettings {
     match SolverSettings::default() {
-        SolverSettings::Cg { rel_tol, lambda_tol, max_iter, .. } => {
-            SolverSettings::Cg { preconditioner: kind, rel_tol, lambda_tol, max_iter }
-        }
+        SolverSettings::Cg {
+            rel_tol,
+            lambda_tol,
+            max_iter,
+            ..
+        } => SolverSettings::Cg {
+            preconditioner: kind,
+            rel_tol,
+            lambda_tol,
+            max_iter,
+        },
         SolverSettings::Direct => SolverSettings::Cg {
             preconditioner: kind,
             rel_tol: 1e-8,
@@ -153,7 +160,14 @@ impl Problem {
         let free = bc.free_dofs(&floating);
         let mut op = LatticeOperator::new(&lattice, &BeamParams::default(), &intact)?;
         op.set_free_dofs(&free)?;
-        Ok(Self { lattice, intact, floating, free, bc, op })
+        Ok(Self {
+            lattice,
+            intact,
+            floating,
+            free,
+            bc,
+            op,
+        })
     }
 
     /// The assembled (unconstrained) stiffness matrix of the same beams.
@@ -183,7 +197,9 @@ impl Problem {
     /// A deterministic test vector with entries in [−1, 1).
     pub fn test_vector(&self) -> Vec<f64> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
-        (0..self.dim()).map(|_| rng.random_range(-1.0..1.0)).collect()
+        (0..self.dim())
+            .map(|_| rng.random_range(-1.0..1.0))
+            .collect()
     }
 }
 
@@ -205,21 +221,7 @@ pub fn randomly_damaged(lattice: &Lattice, fraction: f64, seed: u64) -> Result<I
 /// Nodes joined by intact beams to neither the bottom (`z = 0`) nor the top (`z = L−1`)
 /// plane: a breadth-first search from both planes at once.
 pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
-    let l = lattice.size();
-    let mut reached = vec![false; lattice.node_count()];
-    let mut queue: VecDeque<usize> = lattice.plane(0).chain(lattice.plane(l - 1)).collect();
-    for &n in &queue {
-        reached[n] = true;
-    }
-    while let Some(n) = queue.pop_front() {
-        for (b, m) in lattice.incident_beams(n) {
-            if intact.is_intact(b) && !reached[m] {
-                reached[m] = true;
-                queue.push_back(m);
-            }
-        }
-    }
-    reached.iter().map(|&r| !r).collect()
+    lattice::floating_nodes(lattice, intact)
 }
 
 #[cfg(test)]
@@ -231,7 +233,10 @@ mod tests {
         let kinds = super::preconditioner_kinds();
         assert!(kinds.contains(&PreconditionerKind::Jacobi));
         assert!(kinds.contains(&PreconditionerKind::BlockJacobi));
-        assert_eq!(super::preconditioner_label(PreconditionerKind::BlockJacobi), "block-jacobi");
+        assert_eq!(
+            super::preconditioner_label(PreconditionerKind::BlockJacobi),
+            "block-jacobi"
+        );
     }
 
     #[test]

@@ -62,9 +62,15 @@ pub fn header(config: &Config) -> Result<String> {
     let commit = git_commit().unwrap_or_else(|| "unknown".into());
     let command = format!(
         "cargo xtask {}",
-        std::env::args().skip(1).map(|a| shell_quote(&a)).collect::<Vec<_>>().join(" ")
+        std::env::args()
+            .skip(1)
+            .map(|a| shell_quote(&a))
+            .collect::<Vec<_>>()
+            .join(" ")
     );
-    let cache = m.cache_bytes.map_or("unknown".into(), |b| format!("{} MiB", b / MIB));
+    let cache = m
+        .cache_bytes
+        .map_or("unknown".into(), |b| format!("{} MiB", b / MIB));
     let rustc = tool_output("rustc", &["--version"]).unwrap_or_else(|| "unknown".into());
     Ok(format!(
         "# beamfrac benchmarks\n\n\
@@ -93,9 +99,15 @@ pub fn header(config: &Config) -> Result<String> {
 fn mode(config: &Config) -> String {
     format!(
         "{}; {} timed repetitions per micro-benchmark; per-sample budget {}",
-        if config.quick { "quick (small sizes, few repetitions)" } else { "default" },
+        if config.quick {
+            "quick (small sizes, few repetitions)"
+        } else {
+            "default"
+        },
         config.timer.reps,
-        config.budget.map_or("none".into(), |b| format!("{} s", b.as_secs_f64())),
+        config
+            .budget
+            .map_or("none".into(), |b| format!("{} s", b.as_secs_f64())),
     )
 }
 
@@ -112,19 +124,31 @@ fn git_commit() -> Option<String> {
     let root = super::workspace_root();
     let root = root.to_str()?;
     let hash = tool_output("git", &["-C", root, "rev-parse", "--short", "HEAD"])?;
-    let dirty = tool_output("git", &["-C", root, "status", "--porcelain", "--untracked-files=no"])
-        .is_some_and(|s| !s.is_empty());
-    Some(if dirty { format!("{hash} (work tree has uncommitted changes)") } else { hash })
+    let dirty = tool_output(
+        "git",
+        &["-C", root, "status", "--porcelain", "--untracked-files=no"],
+    )
+    .is_some_and(|s| !s.is_empty());
+    Some(if dirty {
+        format!("{hash} (work tree has uncommitted changes)")
+    } else {
+        hash
+    })
 }
 
 /// Trimmed standard output of a successful command.
 fn tool_output(program: &str, args: &[&str]) -> Option<String> {
     let out = Command::new(program).args(args).output().ok()?;
-    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
 fn shell_quote(arg: &str) -> String {
-    if arg.chars().all(|c| c.is_ascii_alphanumeric() || "-_=.,/:".contains(c)) {
+    if arg
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "-_=.,/:".contains(c))
+    {
         arg.to_string()
     } else {
         format!("'{}'", arg.replace('\'', r"'\''"))
@@ -133,10 +157,17 @@ fn shell_quote(arg: &str) -> String {
 
 /// The current time as `YYYY-MM-DD hh:mm:ss UTC`.
 pub fn utc_now() -> String {
-    let secs = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let secs = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
     let (y, mo, d) = civil_from_days((secs / 86_400) as i64);
     let s = secs % 86_400;
-    format!("{y:04}-{mo:02}-{d:02} {:02}:{:02}:{:02} UTC", s / 3600, s % 3600 / 60, s % 60)
+    format!(
+        "{y:04}-{mo:02}-{d:02} {:02}:{:02}:{:02} UTC",
+        s / 3600,
+        s % 3600 / 60,
+        s % 60
+    )
 }
 
 /// Proleptic Gregorian date of a day count since 1970-01-01 (H. Hinnant's algorithm).
@@ -170,8 +201,10 @@ pub fn section(config: &Config) -> Result<String> {
     for &bytes in &sizes {
         let len = bytes / size_of::<f64>();
         let (mut a, b, c) = (vec![0.0_f64; len], vec![1.0_f64; len], vec![2.0_f64; len]);
-        for threads in thread_counts(config) {
-            let t = with_threads(threads, || triad_time(&config.timer, &mut a, &b, &c, threads))?;
+        for threads in config.thread_counts() {
+            let t = with_threads(threads, || {
+                triad_time(&config.timer, &mut a, &b, &c, threads)
+            })?;
             let moved = 3.0 * bytes as f64;
             table.push(vec![
                 format!("3 × {} MiB", bytes / MIB),
@@ -187,14 +220,10 @@ pub fn section(config: &Config) -> Result<String> {
          3 × array bytes per triad (two reads, one write; the write-allocate read of `a` is \
          not counted, as in STREAM). Last-level cache reported: {}.\n\n{}",
         heading("1. Machine: memory bandwidth"),
-        m.cache_bytes.map_or("unknown".into(), |b| format!("{} MiB", b / MIB)),
+        m.cache_bytes
+            .map_or("unknown".into(), |b| format!("{} MiB", b / MIB)),
         table.markdown()
     ))
-}
-
-/// 1 and, when there are more, all threads.
-pub fn thread_counts(config: &Config) -> Vec<usize> {
-    if config.threads > 1 { vec![1, config.threads] } else { vec![1] }
 }
 
 /// Median seconds of one triad over the whole arrays, split among `threads` tasks.

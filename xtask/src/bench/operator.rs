@@ -10,7 +10,6 @@ use solver::LinearOperator;
 
 use super::Config;
 use super::fixtures::{Damage, Problem};
-use super::machine::thread_counts;
 use super::table::{Align, Table, heading, num, ratio};
 use super::timing::{Timing, with_threads};
 
@@ -39,8 +38,12 @@ enum Kernel {
 }
 
 impl Kernel {
-    const ALL: [Kernel; 4] =
-        [Kernel::CsrParallel, Kernel::CsrNalgebra, Kernel::Constrained, Kernel::Unconstrained];
+    const ALL: [Kernel; 4] = [
+        Kernel::CsrParallel,
+        Kernel::CsrNalgebra,
+        Kernel::Constrained,
+        Kernel::Unconstrained,
+    ];
 
     fn label(self) -> &'static str {
         match self {
@@ -141,7 +144,10 @@ fn agreement(p: &Problem, csr: &StiffnessCsr) -> f64 {
     p.op.apply_stiffness(&x, &mut a);
     LinearOperator::apply(csr.matrix(), &x, &mut b);
     let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let diff = a.iter().zip(&b).fold(0.0_f64, |m, (u, v)| m.max((u - v).abs()));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0_f64, |m, (u, v)| m.max((u - v).abs()));
     diff / scale
 }
 
@@ -167,6 +173,7 @@ pub fn section(config: &Config) -> Result<String> {
         ("CSR µs", Align::Right),
         ("matrix-free constrained µs", Align::Right),
         ("speed-up fast/CSR", Align::Right),
+        ("same, fastest samples", Align::Right),
         ("speed-up unconstrained/CSR", Align::Right),
     ]);
     let mut notes = Vec::new();
@@ -184,10 +191,19 @@ pub fn section(config: &Config) -> Result<String> {
                 p.floating_count(),
                 agreement(&p, &csr)
             ));
-            for threads in thread_counts(config) {
+            for threads in config.thread_counts() {
                 let times = time_kernels(config, &p, &csr, threads)?;
                 let of = |k: Kernel| {
-                    times.iter().find(|(kk, _)| *kk == k).map(|(_, t)| t.median.as_secs_f64())
+                    times
+                        .iter()
+                        .find(|(kk, _)| *kk == k)
+                        .map(|(_, t)| t.median.as_secs_f64())
+                };
+                let best = |k: Kernel| {
+                    times
+                        .iter()
+                        .find(|(kk, _)| *kk == k)
+                        .map_or(f64::NAN, |(_, t)| t.min.as_secs_f64())
                 };
                 let csr_time = of(Kernel::CsrParallel).unwrap_or(f64::NAN);
                 for &(k, timing) in &times {
@@ -200,7 +216,11 @@ pub fn section(config: &Config) -> Result<String> {
                         threads.to_string(),
                         num(t * 1e6),
                         num(timing.min.as_secs_f64() * 1e6),
-                        if k == Kernel::CsrParallel { "1×".into() } else { ratio(csr_time / t) },
+                        if k == Kernel::CsrParallel {
+                            "1×".into()
+                        } else {
+                            ratio(csr_time / t)
+                        },
                         num(w.bytes / t / 1e9),
                         num(w.flops / t / 1e9),
                     ]);
@@ -216,6 +236,7 @@ pub fn section(config: &Config) -> Result<String> {
                     num(csr_time * 1e6),
                     num(fast * 1e6),
                     ratio(csr_time / fast),
+                    ratio(best(Kernel::CsrParallel) / best(Kernel::Constrained)),
                     ratio(csr_time / plain),
                 ]);
             }
@@ -228,7 +249,9 @@ pub fn section(config: &Config) -> Result<String> {
          through nalgebra-sparse's serial `spmm_csr_dense`. Matrix-free: `LatticeOperator` as the \
          constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
          constrained) and its plain `Stiffness::apply_stiffness`. \"speed-up fast/CSR\" = CSR \
-         (solver spmv) time / constrained matrix-free time at the same thread count.\n\n\
+         (solver spmv) time / constrained matrix-free time at the same thread count. Times, \
+         ratios, GB/s and GFLOP/s use medians; \"fastest µs\" is the fastest sample (less \
+         affected by other processes on a shared machine).\n\n\
          Bytes counted: CSR {} B per stored entry (value + column index) + `x` + `y`; \
          matrix-free `x` once + `y` + {OPERATOR_BYTES_PER_NODE} B per node. Flops: CSR 2 per \
          stored entry; matrix-free {FLOPS_PER_BEAM_END} per computed beam end (from \

@@ -16,7 +16,7 @@ use super::Config;
 use super::fixtures::{
     cg_settings_with, default_preconditioner, preconditioner_kinds, preconditioner_label,
 };
-use super::table::{Align, Table, heading, num, opt_num};
+use super::table::{Align, Table, heading, num, opt_num, ratio};
 use super::timing::{median_usize, with_threads};
 
 /// Disorders of the fracture runs.
@@ -41,12 +41,36 @@ struct Window {
 /// The damage windows of section 4: the first 10 % of the breaks, then ±5 % around 25, 50,
 /// 75 and 90 %, and the last 5 %.
 const WINDOWS: [Window; 6] = [
-    Window { label: "0–10 %", lo: 0.0, hi: 0.10 },
-    Window { label: "25 %", lo: 0.20, hi: 0.30 },
-    Window { label: "50 %", lo: 0.45, hi: 0.55 },
-    Window { label: "75 %", lo: 0.70, hi: 0.80 },
-    Window { label: "90 %", lo: 0.85, hi: 0.95 },
-    Window { label: "100 %", lo: 0.95, hi: 1.0 },
+    Window {
+        label: "0–10 %",
+        lo: 0.0,
+        hi: 0.10,
+    },
+    Window {
+        label: "25 %",
+        lo: 0.20,
+        hi: 0.30,
+    },
+    Window {
+        label: "50 %",
+        lo: 0.45,
+        hi: 0.55,
+    },
+    Window {
+        label: "75 %",
+        lo: 0.70,
+        hi: 0.80,
+    },
+    Window {
+        label: "90 %",
+        lo: 0.85,
+        hi: 0.95,
+    },
+    Window {
+        label: "100 %",
+        lo: 0.95,
+        hi: 1.0,
+    },
 ];
 
 impl Window {
@@ -78,7 +102,11 @@ pub struct SampleRecord {
 
 impl SampleRecord {
     fn status(&self) -> &'static str {
-        if self.complete { "complete" } else { "partial (budget)" }
+        if self.complete {
+            "complete"
+        } else {
+            "partial (budget)"
+        }
     }
 }
 
@@ -153,7 +181,10 @@ fn run_sample(
 ) -> Result<SampleRecord> {
     let lattice = Lattice::new(l)?;
     let thresholds = ThresholdSet::generate(&lattice, d, seed)?;
-    let settings = RunSettings { solver, ..RunSettings::default() };
+    let settings = RunSettings {
+        solver,
+        ..RunSettings::default()
+    };
     let label = format!("L={l} D={d} seed={seed} {solver_label}");
     eprintln!("[bench]   sample {label} …");
     let start = Instant::now();
@@ -164,9 +195,14 @@ fn run_sample(
         last_report: start,
         iterations: Vec::new(),
     };
-    let result = with_threads(config.threads, || Simulation::new(&thresholds, settings)?.run(&mut observer))??;
+    let result = with_threads(config.threads, || {
+        Simulation::new(&thresholds, settings)?.run(&mut observer)
+    })??;
     let seconds = start.elapsed().as_secs_f64();
-    eprintln!("[bench]   sample {label}: {} breaks in {seconds:.1} s", result.events.len());
+    eprintln!(
+        "[bench]   sample {label}: {} breaks in {seconds:.1} s",
+        result.events.len()
+    );
     Ok(SampleRecord {
         breaks: result.events.len(),
         beams: lattice.beam_count(),
@@ -280,7 +316,9 @@ pub fn throughput_section(config: &Config, cache: &mut RunCache) -> Result<Strin
 }
 
 fn budget_text(config: &Config) -> String {
-    config.budget.map_or("none".into(), |b| format!("{} s per sample", b.as_secs_f64()))
+    config.budget.map_or("none".into(), |b| {
+        format!("{} s per sample", b.as_secs_f64())
+    })
 }
 
 /// Section 6: a fixed batch of independent samples on one core and on all cores.
@@ -313,7 +351,7 @@ pub fn campaign_section(config: &Config) -> Result<String> {
             (workers * threads).to_string(),
             num(seconds),
             num(rate),
-            super::table::ratio(rate / base),
+            ratio(rate / base),
         ]);
     }
     Ok(format!(
@@ -339,10 +377,13 @@ fn campaign(seeds: &[u64], workers: usize, threads: usize) -> Result<f64> {
                 scope.spawn(|| -> Result<()> {
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(&seed) = seeds.get(i) else { return Ok(()) };
+                        let Some(&seed) = seeds.get(i) else {
+                            return Ok(());
+                        };
                         let thresholds = ThresholdSet::generate(&lattice, CAMPAIGN_D, seed)?;
                         with_threads(threads, || -> Result<()> {
-                            Simulation::new(&thresholds, RunSettings::default())?.run(&mut Silent)?;
+                            Simulation::new(&thresholds, RunSettings::default())?
+                                .run(&mut Silent)?;
                             Ok(())
                         })??;
                     }
@@ -350,7 +391,8 @@ fn campaign(seeds: &[u64], workers: usize, threads: usize) -> Result<f64> {
             })
             .collect();
         for h in handles {
-            h.join().map_err(|_| anyhow!("a campaign worker panicked"))??;
+            h.join()
+                .map_err(|_| anyhow!("a campaign worker panicked"))??;
         }
         Ok(())
     })?;

@@ -29,7 +29,11 @@ impl Table {
 
     /// Appends a row; it must have one cell per column.
     pub fn push(&mut self, row: Vec<String>) {
-        assert_eq!(row.len(), self.header.len(), "row width differs from the header");
+        assert_eq!(
+            row.len(),
+            self.header.len(),
+            "row width differs from the header"
+        );
         self.rows.push(row);
     }
 
@@ -38,7 +42,10 @@ impl Table {
         let widths: Vec<usize> = (0..self.header.len())
             .map(|c| {
                 let cells = self.rows.iter().map(|r| r[c].chars().count());
-                cells.chain([self.header[c].chars().count(), 3]).max().unwrap_or(3)
+                cells
+                    .chain([self.header[c].chars().count(), 3])
+                    .max()
+                    .unwrap_or(3)
             })
             .collect();
         let line = |cells: &[String]| -> String {
@@ -98,7 +105,11 @@ pub fn num(x: f64) -> String {
 
 /// A ratio such as a speed-up, as `12.3×`.
 pub fn ratio(x: f64) -> String {
-    if x.is_finite() { format!("{}×", num(x)) } else { "–".into() }
+    if x.is_finite() {
+        format!("{}×", num(x))
+    } else {
+        "–".into()
+    }
 }
 
 /// An optional number, `–` when absent.

@@ -59,7 +59,11 @@ impl Timer {
         for _ in 1..self.warmup {
             f();
         }
-        let reps = if first >= self.long_call { self.long_reps } else { self.reps };
+        let reps = if first >= self.long_call {
+            self.long_reps
+        } else {
+            self.reps
+        };
         let batch = batch_size(first, self.min_sample);
         let mut samples: Vec<Duration> = (0..reps.max(1))
             .map(|_| {
@@ -70,7 +74,10 @@ impl Timer {
                 start.elapsed() / batch
             })
             .collect();
-        Timing { median: median(&mut samples), min: samples[0] }
+        Timing {
+            median: median(&mut samples),
+            min: samples[0],
+        }
     }
 }
 
@@ -103,7 +110,11 @@ pub fn median(samples: &mut [Duration]) -> Duration {
     assert!(!samples.is_empty(), "median of no samples");
     samples.sort_unstable();
     let n = samples.len();
-    if n % 2 == 1 { samples[n / 2] } else { (samples[n / 2 - 1] + samples[n / 2]) / 2 }
+    if n % 2 == 1 {
+        samples[n / 2]
+    } else {
+        (samples[n / 2 - 1] + samples[n / 2]) / 2
+    }
 }
 
 /// Median of integers (lower middle for an even count); `None` for an empty slice.
@@ -114,11 +125,17 @@ pub fn median_usize(values: &[usize]) -> Option<f64> {
     let mut v = values.to_vec();
     v.sort_unstable();
     let n = v.len();
-    Some(if n % 2 == 1 { v[n / 2] as f64 } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) as f64 })
+    Some(if n % 2 == 1 {
+        v[n / 2] as f64
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2]) as f64
+    })
 }
 
 /// Runs `f` inside a fresh rayon pool of `threads` threads.
 pub fn with_threads<T: Send, F: FnOnce() -> T + Send>(threads: usize, f: F) -> Result<T> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     Ok(pool.install(f))
 }

@@ -60,7 +60,8 @@ use sha2::{Digest, Sha256};
 /// Format tag of the compatibility record.
 pub const COMPAT_FORMAT: &str = "beamfrac-campaign/1";
 /// Name of the seed rule (part of the hash).
-pub const SEED_RULE: &str = "splitmix64(splitmix64(splitmix64(splitmix64(base_seed) ^ bits(D)) ^ L) ^ index)";
+pub const SEED_RULE: &str =
+    "splitmix64(splitmix64(splitmix64(splitmix64(base_seed) ^ bits(D)) ^ L) ^ index)";
 
 /// The campaign file as written.
 #[derive(Debug, Deserialize)]
@@ -131,19 +132,36 @@ impl Compat {
             out.push(format!("format {} vs {}", self.format, other.format));
         }
         if self.seed_rule != other.seed_rule {
-            out.push(format!("seed rule {} vs {}", self.seed_rule, other.seed_rule));
+            out.push(format!(
+                "seed rule {} vs {}",
+                self.seed_rule, other.seed_rule
+            ));
         }
         if self.base_seed != other.base_seed {
-            out.push(format!("base_seed {} vs {}", self.base_seed, other.base_seed));
+            out.push(format!(
+                "base_seed {} vs {}",
+                self.base_seed, other.base_seed
+            ));
         }
         if self.solver != other.solver {
-            out.push(format!("solver {} vs {}", show(&self.solver), show(&other.solver)));
+            out.push(format!(
+                "solver {} vs {}",
+                show(&self.solver),
+                show(&other.solver)
+            ));
         }
         if self.params != other.params {
-            out.push(format!("params {} vs {}", show(&self.params), show(&other.params)));
+            out.push(format!(
+                "params {} vs {}",
+                show(&self.params),
+                show(&other.params)
+            ));
         }
         if self.criterion != other.criterion {
-            out.push(format!("criterion {} vs {}", self.criterion, other.criterion));
+            out.push(format!(
+                "criterion {} vs {}",
+                self.criterion, other.criterion
+            ));
         }
         out
     }
@@ -217,14 +235,18 @@ fn with_defaults<T: Serialize + DeserializeOwned>(
     default: T,
     off_keys: &[&str],
 ) -> Result<T> {
-    let Some(mut table) = user else { return Ok(default) };
+    let Some(mut table) = user else {
+        return Ok(default);
+    };
     let mut defaults = match toml::Value::try_from(&default)? {
         toml::Value::Table(t) => t,
         _ => bail!("default {what} is not a table"),
     };
     // `key = 0` means "off" (None) for optional keys such as lambda_tol.
     for key in off_keys {
-        let zero = table.get(*key).is_some_and(|v| v.as_float() == Some(0.0) || v.as_integer() == Some(0));
+        let zero = table
+            .get(*key)
+            .is_some_and(|v| v.as_float() == Some(0.0) || v.as_integer() == Some(0));
         if zero {
             table.remove(*key);
             defaults.remove(*key);
@@ -251,15 +273,20 @@ fn with_defaults<T: Serialize + DeserializeOwned>(
 
 /// Parses a disorder key such as `"-4"` or `"0.5"`.
 fn parse_disorder_key(key: &str) -> Result<f64> {
-    key.trim().parse::<f64>().with_context(|| format!("`{key}` is not a disorder value"))
+    key.trim()
+        .parse::<f64>()
+        .with_context(|| format!("`{key}` is not a disorder value"))
 }
 
 impl Campaign {
     /// Reads and checks a campaign file.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let text = std::str::from_utf8(&bytes).with_context(|| format!("{} is not UTF-8", path.display()))?;
-        Self::parse(text, hex(&Sha256::digest(&bytes))).with_context(|| format!("in {}", path.display()))
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::str::from_utf8(&bytes)
+            .with_context(|| format!("{} is not UTF-8", path.display()))?;
+        Self::parse(text, hex(&Sha256::digest(&bytes)))
+            .with_context(|| format!("in {}", path.display()))
     }
 
     /// Parses and checks campaign TOML text.
@@ -267,7 +294,10 @@ impl Campaign {
         let file: CampaignFile = toml::from_str(text)?;
         ensure!(
             !file.name.is_empty()
-                && file.name.chars().all(|c| c.is_ascii_alphanumeric() || "_.-".contains(c))
+                && file
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_.-".contains(c))
                 && !file.name.starts_with('.'),
             "name `{}` must be non-empty and use only letters, digits, `_`, `-`, `.`",
             file.name
@@ -276,35 +306,55 @@ impl Campaign {
         ensure!(!file.sizes.is_empty(), "`sizes` is empty");
         for (i, d) in file.disorders.iter().enumerate() {
             ensure!(d.is_finite(), "disorder {d} is not finite");
-            ensure!(!file.disorders[..i].contains(d), "disorder {d} is listed twice");
+            ensure!(
+                !file.disorders[..i].contains(d),
+                "disorder {d} is listed twice"
+            );
         }
         for (i, l) in file.sizes.iter().enumerate() {
             ensure!(*l >= 3, "size {l} is too small: need L ≥ 3");
             ensure!(!file.sizes[..i].contains(l), "size {l} is listed twice");
         }
-        let mut samples: BTreeMap<usize, usize> = file.sizes.iter().map(|&l| (l, file.samples)).collect();
+        let mut samples: BTreeMap<usize, usize> =
+            file.sizes.iter().map(|&l| (l, file.samples)).collect();
         for (key, n) in &file.samples_per_size {
-            let l: usize = key.trim().parse().with_context(|| format!("`{key}` in [samples_per_size] is not a size"))?;
-            let slot = samples
-                .get_mut(&l)
-                .with_context(|| format!("[samples_per_size] names L = {l}, which is not in `sizes`"))?;
+            let l: usize = key
+                .trim()
+                .parse()
+                .with_context(|| format!("`{key}` in [samples_per_size] is not a size"))?;
+            let slot = samples.get_mut(&l).with_context(|| {
+                format!("[samples_per_size] names L = {l}, which is not in `sizes`")
+            })?;
             *slot = *n;
         }
         let mut fits = Vec::new();
         let mut per_disorder = BTreeMap::new();
         for (key, w) in &file.fit_per_disorder {
             let d = parse_disorder_key(key)?;
-            ensure!(file.disorders.contains(&d), "[fit_per_disorder] names D = {d}, which is not in `disorders`");
+            ensure!(
+                file.disorders.contains(&d),
+                "[fit_per_disorder] names D = {d}, which is not in `disorders`"
+            );
             per_disorder.insert(d.to_bits(), *w);
         }
         for &d in &file.disorders {
             let w = per_disorder.get(&d.to_bits()).copied().or(file.fit).with_context(|| {
                 format!("no fit window for D = {d}: give `fit = {{ min_l = …, max_l = … }}` or a [fit_per_disorder] entry")
             })?;
-            ensure!(w.min_l <= w.max_l, "fit window for D = {d} has min_l {} > max_l {}", w.min_l, w.max_l);
+            ensure!(
+                w.min_l <= w.max_l,
+                "fit window for D = {d} has min_l {} > max_l {}",
+                w.min_l,
+                w.max_l
+            );
             fits.push((d, w));
         }
-        let solver = with_defaults("solver", file.solver, SolverSettings::default(), &["lambda_tol"])?;
+        let solver = with_defaults(
+            "solver",
+            file.solver,
+            SolverSettings::default(),
+            &["lambda_tol"],
+        )?;
         solver.validate()?;
         let params = with_defaults("params", file.params, BeamParams::default(), &[])?;
         params.validate()?;
@@ -338,7 +388,12 @@ impl Campaign {
         for &d in &self.disorders {
             for &l in &self.sizes {
                 for index in 0..self.samples[&l] {
-                    out.push(SampleId { d, l, index, seed: sample_seed(self.compat.base_seed, d, l, index) });
+                    out.push(SampleId {
+                        d,
+                        l,
+                        index,
+                        seed: sample_seed(self.compat.base_seed, d, l, index),
+                    });
                 }
             }
         }
@@ -358,11 +413,21 @@ pub struct Shard {
 impl std::str::FromStr for Shard {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        let (i, n) = s.split_once('/').ok_or_else(|| format!("`{s}` is not I/N"))?;
-        let index: usize = i.trim().parse().map_err(|_| format!("`{i}` is not a shard number"))?;
-        let count: usize = n.trim().parse().map_err(|_| format!("`{n}` is not a shard count"))?;
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("`{s}` is not I/N"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{i}` is not a shard number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{n}` is not a shard count"))?;
         if count == 0 || index >= count {
-            return Err(format!("shard {index}/{count}: need 0 ≤ I < N (shards are 0-based)"));
+            return Err(format!(
+                "shard {index}/{count}: need 0 ≤ I < N (shards are 0-based)"
+            ));
         }
         Ok(Shard { index, count })
     }
@@ -374,7 +439,11 @@ impl Shard {
 
     /// The samples of this shard: positions `index, index + count, …`.
     pub fn select(&self, all: &[SampleId]) -> Vec<SampleId> {
-        all.iter().skip(self.index).step_by(self.count).copied().collect()
+        all.iter()
+            .skip(self.index)
+            .step_by(self.count)
+            .copied()
+            .collect()
     }
 }
 
@@ -397,13 +466,31 @@ mod tests {
         let text = format!("{BASIC}[solver]\nrel_tol = 1e-6\nlambda_tol = 0\n");
         let c = Campaign::parse(&text, String::new()).unwrap();
         match c.compat.solver {
-            SolverSettings::Cg { rel_tol, lambda_tol, max_iter, .. } => {
+            SolverSettings::Cg {
+                rel_tol,
+                lambda_tol,
+                max_iter,
+                ..
+            } => {
                 assert_eq!((rel_tol, lambda_tol, max_iter), (1e-6, None, 50_000));
             }
             other => panic!("{other:?}"),
         }
         let direct = format!("{BASIC}[solver]\nkind = \"direct\"\n");
-        assert_eq!(Campaign::parse(&direct, String::new()).unwrap().compat.solver, SolverSettings::Direct);
+        assert_eq!(
+            Campaign::parse(&direct, String::new())
+                .unwrap()
+                .compat
+                .solver,
+            SolverSettings::Direct
+        );
+        // Preconditioner kinds come from fracture's serde: new ones work without changes here.
+        let amg = format!("{BASIC}[solver]\npreconditioner = \"amg\"\n");
+        let solver = Campaign::parse(&amg, String::new()).unwrap().compat.solver;
+        assert_eq!(
+            serde_json::to_value(solver).unwrap()["preconditioner"],
+            "amg"
+        );
         let typo = format!("{BASIC}[solver]\nrel_tl = 1e-6\n");
         assert!(Campaign::parse(&typo, String::new()).is_err());
     }
@@ -412,12 +499,34 @@ mod tests {
     fn shards_partition() {
         let c = Campaign::parse(BASIC, String::new()).unwrap();
         let all = c.samples();
-        let mut joined: Vec<_> = (0..3).flat_map(|i| Shard { index: i, count: 3 }.select(&all)).collect();
+        let mut joined: Vec<_> = (0..3)
+            .flat_map(|i| Shard { index: i, count: 3 }.select(&all))
+            .collect();
         joined.sort_by_key(|s| s.seed);
         let mut sorted = all.clone();
         sorted.sort_by_key(|s| s.seed);
         assert_eq!(joined, sorted);
         assert!("2/2".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn every_shipped_campaign_file_parses() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/campaigns");
+        let mut n = 0;
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            if e.path().extension().is_some_and(|x| x == "toml") {
+                let c = Campaign::load(&e.path())
+                    .unwrap_or_else(|err| panic!("{}: {err:#}", e.path().display()));
+                assert_eq!(
+                    c.compat.solver,
+                    SolverSettings::default(),
+                    "{}",
+                    e.path().display()
+                );
+                n += 1;
+            }
+        }
+        assert!(n >= 9);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! ```text
 //! DIR/campaign.json                      manifest: campaign hash, compat record, lists, fit windows
 //! DIR/D{D}/L{L}/sample{index:05}.json    one finished sample (D as Rust prints it: 2, -4, 0.5)
-//! DIR/D{D}/L{L}/.sample{index:05}.json.{pid}.tmp   a write in progress (or a crash leftover)
+//! DIR/D{D}/L{L}/.sample{index:05}.json.{host}-{pid}.tmp   a write in progress (or a crash leftover)
 //! ```
 //!
 //! Every file is written to a temporary name in its own directory, fsynced, renamed, and the
@@ -128,8 +128,19 @@ impl Manifest {
             compat: campaign.compat.clone(),
             seed_rule: SEED_RULE.into(),
             disorders: campaign.disorders.clone(),
-            sizes: campaign.sizes.iter().map(|&l| SizePlan { l, samples: campaign.samples[&l] }).collect(),
-            fit: campaign.fits.iter().map(|&(disorder, window)| DisorderFit { disorder, window }).collect(),
+            sizes: campaign
+                .sizes
+                .iter()
+                .map(|&l| SizePlan {
+                    l,
+                    samples: campaign.samples[&l],
+                })
+                .collect(),
+            fit: campaign
+                .fits
+                .iter()
+                .map(|&(disorder, window)| DisorderFit { disorder, window })
+                .collect(),
             campaign_file: file.display().to_string(),
             campaign_file_sha256: campaign.file_sha256.clone(),
         }
@@ -146,14 +157,21 @@ impl Manifest {
         let m: Manifest = serde_json::from_str(&text)
             .with_context(|| format!("{} is not a campaign manifest", path.display()))?;
         if m.format != MANIFEST_FORMAT {
-            bail!("{} has format {}, expected {MANIFEST_FORMAT}", path.display(), m.format);
+            bail!(
+                "{} has format {}, expected {MANIFEST_FORMAT}",
+                path.display(),
+                m.format
+            );
         }
         Ok(Some(m))
     }
 
     /// Planned samples per (D, L) at size `l` (0 if not planned).
     pub fn planned(&self, l: usize) -> usize {
-        self.sizes.iter().find(|s| s.l == l).map_or(0, |s| s.samples)
+        self.sizes
+            .iter()
+            .find(|s| s.l == l)
+            .map_or(0, |s| s.samples)
     }
 
     /// The fit window of disorder `d`, if this campaign has `d`.
@@ -180,10 +198,22 @@ pub fn sample_path(dir: &Path, s: &SampleId) -> PathBuf {
 /// Writes `bytes` to `path` atomically: temporary file in the same directory, fsync, rename,
 /// fsync of the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().context("a result path has a parent directory")?;
+    let dir = path
+        .parent()
+        .context("a result path has a parent directory")?;
     fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let name = path.file_name().context("a result path has a file name")?.to_string_lossy();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let name = path
+        .file_name()
+        .context("a result path has a file name")?
+        .to_string_lossy();
+    // Host and pid make the name unique even for shards on several nodes of a shared
+    // filesystem writing the same manifest.
+    let host: String = host_name()
+        .unwrap_or_default()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .collect();
+    let tmp = dir.join(format!(".{name}.{host}-{}.tmp", std::process::id()));
     let write = || -> std::io::Result<()> {
         let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -227,9 +257,16 @@ pub fn check_sample(path: &Path, s: &SampleId, hash: &str, compat: &Compat) -> F
     let problem = if r.format != SAMPLE_FORMAT {
         Some(format!("format {}", r.format))
     } else if r.campaign_hash != hash {
-        Some(format!("campaign hash {} (expected {hash})", r.campaign_hash))
-    } else if r.d.to_bits() != s.d.to_bits() || r.l != s.l || r.index != s.index || r.seed != s.seed {
-        Some(format!("holds D = {}, L = {}, index {}, seed {}", r.d, r.l, r.index, r.seed))
+        Some(format!(
+            "campaign hash {} (expected {hash})",
+            r.campaign_hash
+        ))
+    } else if r.d.to_bits() != s.d.to_bits() || r.l != s.l || r.index != s.index || r.seed != s.seed
+    {
+        Some(format!(
+            "holds D = {}, L = {}, index {}, seed {}",
+            r.d, r.l, r.index, r.seed
+        ))
     } else if r.summary.l != s.l
         || r.summary.d.to_bits() != s.d.to_bits()
         || r.summary.seed != s.seed
@@ -251,7 +288,9 @@ pub fn check_sample(path: &Path, s: &SampleId, hash: &str, compat: &Compat) -> F
 /// Removes leftovers of interrupted writes of sample file `name` in `dir`
 /// (`.{name}.*.tmp`); returns how many were removed.
 pub fn remove_leftovers(dir: &Path, name: &str) -> usize {
-    let Ok(entries) = fs::read_dir(dir) else { return 0 };
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
     let prefix = format!(".{name}.");
     entries
         .filter_map(|e| e.ok())
@@ -301,7 +340,12 @@ pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>> {
 /// has changes), if git is available.
 pub fn git_commit() -> Option<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
-    let out = std::process::Command::new("git").arg("-C").arg(root).args(["rev-parse", "HEAD"]).output().ok()?;
+    let out = std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()?;
     if !out.status.success() {
         return None;
     }
@@ -313,7 +357,11 @@ pub fn git_commit() -> Option<String> {
         .output()
         .ok()
         .is_some_and(|o| o.status.success() && !o.stdout.is_empty());
-    Some(if dirty { format!("{commit}-dirty") } else { commit })
+    Some(if dirty {
+        format!("{commit}-dirty")
+    } else {
+        commit
+    })
 }
 
 /// Host name from the kernel, if readable.

@@ -20,9 +20,18 @@ use super::DisorderReport;
 fn register_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT).is_ok()
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )
+        .is_ok()
     });
-    if ok { Ok(()) } else { Err(anyhow!("cannot load the bundled font")) }
+    if ok {
+        Ok(())
+    } else {
+        Err(anyhow!("cannot load the bundled font"))
+    }
 }
 
 /// Writes `{stem}.svg` and `{stem}.png`.
@@ -33,14 +42,34 @@ pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
     {
         let root = SVGBackend::new(&svg, (800, 600)).into_drawing_area();
         draw(&root, d)?;
-        root.present().map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
+        root.present()
+            .map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
     }
     {
         let root = BitMapBackend::new(&png, (800, 600)).into_drawing_area();
         draw(&root, d)?;
-        root.present().map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
+        root.present()
+            .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
     }
     Ok(())
+}
+
+/// Tick values 1-2-5 × 10^k inside `[lo, hi]`, or 1…9 × 10^k when that gives fewer than
+/// three, or the two ends.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let pick = |mantissas: &[f64]| -> Vec<f64> {
+        let (k0, k1) = (lo.log10().floor() as i32 - 1, hi.log10().ceil() as i32 + 1);
+        (k0..=k1)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|v| *v >= lo && *v <= hi)
+            .collect()
+    };
+    let coarse = pick(&[1.0, 2.0, 5.0]);
+    if coarse.len() >= 3 {
+        return coarse;
+    }
+    let fine = pick(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if fine.len() >= 2 { fine } else { vec![lo, hi] }
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &DisorderReport) -> Result<()>
@@ -50,7 +79,10 @@ where
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot D = {}: {e:?}", d.disorder);
     root.fill(&WHITE).map_err(err)?;
     let rows = &d.sizes;
-    let l_min = rows.iter().map(|r| r.l as f64).fold(f64::INFINITY, f64::min);
+    let l_min = rows
+        .iter()
+        .map(|r| r.l as f64)
+        .fold(f64::INFINITY, f64::min);
     let l_max = rows.iter().map(|r| r.l as f64).fold(0.0, f64::max);
     let lo = |r: &super::SizeRow| (r.w - r.w_err.unwrap_or(0.0)).max(r.w * 0.5);
     let hi = |r: &super::SizeRow| r.w + r.w_err.unwrap_or(0.0);
@@ -59,7 +91,11 @@ where
     let x_range = (l_min / 1.25)..(l_max * 1.25);
     let y_range = (w_min / 1.3)..(w_max * 1.3);
     let title = match d.zeta {
-        Some(z) => format!("D = {}: ζ = {z:.3} ± {:.3}", d.disorder, d.zeta_err.unwrap_or(f64::NAN)),
+        Some(z) => format!(
+            "D = {}: ζ = {z:.3} ± {:.3}",
+            d.disorder,
+            d.zeta_err.unwrap_or(f64::NAN)
+        ),
         None => format!("D = {}", d.disorder),
     };
     let mut chart = ChartBuilder::on(root)
@@ -67,7 +103,16 @@ where
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(64)
-        .build_cartesian_2d(x_range.clone().log_scale(), y_range.log_scale())
+        .build_cartesian_2d(
+            x_range
+                .clone()
+                .log_scale()
+                .with_key_points(rows.iter().map(|r| r.l as f64).collect()),
+            y_range
+                .clone()
+                .log_scale()
+                .with_key_points(log_ticks(y_range.start, y_range.end)),
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -76,7 +121,12 @@ where
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 20))
         .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| format!("{y:.2}"))
+        .y_label_formatter(&|y| {
+            format!("{y:.3}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string()
+        })
         .draw()
         .map_err(err)?;
 
@@ -85,23 +135,39 @@ where
         if let Some(e) = r.w_err {
             let (x, cap) = (r.l as f64, 1.03);
             let (y0, y1) = ((r.w - e).max(r.w * 0.5), r.w + e);
-            for seg in [vec![(x, y0), (x, y1)], vec![(x / cap, y0), (x * cap, y0)], vec![(x / cap, y1), (x * cap, y1)]] {
-                chart.draw_series(std::iter::once(PathElement::new(seg, BLACK.stroke_width(1)))).map_err(err)?;
+            for seg in [
+                vec![(x, y0), (x, y1)],
+                vec![(x / cap, y0), (x * cap, y0)],
+                vec![(x / cap, y1), (x * cap, y1)],
+            ] {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        seg,
+                        BLACK.stroke_width(1),
+                    )))
+                    .map_err(err)?;
             }
         }
     }
     chart
         .draw_series(rows.iter().map(|r| {
-            let style = if r.in_fit { BLACK.filled() } else { BLACK.stroke_width(2) };
+            let style = if r.in_fit {
+                BLACK.filled()
+            } else {
+                BLACK.stroke_width(2)
+            };
             Circle::new((r.l as f64, r.w), 5, style)
         }))
         .map_err(err)?
         .label("W(L) (filled: fitted)")
         .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
 
-    if let (Some(zeta), Some(intercept), Some(&a), Some(&b)) =
-        (d.zeta, d.intercept, d.window.iter().min(), d.window.iter().max())
-    {
+    if let (Some(zeta), Some(intercept), Some(&a), Some(&b)) = (
+        d.zeta,
+        d.intercept,
+        d.window.iter().min(),
+        d.window.iter().max(),
+    ) {
         let (a, b) = (a as f64, b as f64);
         let line = |z: f64, c: f64, from: f64, to: f64| {
             (0..=40).map(move |i| {
@@ -111,7 +177,10 @@ where
         };
         let red = RGBColor(200, 30, 30);
         chart
-            .draw_series(LineSeries::new(line(zeta, intercept, a, b), red.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                line(zeta, intercept, a, b),
+                red.stroke_width(2),
+            ))
             .map_err(err)?
             .label(format!("fit: ζ = {zeta:.3} (L = {}–{})", a, b))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
@@ -129,7 +198,9 @@ where
                 ))
                 .map_err(err)?
                 .label(format!("paper's slope ζ = {} ± {}", p.zeta, p.zeta_err))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+                });
         }
     }
     chart

@@ -23,7 +23,11 @@ fn element_is_symmetric_psd_with_six_zero_modes() {
 fn closed_form_entries() {
     let k = local_matrix(&BeamParams::default());
     let close = |i: usize, j: usize, v: f64| {
-        assert!((k[(i, j)] - v).abs() < 1e-15, "k[{i},{j}] = {} ≠ {v}", k[(i, j)]);
+        assert!(
+            (k[(i, j)] - v).abs() < 1e-15,
+            "k[{i},{j}] = {} ≠ {v}",
+            k[(i, j)]
+        );
     };
     close(0, 0, 1.0); // axial
     close(0, 6, -1.0);
@@ -51,7 +55,10 @@ fn closed_form_entries() {
 fn cantilever(params: &BeamParams, load: [f64; 6]) -> [f64; 6] {
     let k = local_matrix(params);
     let k22: SMatrix<f64, 6, 6> = k.fixed_view::<6, 6>(6, 6).into();
-    let u = k22.cholesky().expect("end block is SPD").solve(&SVector::from(load));
+    let u = k22
+        .cholesky()
+        .expect("end block is SPD")
+        .solve(&SVector::from(load));
     [u[0], u[1], u[2], u[3], u[4], u[5]]
 }
 
@@ -59,10 +66,20 @@ fn cantilever(params: &BeamParams, load: [f64; 6]) -> [f64; 6] {
 fn cantilever_formulas() {
     for params in [
         BeamParams::default(),
-        BeamParams { alpha: 0.5, beta: 2.0, gamma: 3.0, epsilon: 1.5 },
+        BeamParams {
+            alpha: 0.5,
+            beta: 2.0,
+            gamma: 3.0,
+            epsilon: 1.5,
+        },
     ] {
         let f = 0.7;
-        let (ei, ga, ea, gj) = (1.0 / params.gamma, 1.0 / params.beta, 1.0 / params.alpha, 1.0 / params.epsilon);
+        let (ei, ga, ea, gj) = (
+            1.0 / params.gamma,
+            1.0 / params.beta,
+            1.0 / params.alpha,
+            1.0 / params.epsilon,
+        );
         // transverse force along y': deflection Fℓ³/(3EI) + Fℓ/(GA), rotation θz = Fℓ²/(2EI)
         let u = cantilever(&params, [0.0, f, 0.0, 0.0, 0.0, 0.0]);
         assert!((u[1] - (f / (3.0 * ei) + f / ga)).abs() < 1e-12, "{u:?}");
@@ -73,10 +90,16 @@ fn cantilever_formulas() {
         assert!((u[4] + f / (2.0 * ei)).abs() < 1e-12, "{u:?}");
         // axial and torsion
         let u = cantilever(&params, [f, 0.0, 0.0, f, 0.0, 0.0]);
-        assert!((u[0] - f / ea).abs() < 1e-12 && (u[3] - f / gj).abs() < 1e-12, "{u:?}");
+        assert!(
+            (u[0] - f / ea).abs() < 1e-12 && (u[3] - f / gj).abs() < 1e-12,
+            "{u:?}"
+        );
         // end moment M about z': rotation Mℓ/EI, deflection Mℓ²/(2EI)
         let u = cantilever(&params, [0.0, 0.0, 0.0, 0.0, 0.0, f]);
-        assert!((u[5] - f / ei).abs() < 1e-12 && (u[1] - f / (2.0 * ei)).abs() < 1e-12, "{u:?}");
+        assert!(
+            (u[5] - f / ei).abs() < 1e-12 && (u[1] - f / (2.0 * ei)).abs() < 1e-12,
+            "{u:?}"
+        );
     }
 }
 
@@ -126,8 +149,14 @@ fn end_forces_equal_element_matrix_times_displacement() {
 
 #[test]
 fn bad_parameters_are_rejected() {
-    let p = BeamParams { beta: -1.0, ..BeamParams::default() };
+    let p = BeamParams {
+        beta: -1.0,
+        ..BeamParams::default()
+    };
     assert!(p.validate().is_err());
-    let p = BeamParams { gamma: f64::NAN, ..BeamParams::default() };
+    let p = BeamParams {
+        gamma: f64::NAN,
+        ..BeamParams::default()
+    };
     assert!(p.validate().is_err());
 }

@@ -27,7 +27,10 @@ fn solve_cg<P: Preconditioner>(
     let (mut b, mut s) = (vec![0.0; n], vec![0.0; n]);
     load_vector(op, bc, free, &mut b, &mut s);
     let mut work = CgWorkspace::new(n);
-    let cg = ConjugateGradient::new(CgSettings { rel_tol: 1e-12, max_iter: 100_000 });
+    let cg = ConjugateGradient::new(CgSettings {
+        rel_tol: 1e-12,
+        max_iter: 100_000,
+    });
     let rep = cg.solve(op, pre, &b, x, &mut work).unwrap();
     let mut u = vec![0.0; n];
     total_displacement(x, bc, free, &mut u);
@@ -39,7 +42,10 @@ fn solve_direct(csr: &StiffnessCsr, bc: &BoundaryConditions, free: &[bool]) -> S
     let n = free.len();
     let (mut b, mut s, mut x, mut u) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     load_vector(csr, bc, free, &mut b, &mut s);
-    DirectSolver::factorize(csr.matrix(), Some(free)).unwrap().solve(&b, &mut x).unwrap();
+    DirectSolver::factorize(csr.matrix(), Some(free))
+        .unwrap()
+        .solve(&b, &mut x)
+        .unwrap();
     total_displacement(&x, bc, free, &mut u);
     let force = reaction_force(csr, bc, &u);
     Solved { u, force }
@@ -66,10 +72,17 @@ fn intact_lattice_is_in_uniform_tension() {
                 let z = lat.coords(n).2 as f64;
                 for c in 0..6 {
                     let expect = if c == 2 { z / h } else { 0.0 };
-                    assert!((s.u[6 * n + c] - expect).abs() < 1e-12, "L={l} node {n} dof {c}");
+                    assert!(
+                        (s.u[6 * n + c] - expect).abs() < 1e-12,
+                        "L={l} node {n} dof {c}"
+                    );
                 }
             }
-            assert!((s.force - (l * l) as f64 / h).abs() < 1e-10, "L={l}: F = {}", s.force);
+            assert!(
+                (s.force - (l * l) as f64 / h).abs() < 1e-10,
+                "L={l}: F = {}",
+                s.force
+            );
             for b in lat.beams() {
                 let f = beam_end_forces(&lat, &k, &s.u, b);
                 let a_expect = if b % 3 == 2 { 1.0 / h } else { 0.0 };
@@ -95,20 +108,7 @@ fn damaged_case(l: usize, seed: u64) -> (Lattice, IntactBeams, Vec<bool>) {
             intact.remove(b).unwrap();
         }
     }
-    let mut held = vec![false; lat.node_count()];
-    let mut queue: Vec<usize> = lat.plane(0).chain(lat.plane(l - 1)).collect();
-    for &n in &queue {
-        held[n] = true;
-    }
-    while let Some(n) = queue.pop() {
-        for (b, m) in lat.incident_beams(n) {
-            if intact.is_intact(b) && !held[m] {
-                held[m] = true;
-                queue.push(m);
-            }
-        }
-    }
-    let floating: Vec<bool> = held.iter().map(|h| !h).collect();
+    let floating = lattice::floating_nodes(&lat, &intact);
     for n in loose {
         assert!(floating[n]);
     }
@@ -133,12 +133,21 @@ fn cg_agrees_with_direct_on_damaged_lattices() {
         let (cold_j, it_j) = solve_cg(&op, &jac, &bc, &free, &mut vec![0.0; n]);
         let (cold_b, it_b) = solve_cg(&op, &blk, &bc, &free, &mut vec![0.0; n]);
         // warm start from a perturbed exact solution
-        let mut warm: Vec<f64> = exact.u.iter().enumerate().map(|(i, v)| v * (1.0 + 1e-3 * ((i % 7) as f64 - 3.0))).collect();
+        let mut warm: Vec<f64> = exact
+            .u
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v * (1.0 + 1e-3 * ((i % 7) as f64 - 3.0)))
+            .collect();
         let (warm_b, it_w) = solve_cg(&op, &blk, &bc, &free, &mut warm);
         assert!(it_w < it_b, "warm start {it_w} vs cold {it_b}");
         assert!(it_b < it_j, "block-Jacobi {it_b} vs Jacobi {it_j}");
         for s in [&cold_j, &cold_b, &warm_b] {
-            assert!(max_abs_diff(&s.u, &exact.u) < 1e-9 * scale, "{}", max_abs_diff(&s.u, &exact.u));
+            assert!(
+                max_abs_diff(&s.u, &exact.u) < 1e-9 * scale,
+                "{}",
+                max_abs_diff(&s.u, &exact.u)
+            );
             assert!((s.force - exact.force).abs() < 1e-9 * exact.force.abs());
         }
         // floating nodes stay at zero
@@ -151,7 +160,11 @@ fn cg_agrees_with_direct_on_damaged_lattices() {
         let mut ku = vec![0.0; n];
         csr.apply_stiffness(&exact.u, &mut ku);
         let energy: f64 = exact.u.iter().zip(&ku).map(|(a, b)| a * b).sum();
-        assert!((energy - exact.force).abs() < 1e-10 * exact.force, "{energy} vs {}", exact.force);
+        assert!(
+            (energy - exact.force).abs() < 1e-10 * exact.force,
+            "{energy} vs {}",
+            exact.force
+        );
         // equilibrium: K u vanishes on free DOFs
         for d in 0..n {
             if free[d] {
@@ -167,7 +180,11 @@ fn cg_agrees_with_direct_on_damaged_lattices() {
                 .filter(|&b| intact.is_intact(b))
                 .map(|b| beam_end_forces(&lat, &k, &exact.u, b).axial())
                 .sum();
-            assert!((carried - exact.force).abs() < 1e-10 * exact.force, "cut {z}: {carried} vs {}", exact.force);
+            assert!(
+                (carried - exact.force).abs() < 1e-10 * exact.force,
+                "cut {z}: {carried} vs {}",
+                exact.force
+            );
         }
     }
 }
@@ -179,13 +196,20 @@ fn results_do_not_depend_on_thread_count() {
     let bc = BoundaryConditions::open_cube(&lat);
     let free = bc.free_dofs(&floating);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
             op.set_free_dofs(&free).unwrap();
             let blk = BlockJacobi::new(&op, 6).unwrap();
             let (s, it) = solve_cg(&op, &blk, &bc, &free, &mut vec![0.0; lat.dof_count()]);
-            (s.u.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), s.force.to_bits(), it)
+            (
+                s.u.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                s.force.to_bits(),
+                it,
+            )
         })
     };
     assert_eq!(run(1), run(2));

@@ -24,11 +24,19 @@ fn rigid_modes(lat: &Lattice) -> Vec<Vec<f64>> {
     let mut modes = Vec::new();
     for k in 0..6 {
         let (mut t, mut w) = ([0.0; 3], [0.0; 3]);
-        if k < 3 { t[k] = 1.0 } else { w[k - 3] = 1.0 }
+        if k < 3 {
+            t[k] = 1.0
+        } else {
+            w[k - 3] = 1.0
+        }
         let mut v = vec![0.0; lat.dof_count()];
         for n in 0..lat.node_count() {
             let (x, y, z) = lat.coords(n);
-            v[6 * n..6 * n + 6].copy_from_slice(&rigid_motion(t, w, [x as f64, y as f64, z as f64]));
+            v[6 * n..6 * n + 6].copy_from_slice(&rigid_motion(
+                t,
+                w,
+                [x as f64, y as f64, z as f64],
+            ));
         }
         modes.push(v);
     }
@@ -91,7 +99,10 @@ fn matrix_free_equals_csr_with_constraints() {
             assert_eq!(y2[d], x[d]);
         }
     }
-    let (mut b1, mut b2) = (vec![0.0; 36 * lat.node_count()], vec![0.0; 36 * lat.node_count()]);
+    let (mut b1, mut b2) = (
+        vec![0.0; 36 * lat.node_count()],
+        vec![0.0; 36 * lat.node_count()],
+    );
     masked.diagonal_blocks(6, &mut b1);
     op.diagonal_blocks(6, &mut b2);
     assert!(max_abs_diff(&b1, &b2) < 1e-15);
@@ -109,8 +120,16 @@ fn removal_in_place_equals_fresh_assembly() {
         op.remove_beam(b).unwrap();
     }
     let fresh = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
-    assert_eq!(csr.matrix().values(), fresh.matrix().values(), "bit-identical values");
-    assert_eq!(csr.matrix().col_indices(), fresh.matrix().col_indices(), "same pattern");
+    assert_eq!(
+        csr.matrix().values(),
+        fresh.matrix().values(),
+        "bit-identical values"
+    );
+    assert_eq!(
+        csr.matrix().col_indices(),
+        fresh.matrix().col_indices(),
+        "same pattern"
+    );
     let fresh_op = LatticeOperator::new(&lat, &p, &target).unwrap();
     let x = random_vec(&mut rng(2), lat.dof_count());
     let (mut y1, mut y2) = (vec![0.0; x.len()], vec![0.0; x.len()]);

@@ -8,7 +8,12 @@ use lattice::Axis;
 use super::common::*;
 
 fn cg(preconditioner: PreconditionerKind) -> SolverSettings {
-    SolverSettings::Cg { preconditioner, rel_tol: 1e-8, lambda_tol: Some(1e-8), max_iter: 50_000 }
+    SolverSettings::Cg {
+        preconditioner,
+        rel_tol: 1e-8,
+        lambda_tol: Some(1e-8),
+        max_iter: 50_000,
+    }
 }
 
 #[test]
@@ -26,12 +31,19 @@ fn first_break_is_the_weakest_vertical_beam() {
             first = Some(e.clone());
             Control::Stop
         };
-        let result = Simulation::new(&t, RunSettings::default()).unwrap().run(&mut stop_after_one).unwrap();
+        let result = Simulation::new(&t, RunSettings::default())
+            .unwrap()
+            .run(&mut stop_after_one)
+            .unwrap();
         assert_eq!(result.ending, Ending::Interrupted);
         let e = first.unwrap();
         assert_eq!(e.beam, weakest, "L={l} D={d}");
         let expect = t.get(weakest).unwrap().axial * (l - 1) as f64;
-        assert!((e.lambda - expect).abs() < 1e-9 * expect, "λ = {} vs t_A(L−1) = {expect}", e.lambda);
+        assert!(
+            (e.lambda - expect).abs() < 1e-9 * expect,
+            "λ = {} vs t_A(L−1) = {expect}",
+            e.lambda
+        );
         assert!((e.force - e.lambda * (l * l) as f64 / (l - 1) as f64).abs() < 1e-9 * e.force);
         assert!((e.a - 1.0 / (l - 1) as f64).abs() < 1e-10 && e.m < 1e-10);
     }
@@ -46,7 +58,12 @@ fn iterative_equals_direct_break_for_break() {
                 let direct = run(&t, SolverSettings::Direct);
                 let iterative = run(&t, SolverSettings::default());
                 assert_eq!(direct.ending, Ending::Split);
-                assert_same_sequence(&direct, &iterative, 1e-6, &format!("L={l} D={d} seed={seed}"));
+                assert_same_sequence(
+                    &direct,
+                    &iterative,
+                    1e-6,
+                    &format!("L={l} D={d} seed={seed}"),
+                );
                 assert!(direct.events.iter().all(|e| e.iterations.is_none()));
                 assert!(iterative.events.iter().all(|e| e.iterations.is_some()));
             }
@@ -76,9 +93,16 @@ fn jacobi_gives_the_same_sequence() {
 fn same_seed_same_events_bit_for_bit_on_1_and_2_threads() {
     let t = thresholds(7, 2.0, 11);
     let events = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let r = pool.install(|| run(&t, SolverSettings::default()));
-        let lines: Vec<String> = r.events.iter().map(|e| serde_json::to_string(e).unwrap()).collect();
+        let lines: Vec<String> = r
+            .events
+            .iter()
+            .map(|e| serde_json::to_string(e).unwrap())
+            .collect();
         (lines, serde_json::to_string(&r.heights).unwrap())
     };
     let one = events(1);
@@ -122,37 +146,88 @@ fn zero_disorder_is_deterministic_and_splits() {
 #[test]
 fn bad_settings_are_errors() {
     let t = thresholds(4, 2.0, 1);
-    let bad = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: -1.0, lambda_tol: None, max_iter: 10 };
-    assert!(Simulation::new(&t, RunSettings { solver: bad, ..RunSettings::default() }).is_err());
+    let bad = SolverSettings::Cg {
+        preconditioner: PreconditionerKind::Jacobi,
+        rel_tol: -1.0,
+        lambda_tol: None,
+        max_iter: 10,
+    };
+    assert!(
+        Simulation::new(
+            &t,
+            RunSettings {
+                solver: bad,
+                ..RunSettings::default()
+            }
+        )
+        .is_err()
+    );
     // an iteration cap too small for the tolerance is a solver error, not a silent result
     // (the first solve starts from the exact intact state and needs no iteration)
-    let tiny = SolverSettings::Cg { preconditioner: PreconditionerKind::Jacobi, rel_tol: 1e-12, lambda_tol: None, max_iter: 2 };
-    let sim = Simulation::new(&t, RunSettings { solver: tiny, ..RunSettings::default() }).unwrap();
+    let tiny = SolverSettings::Cg {
+        preconditioner: PreconditionerKind::Jacobi,
+        rel_tol: 1e-12,
+        lambda_tol: None,
+        max_iter: 2,
+    };
+    let sim = Simulation::new(
+        &t,
+        RunSettings {
+            solver: tiny,
+            ..RunSettings::default()
+        },
+    )
+    .unwrap();
     let err = sim.run(&mut fracture::Silent).unwrap_err();
     assert!(err.to_string().contains("break 2"), "{err}");
 }
 
 #[test]
 fn shipped_regression_sample_replays() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/regression/L5_D2_seed42");
+    let dir = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/regression/L5_D2_seed42"
+    );
     let text = std::fs::read_to_string(format!("{dir}/thresholds.json")).unwrap();
     let t = ThresholdSet::from_json(&text).unwrap();
-    let expected: Vec<fracture::BreakEvent> = std::fs::read_to_string(format!("{dir}/events.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let expected: Vec<fracture::BreakEvent> =
+        std::fs::read_to_string(format!("{dir}/events.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
     for solver in [SolverSettings::Direct, SolverSettings::default()] {
         let r = run(&t, solver);
         assert_eq!(r.events.len(), expected.len());
         for (e, x) in r.events.iter().zip(&expected) {
-            assert_eq!((e.beam, e.x, e.y, e.z, e.axis), (x.beam, x.x, x.y, x.z, x.axis), "break {}", e.step);
+            assert_eq!(
+                (e.beam, e.x, e.y, e.z, e.axis),
+                (x.beam, x.x, x.y, x.z, x.axis),
+                "break {}",
+                e.step
+            );
             // λ and force to 1e-8; unit-load A and |M| to 1e-6 relative above an absolute floor
             // of 1e-10 (CG's tolerance is relative to the whole load vector)
-            assert!((e.lambda - x.lambda).abs() <= 1e-8 * x.lambda, "λ at break {}", e.step);
-            assert!((e.force - x.force).abs() <= 1e-8 * x.force, "force at break {}", e.step);
-            assert!((e.a - x.a).abs() <= 1e-6 * x.a.abs() + 1e-10, "A at break {}", e.step);
-            assert!((e.m - x.m).abs() <= 1e-6 * x.m.abs() + 1e-10, "|M| at break {}", e.step);
+            assert!(
+                (e.lambda - x.lambda).abs() <= 1e-8 * x.lambda,
+                "λ at break {}",
+                e.step
+            );
+            assert!(
+                (e.force - x.force).abs() <= 1e-8 * x.force,
+                "force at break {}",
+                e.step
+            );
+            assert!(
+                (e.a - x.a).abs() <= 1e-6 * x.a.abs() + 1e-10,
+                "A at break {}",
+                e.step
+            );
+            assert!(
+                (e.m - x.m).abs() <= 1e-6 * x.m.abs() + 1e-10,
+                "|M| at break {}",
+                e.step
+            );
         }
     }
 }

@@ -5,12 +5,17 @@ use fracture::{AxialBending, FailureCriterion, Threshold, critical_load, pick_we
 
 fn forces(a: f64, m: [f64; 4]) -> EndForces {
     // [N1, Vy1, Vz1, T1, My1, Mz1, N2, Vy2, Vz2, T2, My2, Mz2]
-    EndForces([-a, 0.3, 0.1, 5.0, m[0], m[1], a, -0.3, -0.1, -5.0, m[2], m[3]])
+    EndForces([
+        -a, 0.3, 0.1, 5.0, m[0], m[1], a, -0.3, -0.1, -5.0, m[2], m[3],
+    ])
 }
 
 #[test]
 fn pure_axial_and_pure_bending() {
-    let t = Threshold { axial: 0.4, bending: 0.7 };
+    let t = Threshold {
+        axial: 0.4,
+        bending: 0.7,
+    };
     let c = AxialBending;
     let lc = c.critical_load(&forces(0.2, [0.0; 4]), &t);
     assert!((lc - 2.0).abs() < 1e-15);
@@ -24,7 +29,10 @@ fn pure_axial_and_pure_bending() {
 
 #[test]
 fn combined_load_solves_the_quadratic() {
-    let t = Threshold { axial: 0.3, bending: 1.7 };
+    let t = Threshold {
+        axial: 0.3,
+        bending: 1.7,
+    };
     for (a, m) in [(0.1, 0.2), (1e-9, 3.0), (2.0, 1e-12), (0.5, 0.5)] {
         let lc = critical_load(a, m, &t);
         let lhs = (lc * a / t.axial).powi(2) + lc * m / t.bending;

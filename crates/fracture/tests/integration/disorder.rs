@@ -15,13 +15,19 @@ fn tails_follow_the_sign_of_d() {
         for b in lat.beams() {
             let th = t.get(b).unwrap();
             for v in [th.axial, th.bending] {
-                assert!(v > lo - 1e-300 && v <= hi.max(1.0) || (d < 0.0 && v >= 1.0), "D={d}: {v}");
+                assert!(
+                    v > lo - 1e-300 && v <= hi.max(1.0) || (d < 0.0 && v >= 1.0),
+                    "D={d}: {v}"
+                );
                 mean_r += v.powf(1.0 / d);
                 n += 1.0;
             }
         }
         mean_r /= n;
-        assert!((mean_r - 0.5).abs() < 0.02, "r must be uniform: mean {mean_r}");
+        assert!(
+            (mean_r - 0.5).abs() < 0.02,
+            "r must be uniform: mean {mean_r}"
+        );
         if d > 0.0 {
             assert!(lat.beams().all(|b| t.get(b).unwrap().axial <= 1.0));
         } else {
@@ -29,7 +35,11 @@ fn tails_follow_the_sign_of_d() {
         }
     }
     let t = thresholds(4, 0.0, 3);
-    assert!(t.lattice().beams().all(|b| t.get(b).unwrap().axial == 1.0 && t.get(b).unwrap().bending == 1.0));
+    assert!(
+        t.lattice()
+            .beams()
+            .all(|b| t.get(b).unwrap().axial == 1.0 && t.get(b).unwrap().bending == 1.0)
+    );
 }
 
 #[test]
@@ -47,15 +57,26 @@ fn stream_depends_only_on_seed_and_slot() {
     }
     assert!(shared > 50);
     let differ = la.beams().filter(|&s| a.get(s) != c.get(s)).count();
-    assert_eq!(differ, la.beam_count(), "another seed gives other thresholds");
+    assert_eq!(
+        differ,
+        la.beam_count(),
+        "another seed gives other thresholds"
+    );
     // axial and bending thresholds are different draws, and every beam's are its own
-    assert!(la.beams().all(|s| a.get(s).unwrap().axial != a.get(s).unwrap().bending));
+    assert!(
+        la.beams()
+            .all(|s| a.get(s).unwrap().axial != a.get(s).unwrap().bending)
+    );
     let mut axial: Vec<f64> = la.beams().map(|s| a.get(s).unwrap().axial).collect();
     axial.sort_by(f64::total_cmp);
     axial.dedup();
     assert_eq!(axial.len(), la.beam_count());
     assert!(la.beams().all(|s| a.get(s).is_some()));
-    assert!((0..la.slot_count()).filter(|&s| !la.beam_exists(s)).all(|s| a.get(s).is_none()));
+    assert!(
+        (0..la.slot_count())
+            .filter(|&s| !la.beam_exists(s))
+            .all(|s| a.get(s).is_none())
+    );
 }
 
 #[test]
@@ -66,14 +87,27 @@ fn files_round_trip_exactly_and_bad_files_are_refused() {
     assert_eq!(back, t);
     let file: ThresholdsFile = serde_json::from_str(&text).unwrap();
     assert_eq!(file.t_a.len(), 3 * 64);
-    assert!(file.t_a[3 * Lattice::new(4).unwrap().node(3, 0, 0)].is_none(), "null where no beam");
+    assert!(
+        file.t_a[3 * Lattice::new(4).unwrap().node(3, 0, 0)].is_none(),
+        "null where no beam"
+    );
 
     let mut short = file.clone();
     short.t_a.pop();
-    assert!(ThresholdSet::from_file(&short).unwrap_err().to_string().contains("entries"));
+    assert!(
+        ThresholdSet::from_file(&short)
+            .unwrap_err()
+            .to_string()
+            .contains("entries")
+    );
     let mut negative = file.clone();
     negative.t_m[0] = Some(-1.0);
-    assert!(ThresholdSet::from_file(&negative).unwrap_err().to_string().contains("positive"));
+    assert!(
+        ThresholdSet::from_file(&negative)
+            .unwrap_err()
+            .to_string()
+            .contains("positive")
+    );
     let mut zero = file.clone();
     zero.t_a[0] = Some(0.0);
     assert!(ThresholdSet::from_file(&zero).is_err());

@@ -1,0 +1,240 @@
+//! `xtask campaign`: determinism, resume, corruption, refusal, shards, threads.
+
+use std::time::{Duration, Instant};
+
+use super::common::*;
+
+#[test]
+fn threads_do_not_change_results() {
+    let (file, reference) = reference();
+    let dir = tmp("threads1");
+    let out = dir.join("results");
+    campaign_ok(file, &out, &["--threads", "1"]);
+    assert_eq!(results(&out), results(reference));
+}
+
+#[test]
+fn shards_together_equal_the_unsharded_run() {
+    let (file, reference) = reference();
+    let dir = tmp("shards");
+    let (a, b) = (dir.join("shard0"), dir.join("shard1"));
+    campaign_ok(file, &a, &["--shard", "0/2", "--threads", "1"]);
+    campaign_ok(file, &b, &["--shard", "1/2", "--threads", "1"]);
+    let (ra, rb) = (results(&a), results(&b));
+    assert_eq!(ra.len() + rb.len(), 12);
+    assert!(ra.keys().all(|k| !rb.contains_key(k)), "shards overlap");
+    let mut joined = ra;
+    joined.extend(rb);
+    assert_eq!(joined, results(reference));
+    // A bad shard is refused.
+    let o = campaign(file, &a, &["--shard", "2/2"]);
+    assert!(!o.status.success());
+}
+
+#[test]
+fn resume_after_kill_redoes_nothing_finished() {
+    let dir = tmp("resume");
+    // 16 samples at L = 5, one thread: long enough to be killed in the middle.
+    let text = "name = \"resume\"\ndisorders = [2.0]\nsizes = [4, 5]\nsamples = 16\nbase_seed = 5\n\
+                [samples_per_size]\n\"4\" = 1\n[fit]\nmin_l = 4\nmax_l = 5\n";
+    let file = write_campaign(&dir, "resume.toml", text);
+    let total = 17;
+    let out = dir.join("killed");
+    let mut child = xtask()
+        .arg("campaign")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        let n = sample_files(&out).len();
+        if n >= 2 {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the campaign finished before it could be killed"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no result file appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let before = snapshot(&out);
+    assert!(
+        !before.is_empty() && before.len() < total,
+        "{} of {total} done at the kill",
+        before.len()
+    );
+    // Whatever was left under a final name is a complete record.
+    results(&out);
+
+    campaign_ok(&file, &out, &["--threads", "2"]);
+    let after = snapshot(&out);
+    assert_eq!(after.len(), total);
+    for (rel, old) in &before {
+        assert_eq!(&after[rel], old, "{rel} was redone or changed");
+    }
+    // No temporary leftovers remain.
+    let leftovers = walk(&out)
+        .into_iter()
+        .filter(|p| p.ends_with(".tmp"))
+        .count();
+    assert_eq!(leftovers, 0);
+    // Equal to an uninterrupted run, bit for bit.
+    let clean = dir.join("clean");
+    campaign_ok(&file, &clean, &["--threads", "2"]);
+    assert_eq!(results(&out), results(&clean));
+}
+
+fn walk(dir: &std::path::Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        if e.file_type().unwrap().is_dir() {
+            out.extend(walk(&e.path()));
+        } else {
+            out.push(e.path().display().to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn corrupt_files_and_leftovers_are_redone() {
+    let (file, reference) = reference();
+    let dir = tmp("corrupt");
+    let out = dir.join("results");
+    copy_dir(reference, &out);
+    let files = sample_files(&out);
+    let paths: Vec<_> = files.values().cloned().collect();
+    // truncated, garbage, another campaign's hash, and a leftover temporary file
+    let text = std::fs::read(&paths[0]).unwrap();
+    std::fs::write(&paths[0], &text[..text.len() / 2]).unwrap();
+    std::fs::write(&paths[1], b"not json").unwrap();
+    let other = String::from_utf8(std::fs::read(&paths[2]).unwrap()).unwrap();
+    let hash = serde_json::from_str::<serde_json::Value>(&other).unwrap()["campaign_hash"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    std::fs::write(&paths[2], other.replace(&hash, &"0".repeat(64))).unwrap();
+    std::fs::remove_file(&paths[3]).unwrap();
+    let leftover = paths[3].with_file_name(format!(
+        ".{}.4242.tmp",
+        paths[3].file_name().unwrap().to_string_lossy()
+    ));
+    std::fs::write(&leftover, b"{\"partial\": ").unwrap();
+    let untouched = snapshot(&out);
+
+    let o = xtask()
+        .arg("campaign")
+        .arg(file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--threads", "2"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("redoing"), "{stderr}");
+    assert!(
+        !leftover.exists(),
+        "the leftover temporary file was not removed"
+    );
+    assert_eq!(results(&out), results(reference));
+    let after = snapshot(&out);
+    for (rel, snap) in &untouched {
+        let p = &files[rel];
+        if paths[..4].contains(p) {
+            continue;
+        }
+        assert_eq!(&after[rel], snap, "{rel} was redone");
+    }
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            if e.file_name() != "report" {
+                copy_dir(&e.path(), &target);
+            }
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn incompatible_campaign_is_refused_but_growth_is_accepted() {
+    let dir = tmp("refuse");
+    let out = dir.join("results");
+    let file = write_campaign(&dir, "tiny.toml", &tiny_text(11, 1, ""));
+    campaign_ok(&file, &out, &["--threads", "2"]);
+    let first = snapshot(&out);
+    assert_eq!(first.len(), 4);
+
+    for (changed, what) in [
+        (tiny_text(12, 1, ""), "base_seed"),
+        (tiny_text(11, 1, "[solver]\nrel_tol = 1e-6\n"), "solver"),
+        (tiny_text(11, 1, "[params]\nalpha = 2.0\n"), "params"),
+    ] {
+        let file = write_campaign(&dir, "tiny.toml", &changed);
+        let o = campaign(&file, &out, &[]);
+        assert!(!o.status.success(), "a changed {what} was accepted");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(msg.contains("incompatible") && msg.contains(what), "{msg}");
+        assert_eq!(snapshot(&out), first, "a refused run touched the results");
+    }
+
+    // More samples and another size: same hash, old samples kept.
+    let grown = tiny_text(11, 2, "").replace("sizes = [4, 5]", "sizes = [4, 5, 3]");
+    let file = write_campaign(&dir, "tiny.toml", &grown);
+    campaign_ok(&file, &out, &["--threads", "2"]);
+    let after = snapshot(&out);
+    assert_eq!(after.len(), 12);
+    for (rel, snap) in &first {
+        assert_eq!(
+            &after[rel], snap,
+            "{rel} was redone after growing the campaign"
+        );
+    }
+    // The grown run's common samples equal the reference's.
+    let (_, reference) = reference();
+    let reference = results(reference);
+    for (rel, v) in results(&out) {
+        if let Some(r) = reference.get(&rel) {
+            assert_eq!(&v, r, "{rel}");
+        }
+    }
+}
+
+#[test]
+fn bad_campaign_files_are_refused() {
+    let dir = tmp("badfile");
+    for (text, needle) in [
+        (
+            tiny_text(1, 1, "").replace("fit = { min_l = 4, max_l = 5 }\n", ""),
+            "fit window",
+        ),
+        (tiny_text(1, 1, "[solver]\nrel_tl = 1e-6\n"), "rel_tl"),
+        (tiny_text(1, 1, "[samples_per_size]\n\"9\" = 3\n"), "L = 9"),
+        (
+            tiny_text(1, 1, "").replace("sizes = [4, 5]", "sizes = [2]"),
+            "too small",
+        ),
+        (tiny_text(1, 1, "colour = 1\n"), "colour"),
+    ] {
+        let file = write_campaign(&dir, "bad.toml", &text);
+        let o = campaign(&file, &dir.join("results"), &[]);
+        assert!(!o.status.success(), "accepted: {text}");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(msg.contains(needle), "{needle} not in: {msg}");
+    }
+}
