@@ -9,9 +9,11 @@
 //! 3. conjugate gradients from a cold start: time per iteration, iterations to 1e-8;
 //! 4. CG iterations per solve along real fracture runs, per preconditioner;
 //! 5. whole-sample time and breaks per second;
-//! 6. campaign throughput on one core and on all cores.
+//! 6. campaign throughput on one core and on all cores;
+//! 7. cost of the connectivity check after a break, against one operator apply.
 
 mod cg;
+mod connectivity;
 mod fixtures;
 mod machine;
 mod operator;
@@ -41,8 +43,8 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
     /// Sections to run (1 machine, 2 operator, 3 CG, 4 iterations vs damage, 5 samples,
-    /// 6 campaign).
-    #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6])]
+    /// 6 campaign, 7 connectivity).
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7])]
     pub sections: Vec<u8>,
     /// Where to write the Markdown report [default: docs/benchmarks.md in the workspace root].
     #[arg(long)]
@@ -139,8 +141,8 @@ impl Config {
 pub fn run(args: BenchArgs) -> Result<()> {
     let config = Config::from_args(&args)?;
     let sections: BTreeSet<u8> = args.sections.iter().copied().collect();
-    if let Some(bad) = sections.iter().find(|&&s| !(1..=6).contains(&s)) {
-        bail!("--sections: there is no section {bad} (sections are 1 to 6)");
+    if let Some(bad) = sections.iter().find(|&&s| !(1..=7).contains(&s)) {
+        bail!("--sections: there is no section {bad} (sections are 1 to 7)");
     }
     let clock = Instant::now();
     let mut report = machine::header(&config)?;
@@ -156,6 +158,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             4 => samples::iterations_section(&config, &mut cache)?,
             5 => samples::throughput_section(&config, &mut cache)?,
             6 => samples::campaign_section(&config)?,
+            7 => connectivity::section(&config)?,
             _ => unreachable!("checked above"),
         };
         eprintln!(
