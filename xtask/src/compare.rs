@@ -1,7 +1,10 @@
 //! `cargo xtask compare`: CG against the direct solver, break for break.
 
 use anyhow::{Result, bail};
-use fracture::{Ending, RunResult, RunSettings, Silent, Simulation, SolverSettings, ThresholdSet};
+use fracture::{
+    Ending, PreconditionerKind, RunResult, RunSettings, Silent, Simulation, SolverSettings,
+    ThresholdSet,
+};
 use lattice::Lattice;
 use rayon::prelude::*;
 
@@ -22,6 +25,30 @@ pub struct CompareArgs {
     /// λ stability of the decision check (0 = off).
     #[arg(long, default_value_t = 1e-8)]
     pub lambda_tol: f64,
+    /// CG preconditioner (default: that of `SolverSettings::default()`).
+    #[arg(long, value_enum)]
+    pub preconditioner: Option<Precond>,
+}
+
+/// Preconditioner choices of `--preconditioner`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Precond {
+    /// Inverse diagonal.
+    Jacobi,
+    /// Inverse 6×6 node blocks.
+    BlockJacobi,
+    /// Smoothed-aggregation algebraic multigrid.
+    Amg,
+}
+
+impl From<Precond> for PreconditionerKind {
+    fn from(p: Precond) -> Self {
+        match p {
+            Precond::Jacobi => PreconditionerKind::Jacobi,
+            Precond::BlockJacobi => PreconditionerKind::BlockJacobi,
+            Precond::Amg => PreconditionerKind::Amg,
+        }
+    }
 }
 
 /// First break where two runs differ (beam, or λ beyond 1e-6 relative), if any.
@@ -37,8 +64,12 @@ fn first_difference(a: &RunResult, b: &RunResult) -> Option<usize> {
 
 pub fn run(args: CompareArgs) -> Result<()> {
     let cg = match SolverSettings::default() {
-        SolverSettings::Cg { preconditioner, max_iter, .. } => SolverSettings::Cg {
+        SolverSettings::Cg {
             preconditioner,
+            max_iter,
+            ..
+        } => SolverSettings::Cg {
+            preconditioner: args.preconditioner.map_or(preconditioner, Into::into),
             rel_tol: args.tol,
             lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
             max_iter,
@@ -48,7 +79,11 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let cases: Vec<(usize, f64, u64)> = args
         .sizes
         .iter()
-        .flat_map(|&l| args.disorders.iter().flat_map(move |&d| (1..=args.seeds).map(move |s| (l, d, s))))
+        .flat_map(|&l| {
+            args.disorders
+                .iter()
+                .flat_map(move |&d| (1..=args.seeds).map(move |s| (l, d, s)))
+        })
         .collect();
     let rows: Vec<Result<String>> = cases
         .par_iter()

@@ -84,11 +84,18 @@ impl Engine {
         settings: &SolverSettings,
     ) -> Result<Self, FractureError> {
         Ok(match *settings {
-            SolverSettings::Cg { preconditioner, rel_tol, max_iter, .. } => {
+            SolverSettings::Cg {
+                preconditioner,
+                rel_tol,
+                max_iter,
+                ..
+            } => {
                 let mut op = LatticeOperator::new(lattice, params, intact)?;
                 op.set_free_dofs(free)?;
                 let pre = match preconditioner {
-                    PreconditionerKind::Jacobi => Preconditioner::Jacobi(Jacobi::new(&op).map_err(at_start)?),
+                    PreconditionerKind::Jacobi => {
+                        Preconditioner::Jacobi(Jacobi::new(&op).map_err(at_start)?)
+                    }
                     PreconditionerKind::BlockJacobi => {
                         Preconditioner::Block(BlockJacobi::new(&op, 6).map_err(at_start)?)
                     }
@@ -104,16 +111,22 @@ impl Engine {
                         )
                         .map_err(at_start)?;
                         let policy = RebuildPolicy::new(REBUILD_FACTOR);
-                        Preconditioner::Multigrid(Box::new(Multigrid { csr, amg, policy, rebuilds: 0 }))
+                        Preconditioner::Multigrid(Box::new(Multigrid {
+                            csr,
+                            amg,
+                            policy,
+                            rebuilds: 0,
+                        }))
                     }
                 };
                 let work = CgWorkspace::new(lattice.dof_count());
                 let cg = ConjugateGradient::new(CgSettings { rel_tol, max_iter });
                 Engine::Iterative { op, pre, cg, work }
             }
-            SolverSettings::Direct => {
-                Engine::Direct { csr: StiffnessCsr::assemble(lattice, params, intact)?, factor: None }
-            }
+            SolverSettings::Direct => Engine::Direct {
+                csr: StiffnessCsr::assemble(lattice, params, intact)?,
+                factor: None,
+            },
         })
     }
 
@@ -126,16 +139,27 @@ impl Engine {
 
     /// Solves the constrained system to relative residual `tol`; `x` holds the warm start
     /// and receives the solution.
-    pub fn solve(&mut self, free: &[bool], b: &[f64], x: &mut [f64], tol: f64) -> Result<SolveStats, SolverError> {
+    pub fn solve(
+        &mut self,
+        free: &[bool],
+        b: &[f64],
+        x: &mut [f64],
+        tol: f64,
+    ) -> Result<SolveStats, SolverError> {
         match self {
             Engine::Iterative { op, pre, cg, work } => {
                 cg.settings.rel_tol = tol;
                 let report = match pre {
                     Preconditioner::Jacobi(p) => cg.solve(op, p, b, x, work)?,
                     Preconditioner::Block(p) => cg.solve(op, p, b, x, work)?,
-                    Preconditioner::Multigrid(m) => cg.solve(op, &m.amg, b, x, work)?,
+                    Preconditioner::Multigrid(m) => {
+                        cg.solve(op, &m.amg.with_fine(op), b, x, work)?
+                    }
                 };
-                Ok(SolveStats { iterations: Some(report.iterations), residual: Some(report.relative_residual) })
+                Ok(SolveStats {
+                    iterations: Some(report.iterations),
+                    residual: Some(report.relative_residual),
+                })
             }
             Engine::Direct { csr, factor } => {
                 let direct = match factor {
@@ -153,8 +177,16 @@ impl Engine {
 
     /// Tells the engine how many iterations a break's solves took; the multigrid hierarchy
     /// is rebuilt when they grew past [`REBUILD_FACTOR`] times the count after the last build.
-    pub fn observe_iterations(&mut self, iterations: usize, free: &[bool], step: usize) -> Result<(), FractureError> {
-        if let Engine::Iterative { pre: Preconditioner::Multigrid(m), .. } = self
+    pub fn observe_iterations(
+        &mut self,
+        iterations: usize,
+        free: &[bool],
+        step: usize,
+    ) -> Result<(), FractureError> {
+        if let Engine::Iterative {
+            pre: Preconditioner::Multigrid(m),
+            ..
+        } = self
             && m.policy.observe(iterations)
         {
             m.amg
@@ -170,7 +202,10 @@ impl Engine {
     #[allow(dead_code)]
     pub fn rebuilds(&self) -> usize {
         match self {
-            Engine::Iterative { pre: Preconditioner::Multigrid(m), .. } => m.rebuilds,
+            Engine::Iterative {
+                pre: Preconditioner::Multigrid(m),
+                ..
+            } => m.rebuilds,
             _ => 0,
         }
     }
@@ -209,7 +244,9 @@ impl Engine {
                         changed.extend_from_slice(floating);
                         if m.amg.update_rows(m.csr.matrix(), free, &changed).is_err() {
                             // a frozen hierarchy that no longer fits: build it afresh
-                            m.amg.rebuild_from_stored(m.csr.matrix(), free).map_err(wrap)?;
+                            m.amg
+                                .rebuild_from_stored(m.csr.matrix(), free)
+                                .map_err(wrap)?;
                             m.policy.rebuilt();
                             m.rebuilds += 1;
                         }

@@ -85,7 +85,7 @@ mod solve;
 pub mod vector;
 
 pub use amg::{
-    Amg, AmgLevelInfo, AmgSettings, NOT_AGGREGATED, RebuildPolicy, box_aggregates,
+    Amg, AmgLevelInfo, AmgSettings, AmgWithFine, NOT_AGGREGATED, RebuildPolicy, box_aggregates,
     rigid_body_modes_3d,
 };
 pub use block_jacobi::BlockJacobi;

@@ -13,6 +13,8 @@ use crate::error::SolverError;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Blocks {
     ptr: Vec<usize>,
+    /// `Some(s)` when every block has `s` DOFs.
+    uniform: Option<usize>,
 }
 
 impl Blocks {
@@ -20,6 +22,7 @@ impl Blocks {
     pub(crate) fn uniform(count: usize, size: usize) -> Self {
         Self {
             ptr: (0..=count).map(|k| k * size).collect(),
+            uniform: Some(size),
         }
     }
 
@@ -27,11 +30,25 @@ impl Blocks {
     pub(crate) fn from_sizes(sizes: impl IntoIterator<Item = usize>) -> Self {
         let mut ptr = vec![0];
         let mut end = 0;
+        let mut uniform = None;
+        let mut same = true;
         for s in sizes {
             end += s;
             ptr.push(end);
+            match uniform {
+                None => uniform = Some(s),
+                Some(u) => same &= u == s,
+            }
         }
-        Self { ptr }
+        Self {
+            ptr,
+            uniform: if same { uniform } else { None },
+        }
+    }
+
+    /// `Some(s)` when every block has `s` DOFs (`None` for no blocks or mixed sizes).
+    pub(crate) fn uniform_size(&self) -> Option<usize> {
+        self.uniform
     }
 
     /// Number of blocks.

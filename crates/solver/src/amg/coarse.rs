@@ -98,7 +98,9 @@ impl DenseCholesky {
         Ok(())
     }
 
-    /// `x ← A⁻¹ x`.
+    /// `x ← A⁻¹ x`. Forward substitution by columns (vectorizable updates), backward by
+    /// dot products summed in eight fixed interleaved partial sums (so that they vectorize
+    /// and do not wait on one accumulator), both in a fixed order.
     pub(crate) fn solve_in_place(&self, x: &mut [f64]) {
         let n = self.n;
         assert_eq!(x.len(), n, "coarse solve: length mismatch");
@@ -107,18 +109,33 @@ impl DenseCholesky {
             let col = &self.l[j * n..(j + 1) * n];
             let xj = x[j] / col[j];
             x[j] = xj;
-            for i in j + 1..n {
-                x[i] -= col[i] * xj;
+            for (xi, &lij) in x[j + 1..].iter_mut().zip(&col[j + 1..]) {
+                *xi -= lij * xj;
             }
         }
         // Lᵀ x = y.
         for j in (0..n).rev() {
             let col = &self.l[j * n..(j + 1) * n];
-            let mut s = x[j];
-            for i in j + 1..n {
-                s -= col[i] * x[i];
-            }
+            let s = x[j] - dot8(&col[j + 1..], &x[j + 1..]);
             x[j] = s / col[j];
         }
     }
+}
+
+/// `Σ a_i b_i` with eight interleaved partial sums, combined in a fixed order.
+#[inline]
+fn dot8(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (ea, eb) in (&mut ca).zip(&mut cb) {
+        for k in 0..8 {
+            acc[k] += ea[k] * eb[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (&ea, &eb) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += ea * eb;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }

@@ -12,10 +12,13 @@
 
 use std::ops::Range;
 
+use nalgebra_sparse::CsrMatrix;
+
 use super::blocks::{Blocks, block_mul};
 use super::hierarchy::{Hierarchy, Level};
 use super::par::{self, for_block_groups};
 use super::settings::AmgSettings;
+use crate::operator::LinearOperator;
 
 /// Work vectors of one level.
 #[derive(Debug, Clone)]
@@ -28,6 +31,8 @@ pub(crate) struct LevelWork {
     r: Vec<f64>,
     /// Chebyshev direction.
     d: Vec<f64>,
+    /// Operator product scratch (fine level only: used with a caller's operator).
+    q: Vec<f64>,
 }
 
 /// Work vectors of every level, allocated once per hierarchy.
@@ -48,6 +53,7 @@ impl Workspace {
                     x: vec![0.0; n],
                     r: vec![0.0; m],
                     d: vec![0.0; m],
+                    q: vec![0.0; if l == 0 { m } else { 0 }],
                 }
             })
             .collect();
@@ -102,6 +108,15 @@ fn step(
 ) {
     let blocks: &Blocks = &level.blocks;
     let dinv = &level.dinv;
+    if blocks.uniform_size() == Some(6) {
+        match (c_d == 0.0, overwrite) {
+            (true, true) => step6::<true, true>(level, r, d, x, c_d, c_w),
+            (true, false) => step6::<true, false>(level, r, d, x, c_d, c_w),
+            (false, true) => step6::<false, true>(level, r, d, x, c_d, c_w),
+            (false, false) => step6::<false, false>(level, r, d, x, c_d, c_w),
+        }
+        return;
+    }
     for_block_groups(
         blocks.ptr(),
         (x, d, r),
@@ -145,51 +160,147 @@ fn step(
     );
 }
 
+/// [`step`] for a level of `6 × 6` blocks (the fine level of a frame lattice), with the
+/// branches resolved at compile time. Same arithmetic as the generic path: `D⁻¹` blocks are
+/// exactly symmetric, so row `a` of a block is read as its column `a`, summed in the same
+/// order.
+fn step6<const ZERO_D: bool, const OVERWRITE: bool>(
+    level: &Level,
+    r: &[f64],
+    d: &mut [f64],
+    x: &mut [f64],
+    c_d: f64,
+    c_w: f64,
+) {
+    let dinv = &level.dinv;
+    let group = |range: Range<usize>, lanes: (&mut [f64], &mut [f64], &[f64])| {
+        let (x, d, r) = lanes;
+        let first = range.start;
+        for k in range {
+            let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
+            let o = 6 * (k - first);
+            let rk: &[f64; 6] = r[o..o + 6].try_into().expect("6 entries");
+            let mut acc = [0.0f64; 6];
+            for b in 0..6 {
+                let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
+                for a in 0..6 {
+                    acc[a] += col[a] * rk[b];
+                }
+            }
+            let dk: &mut [f64; 6] = (&mut d[o..o + 6]).try_into().expect("6 entries");
+            let xk: &mut [f64; 6] = (&mut x[o..o + 6]).try_into().expect("6 entries");
+            for a in 0..6 {
+                dk[a] = if ZERO_D {
+                    c_w * acc[a]
+                } else {
+                    c_d * dk[a] + c_w * acc[a]
+                };
+                xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
+            }
+        }
+    };
+    for_block_groups(level.blocks.ptr(), (x, d, r), &group);
+}
+
+/// The operator a smoothed level is applied with: the level's CSR matrix, or (fine level
+/// only) a caller's operator representing the same masked matrix.
+pub(crate) trait LevelOperator {
+    /// `r = b − A x` (`q` is scratch of the level's length).
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], q: &mut [f64]);
+    /// `r ← r − A x` (`q` is scratch of the level's length).
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]);
+}
+
+impl LevelOperator for CsrMatrix<f64> {
+    #[inline]
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+        par::residual(self, b, x, r);
+    }
+
+    #[inline]
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+        par::matvec_sub(self, x, r);
+    }
+}
+
+/// A caller's fine operator ([`LinearOperator`]): one application into `q`, then the
+/// vector update.
+pub(crate) struct Fine<'a, A: ?Sized>(pub(crate) &'a A);
+
+impl<A: LinearOperator + ?Sized> LevelOperator for Fine<'_, A> {
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], q: &mut [f64]) {
+        self.0.apply(x, q);
+        par::sub_into(b, q, r);
+    }
+
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]) {
+        self.0.apply(x, q);
+        par::sub_assign(r, q);
+    }
+}
+
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.
-fn pre_smooth(level: &Level, cheb: Chebyshev, w: &mut LevelWork) {
-    let LevelWork { b, x, r, d } = w;
+fn pre_smooth<O: LevelOperator + ?Sized>(level: &Level, a: &O, cheb: Chebyshev, w: &mut LevelWork) {
+    let LevelWork { b, x, r, d, q } = w;
     step(level, b, d, x, 0.0, 1.0 / cheb.theta, true);
-    par::residual(&level.a, b, x, r);
-    chebyshev_tail(level, cheb, x, r, d, true);
+    a.residual(b, x, r, q);
+    chebyshev_tail(level, a, cheb, x, r, d, q, true);
 }
 
 /// Post-smoothing from the current `x`: `x ← x + S (b − A x)`.
-fn post_smooth(level: &Level, cheb: Chebyshev, w: &mut LevelWork) {
-    let LevelWork { b, x, r, d } = w;
-    par::residual(&level.a, b, x, r);
+fn post_smooth<O: LevelOperator + ?Sized>(
+    level: &Level,
+    a: &O,
+    cheb: Chebyshev,
+    w: &mut LevelWork,
+) {
+    let LevelWork { b, x, r, d, q } = w;
+    a.residual(b, x, r, q);
     step(level, r, d, x, 0.0, 1.0 / cheb.theta, false);
-    chebyshev_tail(level, cheb, x, r, d, false);
+    chebyshev_tail(level, a, cheb, x, r, d, q, false);
 }
 
 /// Steps `2 ..= degree`; `r` is the residual of `x` on entry. Pre-smoothing
 /// (`residual_after`) keeps `r` up to date after every step, so that it ends as the residual
 /// of the result; post-smoothing updates `r` only before each step.
-fn chebyshev_tail(
+#[allow(clippy::too_many_arguments)]
+fn chebyshev_tail<O: LevelOperator + ?Sized>(
     level: &Level,
+    a: &O,
     cheb: Chebyshev,
     x: &mut [f64],
     r: &mut [f64],
     d: &mut [f64],
+    q: &mut [f64],
     residual_after: bool,
 ) {
     let mut rho_old = 1.0 / cheb.sigma;
     for _ in 1..cheb.degree {
         if !residual_after {
-            par::matvec_sub(&level.a, d, r);
+            a.matvec_sub(d, r, q);
         }
         let rho = 1.0 / (2.0 * cheb.sigma - rho_old);
         step(level, r, d, x, rho * rho_old, 2.0 * rho / cheb.delta, false);
         rho_old = rho;
         if residual_after {
-            par::matvec_sub(&level.a, d, r);
+            a.matvec_sub(d, r, q);
         }
     }
 }
 
 /// Runs one V-cycle for the right-hand side in `ws.levels[0].b`, leaving the result in
-/// `ws.levels[0].x`.
-pub(crate) fn vcycle(h: &Hierarchy, settings: &AmgSettings, ws: &mut Workspace) {
-    descend(h, settings, &mut ws.levels, 0);
+/// `ws.levels[0].x`; the fine level is applied with `fine` (when given) instead of its CSR
+/// copy.
+pub(crate) fn vcycle<A: LinearOperator + ?Sized>(
+    h: &Hierarchy,
+    settings: &AmgSettings,
+    ws: &mut Workspace,
+    fine: Option<&A>,
+) {
+    match fine {
+        Some(op) if !h.levels.is_empty() => descend_with(h, settings, &mut ws.levels, 0, &Fine(op)),
+        _ => descend(h, settings, &mut ws.levels, 0),
+    }
 }
 
 fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize) {
@@ -199,15 +310,26 @@ fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize
         h.coarsest.chol.solve_in_place(&mut w.x);
         return;
     }
+    descend_with(h, settings, ws, l, &h.levels[l].a);
+}
+
+/// One level of the V-cycle with the level operator `a`.
+fn descend_with<O: LevelOperator + ?Sized>(
+    h: &Hierarchy,
+    settings: &AmgSettings,
+    ws: &mut [LevelWork],
+    l: usize,
+    a: &O,
+) {
     let level = &h.levels[l];
     let cheb = Chebyshev::new(level, settings);
     let (here, below) = ws.split_at_mut(1);
     let w = &mut here[0];
-    pre_smooth(level, cheb, w);
-    par::matvec(&level.pt, &w.r, &mut below[0].b);
+    pre_smooth(level, a, cheb, w);
+    level.pt_rows.apply::<false>(&w.r, &mut below[0].b);
     descend(h, settings, below, l + 1);
-    par::matvec_add(&level.p, &below[0].x, &mut w.x);
-    post_smooth(level, cheb, w);
+    level.p_rows.apply::<true>(&below[0].x, &mut w.x);
+    post_smooth(level, a, cheb, w);
 }
 
 /// Access to the fine-level vectors for [`Amg::apply`](crate::Amg).

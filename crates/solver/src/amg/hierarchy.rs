@@ -7,6 +7,7 @@ use super::aggregation::{compact, greedy, split_disconnected};
 use super::blocks::{BlockInverse, Blocks};
 use super::coarse::DenseCholesky;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
+use super::grouped::GroupedRows;
 use super::settings::AmgSettings;
 use super::tentative::tentative;
 use super::{eigen, par, prolongator};
@@ -33,6 +34,9 @@ pub(crate) struct Level {
     /// Prolongator to the next level and its transpose.
     pub(crate) p: CsrMatrix<f64>,
     pub(crate) pt: CsrMatrix<f64>,
+    /// `P` grouped by this level's blocks and `Pᵀ` by the next level's, for the V-cycle.
+    pub(crate) p_rows: GroupedRows,
+    pub(crate) pt_rows: GroupedRows,
 }
 
 /// The coarsest level, solved exactly.
@@ -148,6 +152,8 @@ impl Hierarchy {
             };
             let pt = par::transpose(&p);
             let next_a = galerkin(&p, &pt, &cur_a);
+            let p_rows = GroupedRows::new(&p, &cur_blocks);
+            let pt_rows = GroupedRows::new(&pt, &tent.coarse_blocks);
             levels.push(Level {
                 a: std::mem::replace(&mut cur_a, next_a),
                 blocks: std::mem::replace(&mut cur_blocks, tent.coarse_blocks),
@@ -155,6 +161,8 @@ impl Hierarchy {
                 lambda,
                 p,
                 pt,
+                p_rows,
+                pt_rows,
             });
             cur_nn = tent.coarse_near_null;
             cur_free_dofs = nc;

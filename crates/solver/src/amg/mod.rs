@@ -16,6 +16,7 @@ mod coarse;
 mod cycle;
 mod eigen;
 mod galerkin;
+mod grouped;
 mod hierarchy;
 mod nullspace;
 mod par;
@@ -501,9 +502,45 @@ impl Amg {
     }
 }
 
-impl Preconditioner for Amg {
-    /// One V-cycle: `z_f = M_ff r_f` on the free DOFs, `z_c = r_c` on the constrained ones.
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
+impl Amg {
+    /// One V-cycle, `z = M r`, with the fine level applied by the caller's operator `fine`
+    /// instead of the hierarchy's CSR copy of the fine matrix: the same preconditioner
+    /// (up to rounding) at a fraction of the cost when `fine` is a fast (e.g. matrix-free)
+    /// operator. The coarse levels are unchanged.
+    ///
+    /// `fine` must represent the matrix the hierarchy was built from (or last updated
+    /// with), masked by the same `free` flags: `P A P + (I − P)` as [`Masked`](crate::Masked)
+    /// (its rows and columns of constrained DOFs may be identity or zero: the V-cycle keeps
+    /// the constrained entries of its vectors at zero). A different matrix still gives a
+    /// symmetric preconditioner but a worse, possibly indefinite one.
+    ///
+    /// # Panics
+    /// If `r`, `z` or `fine` do not have the preconditioner's dimension.
+    pub fn apply_with<A: LinearOperator + ?Sized>(&self, fine: &A, r: &[f64], z: &mut [f64]) {
+        assert_eq!(
+            fine.dim(),
+            self.dim_internal(),
+            "Amg: fine operator dimension"
+        );
+        self.vcycle_into(Some(fine), r, z);
+    }
+
+    /// The preconditioner [`apply_with`](Self::apply_with)`(fine, ·)`: pass it to
+    /// [`ConjugateGradient::solve`](crate::ConjugateGradient::solve) with the same
+    /// operator, e.g. `cg.solve(&op, &amg.with_fine(&op), b, x, ws)`.
+    ///
+    /// # Panics
+    /// If `fine` does not have the preconditioner's dimension.
+    pub fn with_fine<'a, A: LinearOperator + ?Sized>(&'a self, fine: &'a A) -> AmgWithFine<'a, A> {
+        assert_eq!(
+            fine.dim(),
+            self.dim_internal(),
+            "Amg: fine operator dimension"
+        );
+        AmgWithFine { amg: self, fine }
+    }
+
+    fn vcycle_into<A: LinearOperator + ?Sized>(&self, fine: Option<&A>, r: &[f64], z: &mut [f64]) {
         let n = self.dim_internal();
         assert!(r.len() == n && z.len() == n, "Amg: length mismatch");
         let free = &self.hierarchy.free;
@@ -515,10 +552,38 @@ impl Preconditioner for Amg {
         for ((b, &ri), &f) in ws.fine_rhs().iter_mut().zip(r).zip(free) {
             *b = if f { ri } else { 0.0 };
         }
-        cycle::vcycle(&self.hierarchy, &self.settings, &mut ws);
+        cycle::vcycle(&self.hierarchy, &self.settings, &mut ws, fine);
         for (((zi, &xi), &ri), &f) in z.iter_mut().zip(ws.fine_solution()).zip(r).zip(free) {
             *zi = if f { xi } else { ri };
         }
+    }
+}
+
+/// An [`Amg`] V-cycle whose fine level is applied by a caller's operator
+/// ([`Amg::with_fine`], [`Amg::apply_with`]).
+pub struct AmgWithFine<'a, A: ?Sized> {
+    amg: &'a Amg,
+    fine: &'a A,
+}
+
+impl<A: LinearOperator + ?Sized> Preconditioner for AmgWithFine<'_, A> {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.amg.vcycle_into(Some(self.fine), r, z);
+    }
+
+    fn dim(&self) -> Option<usize> {
+        Some(self.amg.dim_internal())
+    }
+
+    fn name(&self) -> &str {
+        &self.amg.name
+    }
+}
+
+impl Preconditioner for Amg {
+    /// One V-cycle: `z_f = M_ff r_f` on the free DOFs, `z_c = r_c` on the constrained ones.
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.vcycle_into(None::<&dyn LinearOperator>, r, z);
     }
 
     fn dim(&self) -> Option<usize> {

@@ -122,6 +122,7 @@ pub(crate) fn matvec(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
 }
 
 /// `y ← y + A x`.
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn matvec_add(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
     assert!(
         x.len() == a.ncols() && y.len() == a.nrows(),
@@ -156,6 +157,35 @@ pub(crate) fn residual(a: &CsrMatrix<f64>, b: &[f64], x: &[f64], r: &mut [f64]) 
     rows(r, |first, r| {
         for (k, ri) in r.iter_mut().enumerate() {
             *ri = b[first + k] - row_dot(a, first + k, x);
+        }
+    });
+}
+
+/// `r = b − q` (element-wise).
+pub(crate) fn sub_into(b: &[f64], q: &[f64], r: &mut [f64]) {
+    assert!(
+        b.len() == r.len() && q.len() == r.len(),
+        "sub_into: length mismatch"
+    );
+    rows(r, |first, r| {
+        let n = r.len();
+        for ((ri, &bi), &qi) in r
+            .iter_mut()
+            .zip(&b[first..first + n])
+            .zip(&q[first..first + n])
+        {
+            *ri = bi - qi;
+        }
+    });
+}
+
+/// `r ← r − q` (element-wise).
+pub(crate) fn sub_assign(r: &mut [f64], q: &[f64]) {
+    assert!(q.len() == r.len(), "sub_assign: length mismatch");
+    rows(r, |first, r| {
+        let n = r.len();
+        for (ri, &qi) in r.iter_mut().zip(&q[first..first + n]) {
+            *ri -= qi;
         }
     });
 }

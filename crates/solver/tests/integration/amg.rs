@@ -9,6 +9,8 @@ mod basic;
 mod determinism;
 #[path = "amg_errors.rs"]
 mod errors;
+#[path = "amg_fine.rs"]
+mod fine;
 #[path = "amg_iterations.rs"]
 mod iterations;
 #[path = "amg_update.rs"]
