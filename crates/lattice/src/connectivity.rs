@@ -218,7 +218,10 @@ pub fn lower_part(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
 /// [`Connectivity`] to follow them break by break instead.
 pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
     let planes = lattice.plane(0).chain(lattice.plane(lattice.size() - 1));
-    reached_from(lattice, intact, planes).iter().map(|&r| !r).collect()
+    reached_from(lattice, intact, planes)
+        .iter()
+        .map(|&r| !r)
+        .collect()
 }
 
 /// Breadth-first search over intact beams from `seeds`.

@@ -33,7 +33,10 @@ pub fn section(config: &Config) -> Result<String> {
         let lat = Lattice::new(l)?;
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
-        let mut order: Vec<usize> = lat.beams().filter(|&b| !lat.in_fixed_plane_beam(b)).collect();
+        let mut order: Vec<usize> = lat
+            .beams()
+            .filter(|&b| !lat.in_fixed_plane_beam(b))
+            .collect();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         for i in (1..order.len()).rev() {
             order.swap(i, rng.random_range(0..=i));

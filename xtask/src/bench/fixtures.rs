@@ -1,7 +1,6 @@
 //! Benchmark problems: intact or randomly damaged lattices under the open-cube loading, with
 //! floating clusters found and constrained; the preconditioners, kept in one list.
 
-
 use anyhow::{Context, Result};
 use beam_fem::{BeamParams, BoundaryConditions, LatticeOperator, StiffnessCsr, load_vector};
 use fracture::{PreconditionerKind, SolverSettings};
