@@ -15,6 +15,7 @@ use std::ops::Range;
 use nalgebra_sparse::CsrMatrix;
 
 use super::blocks::{Blocks, block_mul};
+use super::grouped::GroupedRows;
 use super::hierarchy::{Hierarchy, Level};
 use super::par::{self, for_block_groups};
 use super::settings::AmgSettings;
@@ -223,6 +224,18 @@ impl LevelOperator for CsrMatrix<f64> {
     }
 }
 
+impl LevelOperator for GroupedRows {
+    #[inline]
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+        GroupedRows::residual(self, b, x, r);
+    }
+
+    #[inline]
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+        self.apply_sub(x, r);
+    }
+}
+
 /// A caller's fine operator ([`LinearOperator`]): one application into `q`, then the
 /// vector update.
 pub(crate) struct Fine<'a, A: ?Sized>(pub(crate) &'a A);
@@ -310,7 +323,10 @@ fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize
         h.coarsest.chol.solve_in_place(&mut w.x);
         return;
     }
-    descend_with(h, settings, ws, l, &h.levels[l].a);
+    match &h.levels[l].a_rows {
+        Some(grouped) => descend_with(h, settings, ws, l, grouped),
+        None => descend_with(h, settings, ws, l, &h.levels[l].a),
+    }
 }
 
 /// One level of the V-cycle with the level operator `a`.

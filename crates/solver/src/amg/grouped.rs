@@ -27,7 +27,19 @@ pub(crate) struct GroupedRows {
     /// Per group, column-major `rows × cols` values.
     vals: Vec<f64>,
     ncols: usize,
+    /// Position in `vals` of every stored entry of the CSR matrix it was built from.
+    pos: Vec<u32>,
 }
+
+/// What a product does with the rows it computes (`acc`, a row of `A x`), as a constant:
+/// `y = acc`.
+const SET: u8 = 0;
+/// `y ← y + acc`.
+const ADD: u8 = 1;
+/// `y ← y − acc`.
+const SUB: u8 = 2;
+/// `y = b − acc`.
+const RESIDUAL: u8 = 3;
 
 impl GroupedRows {
     /// Regroups the CSR matrix `a` by the row blocks `rows` (`rows.dofs() == a.nrows()`).
@@ -38,6 +50,7 @@ impl GroupedRows {
         let mut val_ptr = Vec::with_capacity(rows.len() + 1);
         let mut cols: Vec<u32> = Vec::new();
         let mut vals: Vec<f64> = Vec::new();
+        let mut pos = vec![0u32; a.nnz()];
         let mut slot = vec![u32::MAX; a.ncols()];
         let mut union: Vec<usize> = Vec::new();
         col_ptr.push(0);
@@ -63,8 +76,9 @@ impl GroupedRows {
             }
             for (r, i) in range.enumerate() {
                 for p in off[i]..off[i + 1] {
-                    let c = slot[a_cols[p]] as usize;
-                    vals[base + c * s + r] = a_vals[p];
+                    let at = base + slot[a_cols[p]] as usize * s + r;
+                    vals[at] = a_vals[p];
+                    pos[p] = u32::try_from(at).expect("value index fits in u32");
                 }
             }
             for &j in &union {
@@ -80,6 +94,19 @@ impl GroupedRows {
             cols,
             vals,
             ncols: a.ncols(),
+            pos,
+        }
+    }
+
+    /// Copies the values of rows `rows` from `a` (the CSR matrix this was built from, same
+    /// pattern, new values).
+    pub(crate) fn refresh_rows(&mut self, a: &CsrMatrix<f64>, rows: &[usize]) {
+        assert_eq!(a.nnz(), self.pos.len(), "grouped refresh: pattern changed");
+        let (off, _, a_vals) = a.csr_data();
+        for &i in rows {
+            for p in off[i]..off[i + 1] {
+                self.vals[self.pos[p] as usize] = a_vals[p];
+            }
         }
     }
 
@@ -90,7 +117,27 @@ impl GroupedRows {
     }
 
     /// `y = A x` (`ADD = false`) or `y ← y + A x` (`ADD = true`).
-    pub(crate) fn apply<const ADD: bool>(&self, x: &[f64], y: &mut [f64]) {
+    pub(crate) fn apply<const PLUS: bool>(&self, x: &[f64], y: &mut [f64]) {
+        if PLUS {
+            self.product::<ADD>(x, &[], y);
+        } else {
+            self.product::<SET>(x, &[], y);
+        }
+    }
+
+    /// `r = b − A x`.
+    pub(crate) fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
+        assert_eq!(b.len(), r.len(), "grouped residual: length mismatch");
+        self.product::<RESIDUAL>(x, b, r);
+    }
+
+    /// `r ← r − A x`.
+    pub(crate) fn apply_sub(&self, x: &[f64], r: &mut [f64]) {
+        self.product::<SUB>(x, &[], r);
+    }
+
+    /// The product, its rows combined with `y` (and `b`) as the constant `M` says.
+    fn product<const M: u8>(&self, x: &[f64], b: &[f64], y: &mut [f64]) {
         assert!(
             x.len() == self.ncols && y.len() == self.rows.dofs(),
             "grouped product: length mismatch"
@@ -100,43 +147,40 @@ impl GroupedRows {
             for g in range {
                 let dofs = self.rows.range(g);
                 let out = &mut y[dofs.start - first..dofs.end - first];
+                let b = if M == RESIDUAL { &b[dofs] } else { &[][..] };
                 let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
                 let vals = &self.vals[self.val_ptr[g]..self.val_ptr[g + 1]];
                 match out.len() {
                     0 => {}
-                    6 => group::<6, ADD>(cols, vals, x, out),
-                    3 => group::<3, ADD>(cols, vals, x, out),
-                    s => {
-                        let mut acc = [0.0f64; 64];
-                        if s <= acc.len() {
-                            for (c, &j) in cols.iter().enumerate() {
-                                let xj = x[j as usize];
-                                for (a, &v) in acc[..s].iter_mut().zip(&vals[c * s..(c + 1) * s]) {
-                                    *a += v * xj;
-                                }
-                            }
-                            for (o, &a) in out.iter_mut().zip(&acc[..s]) {
-                                *o = if ADD { *o + a } else { a };
-                            }
-                        } else {
-                            for (r, o) in out.iter_mut().enumerate() {
-                                let mut a = 0.0;
-                                for (c, &j) in cols.iter().enumerate() {
-                                    a += vals[c * s + r] * x[j as usize];
-                                }
-                                *o = if ADD { *o + a } else { a };
-                            }
-                        }
-                    }
+                    6 => group::<6, M>(cols, vals, x, b, out),
+                    3 => group::<3, M>(cols, vals, x, b, out),
+                    s => group_any::<M>(s, cols, vals, x, b, out),
                 }
             }
         });
     }
 }
 
+/// The new value of output entry `r`.
+#[inline(always)]
+fn combine<const M: u8>(old: f64, acc: f64, b: &[f64], r: usize) -> f64 {
+    match M {
+        SET => acc,
+        ADD => old + acc,
+        SUB => old - acc,
+        _ => b[r] - acc,
+    }
+}
+
 /// One group of `S` rows.
 #[inline(always)]
-fn group<const S: usize, const ADD: bool>(cols: &[u32], vals: &[f64], x: &[f64], out: &mut [f64]) {
+fn group<const S: usize, const M: u8>(
+    cols: &[u32],
+    vals: &[f64],
+    x: &[f64],
+    b: &[f64],
+    out: &mut [f64],
+) {
     let mut acc = [0.0f64; S];
     for (&j, v) in cols.iter().zip(vals.chunks_exact(S)) {
         let xj = x[j as usize];
@@ -144,8 +188,39 @@ fn group<const S: usize, const ADD: bool>(cols: &[u32], vals: &[f64], x: &[f64],
             acc[a] += v[a] * xj;
         }
     }
-    for (o, &a) in out.iter_mut().zip(&acc) {
-        *o = if ADD { *o + a } else { a };
+    for (r, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
+        *o = combine::<M>(*o, a, b, r);
+    }
+}
+
+/// One group of `s` rows, any `s`.
+fn group_any<const M: u8>(
+    s: usize,
+    cols: &[u32],
+    vals: &[f64],
+    x: &[f64],
+    b: &[f64],
+    out: &mut [f64],
+) {
+    let mut acc = [0.0f64; 64];
+    if s <= acc.len() {
+        for (c, &j) in cols.iter().enumerate() {
+            let xj = x[j as usize];
+            for (a, &v) in acc[..s].iter_mut().zip(&vals[c * s..(c + 1) * s]) {
+                *a += v * xj;
+            }
+        }
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = combine::<M>(*o, acc[r], b, r);
+        }
+    } else {
+        for (r, o) in out.iter_mut().enumerate() {
+            let mut a = 0.0;
+            for (c, &j) in cols.iter().enumerate() {
+                a += vals[c * s + r] * x[j as usize];
+            }
+            *o = combine::<M>(*o, a, b, r);
+        }
     }
 }
 
@@ -183,6 +258,18 @@ mod tests {
         ] {
             let g = GroupedRows::new(&a, &blocks);
             assert!(g.stored() >= a.nnz());
+            // refresh after a change of values
+            let mut a2 = a.clone();
+            for v in a2.values_mut() {
+                *v *= 2.0;
+            }
+            let mut g2 = g.clone();
+            g2.refresh_rows(&a2, &(0..m).collect::<Vec<_>>());
+            let mut y2 = vec![0.0; m];
+            g2.apply::<false>(&x, &mut y2);
+            let mut y2_ref = vec![0.0; m];
+            par::matvec(&a2, &x, &mut y2_ref);
+            assert_eq!(y2, y2_ref);
             let mut y_csr = vec![0.0; m];
             par::matvec(&a, &x, &mut y_csr);
             let mut y = vec![1.0; m];
@@ -193,6 +280,15 @@ mod tests {
             let mut y_ref = vec![1.0; m];
             par::matvec_add(&a, &x, &mut y_ref);
             assert_eq!(y_add, y_ref);
+            let b: Vec<f64> = (0..m).map(|i| i as f64 - 3.5).collect();
+            let mut r = vec![0.0; m];
+            g.residual(&b, &x, &mut r);
+            let mut r_ref = vec![0.0; m];
+            par::residual(&a, &b, &x, &mut r_ref);
+            assert_eq!(r, r_ref);
+            g.apply_sub(&x, &mut r);
+            par::matvec_sub(&a, &x, &mut r_ref);
+            assert_eq!(r, r_ref);
         }
     }
 }

@@ -37,6 +37,9 @@ pub(crate) struct Level {
     /// `P` grouped by this level's blocks and `Pᵀ` by the next level's, for the V-cycle.
     pub(crate) p_rows: GroupedRows,
     pub(crate) pt_rows: GroupedRows,
+    /// The level operator grouped by blocks, for the V-cycle (levels below the fine one;
+    /// the fine level is applied by its CSR copy or the caller's operator).
+    pub(crate) a_rows: Option<GroupedRows>,
 }
 
 /// The coarsest level, solved exactly.
@@ -154,6 +157,7 @@ impl Hierarchy {
             let next_a = galerkin(&p, &pt, &cur_a);
             let p_rows = GroupedRows::new(&p, &cur_blocks);
             let pt_rows = GroupedRows::new(&pt, &tent.coarse_blocks);
+            let a_rows = (depth > 0).then(|| GroupedRows::new(&cur_a, &cur_blocks));
             levels.push(Level {
                 a: std::mem::replace(&mut cur_a, next_a),
                 blocks: std::mem::replace(&mut cur_blocks, tent.coarse_blocks),
@@ -163,6 +167,7 @@ impl Hierarchy {
                 pt,
                 p_rows,
                 pt_rows,
+                a_rows,
             });
             cur_nn = tent.coarse_near_null;
             cur_free_dofs = nc;
@@ -235,6 +240,9 @@ impl Hierarchy {
             let dinv = BlockInverse::new(&lev.a, &lev.blocks, free)?;
             self.levels[l].dinv = dinv;
             *self.operator_mut(l + 1) = next;
+            if let Some(lev) = self.levels.get_mut(l + 1) {
+                lev.a_rows = Some(GroupedRows::new(&lev.a, &lev.blocks));
+            }
         }
         self.refactor_coarsest()
     }
@@ -302,6 +310,10 @@ impl Hierarchy {
                 return self.recompute_below(l);
             }
             if l + 1 < self.levels.len() {
+                let lev = &mut self.levels[l + 1];
+                if let Some(g) = &mut lev.a_rows {
+                    g.refresh_rows(&lev.a, &delta.idx);
+                }
                 self.update_blocks_of(l + 1, &delta, &mut scratch.touched[l + 1])?;
             }
             delta.entries(&mut entries);

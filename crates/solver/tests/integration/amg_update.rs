@@ -73,6 +73,39 @@ fn incremental_update_equals_recomputation_with_the_same_prolongators() {
     assert!(iterations <= 30, "{iterations} iterations");
 }
 
+#[test]
+fn incremental_update_of_smoothed_coarse_levels_reaches_the_vcycle() {
+    // A small coarsest level: the updates run through a smoothed coarse level, whose
+    // operator the V-cycle applies from its own grouped copy.
+    let settings = solver::AmgSettings {
+        max_coarse_dofs: 40,
+        ..solver::AmgSettings::default()
+    };
+    let mut lat = Lattice::new(10);
+    lat.damage(0.1, 4);
+    let a0 = lat.assemble();
+    let free0 = lat.mask();
+    let mut amg = lat.amg_with(&a0, &free0, settings);
+    assert!(amg.num_levels() >= 3, "{} levels", amg.num_levels());
+    let broken: Vec<usize> = (0..lat.beams.len())
+        .filter(|&b| lat.intact[b])
+        .step_by(37)
+        .take(12)
+        .collect();
+    let mut a = a0.clone();
+    let mut free = free0.clone();
+    for &b in &broken {
+        lat.intact[b] = false;
+        a = lat.assemble();
+        free = lat.mask();
+        let (lo, hi, _) = lat.beams[b];
+        amg.update_rows(&a, &free, &[lo, hi]).expect("update");
+    }
+    let mut reference = lat.amg_with(&a0, &free0, settings);
+    reference.recompute_operators(&a, &free).expect("recompute");
+    assert_same_hierarchy(&amg, &reference, a.nrows(), 1e-12);
+}
+
 /// A hierarchy built from `a`, `free` with the default settings (the one `lat.amg` gives).
 fn lat_amg_for(lat: &Lattice, a: &nalgebra_sparse::CsrMatrix<f64>, free: &[bool]) -> Amg {
     lat.amg(a, free)
