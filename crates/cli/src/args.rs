@@ -35,7 +35,7 @@ pub enum PreconditionerChoice {
     Jacobi,
     /// Inverse 6×6 node blocks.
     BlockJacobi,
-    /// Smoothed-aggregation algebraic multigrid (fastest from L ≈ 8 on).
+    /// Smoothed-aggregation algebraic multigrid (default; fastest from L ≈ 8 on).
     Amg,
 }
 
@@ -60,14 +60,14 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = SolverChoice::Cg)]
     pub solver: SolverChoice,
     /// CG preconditioner.
-    #[arg(long, value_enum, default_value_t = PreconditionerChoice::BlockJacobi)]
+    #[arg(long, value_enum, default_value_t = PreconditionerChoice::Amg)]
     pub preconditioner: PreconditionerChoice,
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
     #[arg(long, default_value_t = 1e-8)]
     pub tol: f64,
-    /// Decision check: tighten each solve 100-fold until the weakest beam's λ_c is stable to
-    /// this relative amount (0 turns the check off).
-    #[arg(long, default_value_t = 1e-8)]
+    /// Decision check: continue each solve to 10-fold tighter residuals until the weakest
+    /// beam's λ_c is stable to this relative amount (0 turns the check off).
+    #[arg(long, default_value_t = 1e-6)]
     pub lambda_tol: f64,
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]

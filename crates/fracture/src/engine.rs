@@ -3,8 +3,9 @@
 use beam_fem::{BeamParams, LatticeOperator, Stiffness, StiffnessCsr};
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
 use solver::{
-    Amg, AmgSettings, BlockJacobi, CgSettings, CgWorkspace, ConjugateGradient, DirectSolver,
-    Jacobi, NOT_AGGREGATED, RebuildPolicy, SolverError, box_aggregates, rigid_body_modes_3d,
+    Amg, AmgSettings, BlockJacobi, CgReport, CgSettings, CgWorkspace, Checkpoint,
+    ConjugateGradient, DirectSolver, Jacobi, NOT_AGGREGATED, RebuildPolicy, SolverError,
+    box_aggregates, rigid_body_modes_3d,
 };
 
 use crate::{FractureError, PreconditionerKind, SolverSettings};
@@ -137,23 +138,27 @@ impl Engine {
         }
     }
 
-    /// Solves the constrained system to relative residual `tol`; `x` holds the warm start
-    /// and receives the solution.
-    pub fn solve(
+    /// Solves the constrained system, first to relative residual `tol`; `x` holds the warm
+    /// start and receives the solution. `check(x)` is called at every iterate that meets
+    /// the current tolerance and may ask for a tighter one, which CG reaches by continuing
+    /// the same iteration. The direct solver is exact: its `check` is called once.
+    pub fn solve_checked(
         &mut self,
         free: &[bool],
         b: &[f64],
         x: &mut [f64],
         tol: f64,
+        mut check: impl FnMut(&[f64]) -> Checkpoint,
     ) -> Result<SolveStats, SolverError> {
         match self {
             Engine::Iterative { op, pre, cg, work } => {
                 cg.settings.rel_tol = tol;
+                let check = |x: &[f64], _: &CgReport| check(x);
                 let report = match pre {
-                    Preconditioner::Jacobi(p) => cg.solve(op, p, b, x, work)?,
-                    Preconditioner::Block(p) => cg.solve(op, p, b, x, work)?,
+                    Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, check)?,
+                    Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, check)?,
                     Preconditioner::Multigrid(m) => {
-                        cg.solve(op, &m.amg.with_fine(op), b, x, work)?
+                        cg.solve_checked(op, &m.amg.with_fine(op), b, x, work, check)?
                     }
                 };
                 Ok(SolveStats {
@@ -170,6 +175,7 @@ impl Engine {
                     None => factor.insert(DirectSolver::factorize(csr.matrix(), Some(free))?),
                 };
                 direct.solve(b, x)?;
+                let _exact = check(x);
                 Ok(SolveStats::default())
             }
         }

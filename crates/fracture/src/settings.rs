@@ -8,11 +8,12 @@ use serde::{Deserialize, Serialize};
 pub enum PreconditionerKind {
     /// Inverse diagonal (baseline).
     Jacobi,
-    /// Inverse 6×6 node blocks (default).
+    /// Inverse 6×6 node blocks: the cheapest per iteration; the reference of the first
+    /// campaigns.
     BlockJacobi,
     /// Smoothed-aggregation multigrid: 3×3×3 node aggregates, rigid-body modes as near-null
     /// space, Galerkin coarse operators updated per break, rebuilt when the iteration count
-    /// doubles.
+    /// doubles (default: 1.4× faster than block-Jacobi at L = 8, 1.7× at L = 16).
     Amg,
 }
 
@@ -22,10 +23,11 @@ pub enum PreconditionerKind {
 pub enum SolverSettings {
     /// Preconditioned CG on the matrix-free operator, warm-started from the previous
     /// displacement. A solve first stops when `‖b − K u‖ ≤ rel_tol · ‖b‖`, `b` the unit-load
-    /// right-hand side. With `lambda_tol` set, the decision is then checked: the solve is
-    /// tightened 100-fold and the weakest beam picked again, until the same beam comes out
-    /// with a λ_c that moved by at most `lambda_tol` (relative) and by much less than its
-    /// distance to the runner-up (or the residual reaches 1e-15).
+    /// right-hand side. With `lambda_tol` set, the decision is then checked: the same CG
+    /// iteration continues to a 10-fold tighter residual and the weakest beam is picked
+    /// again, until the same beam comes out with a λ_c that moved by at most `lambda_tol`
+    /// (relative) and by much less than its distance to the runner-up (or the residual
+    /// reaches 1e-15). Defaults: AMG, `rel_tol` 1e-8, `lambda_tol` 1e-6.
     Cg {
         /// Preconditioner.
         preconditioner: PreconditionerKind,
@@ -45,9 +47,9 @@ pub enum SolverSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings::Cg {
-            preconditioner: PreconditionerKind::BlockJacobi,
+            preconditioner: PreconditionerKind::Amg,
             rel_tol: 1e-8,
-            lambda_tol: Some(1e-8),
+            lambda_tol: Some(1e-6),
             max_iter: 50_000,
         }
     }
@@ -72,7 +74,13 @@ impl SolverSettings {
 
     /// Checks the numbers.
     pub fn validate(&self) -> Result<(), crate::FractureError> {
-        if let SolverSettings::Cg { rel_tol, max_iter, lambda_tol, .. } = *self {
+        if let SolverSettings::Cg {
+            rel_tol,
+            max_iter,
+            lambda_tol,
+            ..
+        } = *self
+        {
             if lambda_tol.is_some_and(|t| !(t.is_finite() && t > 0.0 && t < 1.0)) {
                 return Err(crate::FractureError::BadSettings(format!(
                     "λ tolerance {lambda_tol:?} must be in (0, 1)"
@@ -84,7 +92,9 @@ impl SolverSettings {
                 )));
             }
             if max_iter == 0 {
-                return Err(crate::FractureError::BadSettings("CG iteration cap must be ≥ 1".into()));
+                return Err(crate::FractureError::BadSettings(
+                    "CG iteration cap must be ≥ 1".into(),
+                ));
             }
         }
         Ok(())

@@ -17,11 +17,11 @@ use beam_fem::{
 use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
 use rayon::prelude::*;
 use roughness::{HeightMap, Roughness};
+use solver::Checkpoint;
 
 use crate::{
     AxialBending, BreakEvent, Control, FailureCriterion, FractureError, Observer, Progress,
-    SolverSettings, ThresholdSet,
-    engine::{Engine, SolveStats},
+    SolverSettings, ThresholdSet, engine::Engine,
 };
 
 /// Relative window within which two critical loads count as a tie (SPEC "Breaking").
@@ -141,49 +141,48 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let mut lambda_c = vec![f64::INFINITY; lat.slot_count()];
         let mut events = Vec::new();
         let mut peak_force = 0.0_f64;
-        let mut candidate: Option<(usize, f64, f64)> = None;
         let ending = loop {
             let step = events.len() + 1;
             load_vector(engine.stiffness(), &bc, &free, &mut b, &mut scratch);
+            // Decision check: tighten the solve `REFINE_FACTOR`-fold until the weakest beam
+            // and its λ_c are stable (the check runs at every converged iterate).
+            let refine = self.settings.solver.refinement();
             let mut tol = self.settings.solver.initial_tolerance();
-            let mut iterations = 0;
-            let (beam, stats) = loop {
-                let stats = engine
-                    .solve(&free, &b, &mut x, tol)
-                    .map_err(|source| FractureError::Solver { step, source })?;
-                iterations += stats.iterations.unwrap_or(0);
-                total_displacement(&x, &bc, &free, &mut u);
-                self.critical_loads(&k, &intact, conn.floating(), &u, &mut lambda_c);
-                let Some(beam) = pick_weakest(&lambda_c) else {
-                    return Err(if lambda_c.iter().any(|l| l.is_nan()) {
-                        FractureError::NonFinite(step)
-                    } else {
-                        FractureError::NoLoadedBeam(step)
-                    });
-                };
-                let Some(refine) = self.settings.solver.refinement() else {
-                    break (beam, stats);
-                };
-                // Decision check: is the weakest beam and its λ_c stable when the solve is
-                // made `REFINE_FACTOR` times tighter?
-                match candidate {
-                    Some((prev_beam, prev_lambda, prev_gap))
-                        if prev_beam == beam
-                            && is_settled(prev_lambda, lambda_c[beam], prev_gap, refine) =>
-                    {
-                        break (beam, stats);
+            let mut candidate: Option<(usize, f64, f64)> = None;
+            let mut decision: Result<usize, FractureError> = Err(FractureError::NoLoadedBeam(step));
+            let stats = engine
+                .solve_checked(&free, &b, &mut x, tol, |x| {
+                    total_displacement(x, &bc, &free, &mut u);
+                    self.critical_loads(&k, &intact, conn.floating(), &u, &mut lambda_c);
+                    let Some(beam) = pick_weakest(&lambda_c) else {
+                        decision = Err(if lambda_c.iter().any(|l| l.is_nan()) {
+                            FractureError::NonFinite(step)
+                        } else {
+                            FractureError::NoLoadedBeam(step)
+                        });
+                        return Checkpoint::Stop;
+                    };
+                    decision = Ok(beam);
+                    let Some(refine) = refine else {
+                        return Checkpoint::Stop;
+                    };
+                    match candidate {
+                        Some((prev_beam, prev_lambda, prev_gap))
+                            if prev_beam == beam
+                                && is_settled(prev_lambda, lambda_c[beam], prev_gap, refine) =>
+                        {
+                            return Checkpoint::Stop;
+                        }
+                        _ if tol <= MIN_TOLERANCE => return Checkpoint::Stop,
+                        _ => {}
                     }
-                    _ if tol <= MIN_TOLERANCE => break (beam, stats),
-                    _ => {}
-                }
-                candidate = Some((beam, lambda_c[beam], runner_up_gap(&lambda_c, beam)));
-                tol = (tol / REFINE_FACTOR).max(MIN_TOLERANCE);
-            };
-            candidate = None;
-            let stats = SolveStats {
-                iterations: stats.iterations.map(|_| iterations),
-                ..stats
-            };
+                    candidate = Some((beam, lambda_c[beam], runner_up_gap(&lambda_c, beam)));
+                    tol = (tol / REFINE_FACTOR).max(MIN_TOLERANCE);
+                    Checkpoint::Tighten(tol)
+                })
+                .map_err(|source| FractureError::Solver { step, source })?;
+            let beam = decision?;
+            let iterations = stats.iterations.unwrap_or(0);
             let unit_force = reaction_force(engine.stiffness(), &bc, &u);
             if !unit_force.is_finite() {
                 return Err(FractureError::NonFinite(step));
@@ -294,7 +293,7 @@ impl<C: FailureCriterion> Simulation<'_, C> {
 }
 
 /// Each refinement of the decision check tightens the CG tolerance by this factor.
-const REFINE_FACTOR: f64 = 100.0;
+const REFINE_FACTOR: f64 = 10.0;
 /// No refinement goes below this relative residual (round-off floor of CG).
 const MIN_TOLERANCE: f64 = 1e-15;
 
@@ -345,5 +344,7 @@ pub fn pick_weakest(lambda_c: &[f64]) -> Option<usize> {
 /// bottom plane belongs to the lower part, so every column has one.
 pub fn crack_surface(lattice: &Lattice, lower: &[bool]) -> Result<HeightMap, FractureError> {
     let l = lattice.size();
-    Ok(HeightMap::from_occupancy(l, l, l, |x, y, z| lower[lattice.node(x, y, z)])?)
+    Ok(HeightMap::from_occupancy(l, l, l, |x, y, z| {
+        lower[lattice.node(x, y, z)]
+    })?)
 }

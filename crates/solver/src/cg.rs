@@ -52,6 +52,17 @@ pub struct CgReport {
     pub restarts: usize,
 }
 
+/// What the check of [`ConjugateGradient::solve_checked`] decides at an iterate that met the
+/// current tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Checkpoint {
+    /// Accept this iterate.
+    Stop,
+    /// Continue the same iteration (no restart: the Krylov history is kept) down to this
+    /// new relative tolerance.
+    Tighten(f64),
+}
+
 /// The four work vectors of conjugate gradients (`r`, `z`, `p`, `q`), allocated once for a
 /// dimension and reused by every solve.
 #[derive(Debug, Clone, PartialEq)]
@@ -147,6 +158,64 @@ impl ConjugateGradient {
         A: LinearOperator + ?Sized,
         P: Preconditioner + ?Sized,
     {
+        self.solve_checked(a, precond, b, x, ws, |_, _| Checkpoint::Stop)
+    }
+
+    /// As [`solve`](Self::solve), but each time the true residual meets the current relative
+    /// tolerance (first [`CgSettings::rel_tol`]) `check(x, report)` decides whether to stop
+    /// there or to carry on to a tighter tolerance. Carrying on continues the same CG
+    /// iteration from the true residual, so a sequence of tolerances costs about what one
+    /// solve to the last of them costs; restarting CG for each would rebuild the Krylov
+    /// space every time.
+    ///
+    /// Use it when the accuracy a caller needs shows only in the solution, e.g. the
+    /// fracture loop tightening until its decision no longer changes. `check` is called at
+    /// least once on success (for a zero right-hand side once, at `x = 0`); the returned
+    /// report is the one of the last call.
+    ///
+    /// ```
+    /// use nalgebra_sparse::{CooMatrix, CsrMatrix};
+    /// use solver::{CgSettings, CgWorkspace, Checkpoint, ConjugateGradient, Jacobi};
+    ///
+    /// let n = 50;
+    /// let mut coo = CooMatrix::new(n, n);
+    /// for i in 0..n {
+    ///     coo.push(i, i, 2.5);
+    ///     if i + 1 < n {
+    ///         coo.push(i, i + 1, -1.0);
+    ///         coo.push(i + 1, i, -1.0);
+    ///     }
+    /// }
+    /// let a = CsrMatrix::from(&coo);
+    /// let (b, mut x, mut ws) = (vec![1.0; n], vec![0.0; n], CgWorkspace::new(n));
+    /// let cg = ConjugateGradient::new(CgSettings { rel_tol: 1e-4, ..CgSettings::default() });
+    /// let mut seen = Vec::new();
+    /// let report = cg.solve_checked(&a, &Jacobi::new(&a)?, &b, &mut x, &mut ws, |_, r| {
+    ///     seen.push(r.relative_residual);
+    ///     if seen.len() < 3 { Checkpoint::Tighten(r.relative_residual * 1e-3) } else { Checkpoint::Stop }
+    /// })?;
+    /// assert_eq!(seen.len(), 3);
+    /// assert!(report.relative_residual <= 1e-10);
+    /// # Ok::<(), solver::SolverError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`solve`](Self::solve); also [`SolverError::InvalidSettings`] for a tightened
+    /// tolerance that is negative or not finite.
+    pub fn solve_checked<A, P, F>(
+        &self,
+        a: &A,
+        precond: &P,
+        b: &[f64],
+        x: &mut [f64],
+        ws: &mut CgWorkspace,
+        mut check: F,
+    ) -> Result<CgReport, SolverError>
+    where
+        A: LinearOperator + ?Sized,
+        P: Preconditioner + ?Sized,
+        F: FnMut(&[f64], &CgReport) -> Checkpoint,
+    {
         let n = a.dim();
         check_len(n, b.len())?;
         check_len(n, x.len())?;
@@ -169,15 +238,17 @@ impl ConjugateGradient {
         if rhs_norm == 0.0 {
             x.fill(0.0);
             r.fill(0.0);
-            return Ok(CgReport {
+            let rep = CgReport {
                 iterations: 0,
                 residual_norm: 0.0,
                 rhs_norm,
                 relative_residual: 0.0,
                 restarts: 0,
-            });
+            };
+            let _exact = check(x, &rep); // no tighter tolerance can improve x = 0
+            return Ok(rep);
         }
-        let tol = rel_tol * rhs_norm;
+        let mut tol = rel_tol * rhs_norm;
         let report = |iterations, residual_norm, restarts| CgReport {
             iterations,
             residual_norm,
@@ -185,13 +256,36 @@ impl ConjugateGradient {
             relative_residual: residual_norm / rhs_norm,
             restarts,
         };
+        // At an iterate meeting `tol`: `Ok(true)` to stop, `Ok(false)` to go on to the
+        // tightened `tol` (asked again at once while the iterate already meets it).
+        let mut accept = |x: &[f64], rep: CgReport, tol: &mut f64| -> Result<bool, SolverError> {
+            loop {
+                match check(x, &rep) {
+                    Checkpoint::Stop => return Ok(true),
+                    Checkpoint::Tighten(t) => {
+                        if !(t >= 0.0 && t.is_finite()) {
+                            return Err(SolverError::InvalidSettings {
+                                reason: "a tightened tolerance must be finite and non-negative",
+                            });
+                        }
+                        *tol = t * rhs_norm;
+                        if rep.residual_norm == 0.0 {
+                            return Ok(true); // exact: nothing left to gain
+                        }
+                        if rep.residual_norm > *tol {
+                            return Ok(false);
+                        }
+                    }
+                }
+            }
+        };
 
         // r = b − A x (true residual of the initial guess).
         let mut residual_norm = true_residual(a, b, x, r);
         if !residual_norm.is_finite() {
             return Err(SolverError::NonFinite { iterations: 0 });
         }
-        if residual_norm <= tol {
+        if residual_norm <= tol && accept(x, report(0, residual_norm, 0), &mut tol)? {
             return Ok(report(0, residual_norm, 0));
         }
 
@@ -210,8 +304,9 @@ impl ConjugateGradient {
                     if !residual_norm.is_finite() {
                         return Err(SolverError::NonFinite { iterations });
                     }
-                    if residual_norm <= tol {
-                        return Ok(report(iterations, residual_norm, restarts));
+                    let rep = report(iterations, residual_norm, restarts);
+                    if residual_norm <= tol && accept(x, rep, &mut tol)? {
+                        return Ok(rep);
                     }
                     return Err(SolverError::NotConverged {
                         iterations,
@@ -235,11 +330,15 @@ impl ConjugateGradient {
                     if !residual_norm.is_finite() {
                         return Err(SolverError::NonFinite { iterations });
                     }
-                    if residual_norm <= tol {
-                        return Ok(report(iterations, residual_norm, restarts));
+                    if residual_norm > tol {
+                        restarts += 1;
+                        break; // restart from the true residual now in r
                     }
-                    restarts += 1;
-                    break; // restart from the true residual now in r
+                    let rep = report(iterations, residual_norm, restarts);
+                    if accept(x, rep, &mut tol)? {
+                        return Ok(rep);
+                    }
+                    // Tightened: carry on from the true residual now in r.
                 }
 
                 precond.apply(r, z);

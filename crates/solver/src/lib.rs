@@ -89,7 +89,7 @@ pub use amg::{
     rigid_body_modes_3d,
 };
 pub use block_jacobi::BlockJacobi;
-pub use cg::{CgReport, CgSettings, CgWorkspace, ConjugateGradient};
+pub use cg::{CgReport, CgSettings, CgWorkspace, Checkpoint, ConjugateGradient};
 pub use csr::ROW_CHUNK;
 pub use direct::{DEFAULT_MIN_PIVOT_RATIO, DirectSolver};
 pub use error::SolverError;

@@ -32,7 +32,8 @@
 //!
 //! # Compatibility
 //! Only what changes a sample's physics makes results incompatible: `base_seed` (hence every
-//! seed), the solver settings, the beam constants, the failure criterion and the seed rule.
+//! seed), the solver settings (tolerances, not the CG preconditioner), the beam constants,
+//! the failure criterion and the seed rule.
 //! Their canonical JSON is hashed (SHA-256) into the campaign hash stored in every result.
 //! `name`, `disorders`, `sizes`, `samples`, `samples_per_size` and the fit window can change
 //! freely: seeds depend on (D, L, index) only, so a campaign can grow.
@@ -53,7 +54,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail, ensure};
 use beam_fem::BeamParams;
-use fracture::{AxialBending, FailureCriterion, SolverSettings};
+use fracture::{AxialBending, FailureCriterion, PreconditionerKind, SolverSettings};
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use sha2::{Digest, Sha256};
 
@@ -120,8 +121,17 @@ pub struct Compat {
 
 impl Compat {
     /// SHA-256 (hex) of the canonical JSON of this record.
+    ///
+    /// The CG preconditioner is not part of it: it changes how fast the solve gets there,
+    /// not the result (the decision check makes every preconditioner reproduce the direct
+    /// solver's break sequence; `cargo xtask compare`). It is hashed as block-Jacobi, the
+    /// preconditioner of the first campaigns, so their hashes stay valid.
     pub fn hash(&self) -> String {
-        let canonical = serde_json::to_string(self).expect("compat record serialises");
+        let hashed = Compat {
+            solver: result_defining(self.solver),
+            ..self.clone()
+        };
+        let canonical = serde_json::to_string(&hashed).expect("compat record serialises");
         hex(&Sha256::digest(canonical.as_bytes()))
     }
 
@@ -143,7 +153,7 @@ impl Compat {
                 self.base_seed, other.base_seed
             ));
         }
-        if self.solver != other.solver {
+        if result_defining(self.solver) != result_defining(other.solver) {
             out.push(format!(
                 "solver {} vs {}",
                 show(&self.solver),
@@ -164,6 +174,25 @@ impl Compat {
             ));
         }
         out
+    }
+}
+
+/// The solver settings that define a sample's result: the CG preconditioner taken as
+/// block-Jacobi (see [`Compat::hash`]).
+pub fn result_defining(solver: SolverSettings) -> SolverSettings {
+    match solver {
+        SolverSettings::Cg {
+            rel_tol,
+            lambda_tol,
+            max_iter,
+            ..
+        } => SolverSettings::Cg {
+            preconditioner: PreconditionerKind::BlockJacobi,
+            rel_tol,
+            lambda_tol,
+            max_iter,
+        },
+        SolverSettings::Direct => SolverSettings::Direct,
     }
 }
 
@@ -511,22 +540,57 @@ mod tests {
 
     #[test]
     fn every_shipped_campaign_file_parses() {
+        let mut hashes = BTreeMap::new();
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/campaigns");
         let mut n = 0;
         for e in std::fs::read_dir(dir).unwrap().flatten() {
             if e.path().extension().is_some_and(|x| x == "toml") {
                 let c = Campaign::load(&e.path())
                     .unwrap_or_else(|err| panic!("{}: {err:#}", e.path().display()));
+                // The shipped campaigns keep the tolerances of their first samples.
                 assert_eq!(
-                    c.compat.solver,
-                    SolverSettings::default(),
+                    result_defining(c.compat.solver),
+                    SolverSettings::Cg {
+                        preconditioner: PreconditionerKind::BlockJacobi,
+                        rel_tol: 1e-8,
+                        lambda_tol: Some(1e-8),
+                        max_iter: 50_000,
+                    },
                     "{}",
                     e.path().display()
                 );
+                hashes.insert(c.name.clone(), c.hash());
                 n += 1;
             }
         }
         assert!(n >= 9);
+        // A session or cluster variant resumes into (or merges with) its base campaign.
+        for (name, hash) in &hashes {
+            if let Some(base) = name
+                .strip_suffix("-session")
+                .or_else(|| name.strip_suffix("-cluster"))
+            {
+                assert_eq!(Some(hash), hashes.get(base), "{name} vs {base}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_preconditioner_does_not_change_the_hash_but_tolerances_do() {
+        let parse = |solver: &str| {
+            Campaign::parse(&format!("{BASIC}[solver]\n{solver}"), String::new()).unwrap()
+        };
+        let bj = parse("preconditioner = \"block-jacobi\"\n");
+        let amg = parse("preconditioner = \"amg\"\n");
+        let jacobi = parse("preconditioner = \"jacobi\"\n");
+        assert_eq!(bj.hash(), amg.hash());
+        assert_eq!(bj.hash(), jacobi.hash());
+        assert!(bj.compat.differences(&amg.compat).is_empty());
+        let tighter = parse("preconditioner = \"amg\"\nlambda_tol = 1e-9\n");
+        assert_ne!(amg.hash(), tighter.hash());
+        assert_eq!(amg.compat.differences(&tighter.compat).len(), 1);
+        let direct = parse("kind = \"direct\"\n");
+        assert_ne!(bj.hash(), direct.hash());
     }
 
     #[test]

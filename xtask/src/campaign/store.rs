@@ -20,7 +20,7 @@ use anyhow::{Context, Result, bail};
 use fracture::SampleSummary;
 use serde::{Deserialize, Serialize};
 
-use super::spec::{Campaign, Compat, FitWindow, SEED_RULE, SampleId};
+use super::spec::{Campaign, Compat, FitWindow, SEED_RULE, SampleId, result_defining};
 
 /// Format tag of a sample record.
 pub const SAMPLE_FORMAT: &str = "beamfrac-campaign-sample/1";
@@ -270,7 +270,7 @@ pub fn check_sample(path: &Path, s: &SampleId, hash: &str, compat: &Compat) -> F
     } else if r.summary.l != s.l
         || r.summary.d.to_bits() != s.d.to_bits()
         || r.summary.seed != s.seed
-        || r.summary.solver != compat.solver
+        || result_defining(r.summary.solver) != result_defining(compat.solver)
         || r.summary.params != compat.params
         || r.summary.heights.len() != s.l
         || r.summary.heights.iter().any(|row| row.len() != s.l)
