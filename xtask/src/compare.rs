@@ -19,12 +19,13 @@ pub struct CompareArgs {
     /// Seeds per (size, disorder), from 1.
     #[arg(long, default_value_t = 3)]
     pub seeds: u64,
-    /// CG relative tolerance of the first pass.
-    #[arg(long, default_value_t = 1e-8)]
-    pub tol: f64,
-    /// λ stability of the decision check (0 = off).
-    #[arg(long, default_value_t = 1e-8)]
-    pub lambda_tol: f64,
+    /// CG relative tolerance of the first pass (default: that of `SolverSettings::default()`).
+    #[arg(long)]
+    pub tol: Option<f64>,
+    /// λ stability of the decision check, 0 = off (default: that of
+    /// `SolverSettings::default()`).
+    #[arg(long)]
+    pub lambda_tol: Option<f64>,
     /// CG preconditioner (default: that of `SolverSettings::default()`).
     #[arg(long, value_enum)]
     pub preconditioner: Option<Precond>,
@@ -66,16 +67,20 @@ pub fn run(args: CompareArgs) -> Result<()> {
     let cg = match SolverSettings::default() {
         SolverSettings::Cg {
             preconditioner,
+            rel_tol,
+            lambda_tol,
             max_iter,
-            ..
         } => SolverSettings::Cg {
             preconditioner: args.preconditioner.map_or(preconditioner, Into::into),
-            rel_tol: args.tol,
-            lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
+            rel_tol: args.tol.unwrap_or(rel_tol),
+            lambda_tol: args
+                .lambda_tol
+                .map_or(lambda_tol, |t| (t > 0.0).then_some(t)),
             max_iter,
         },
         other => other,
     };
+    println!("CG: {cg:?}");
     let cases: Vec<(usize, f64, u64)> = args
         .sizes
         .iter()
