@@ -2,6 +2,9 @@
 //! inverses of the diagonal blocks, `D⁻¹`, used by the smoother and by prolongator
 //! smoothing.
 
+use std::collections::HashMap;
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
@@ -99,21 +102,71 @@ impl Blocks {
 /// With a mask, the block of the masked operator `P A P + (I − P)` is inverted and the rows
 /// and columns of the constrained DOFs are then zeroed: `D⁻¹` maps into the free subspace
 /// and ignores constrained entries.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// On the fine level (built with a mask) blocks with bit-identical inverses share one copy
+/// of their values: a lattice has few distinct node blocks (one per pattern of intact beams
+/// and constraints, up to rounding), so the smoother reads a small table that stays in
+/// cache instead of one block per node.
+#[derive(Debug, Clone)]
 pub(crate) struct BlockInverse {
-    /// Start of block `k`'s values.
-    offsets: Vec<usize>,
+    /// Start of block `k`'s values in `values` (equal blocks may share them).
+    start: Vec<usize>,
+    /// Number of values (squared size) of block `k`.
+    len: Vec<u32>,
     values: Vec<f64>,
+    /// When sharing: hash of a block's bit pattern → starts of the stored blocks with that
+    /// hash. Only looked up, never iterated, so results do not depend on its order.
+    shared: Option<HashMap<u64, Vec<usize>>>,
+}
+
+impl PartialEq for BlockInverse {
+    /// Same blocks (bitwise), however stored.
+    fn eq(&self, other: &Self) -> bool {
+        self.start.len() == other.start.len()
+            && (0..self.start.len()).all(|k| {
+                let (x, y) = (self.block(k), other.block(k));
+                x.len() == y.len() && x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits())
+            })
+    }
+}
+
+/// Hash of the bit pattern of a block.
+fn bits_hash(values: &[f64]) -> u64 {
+    let mut h = DefaultHasher::new();
+    for v in values {
+        v.to_bits().hash(&mut h);
+    }
+    h.finish()
+}
+
+/// The start of a stored block equal (bitwise) to `block`, appending it if new.
+fn intern(values: &mut Vec<f64>, shared: &mut HashMap<u64, Vec<usize>>, block: &[f64]) -> usize {
+    let candidates = shared.entry(bits_hash(block)).or_default();
+    for &start in candidates.iter() {
+        let stored = &values[start..start + block.len()];
+        if stored
+            .iter()
+            .zip(block)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+        {
+            return start;
+        }
+    }
+    let start = values.len();
+    values.extend_from_slice(block);
+    candidates.push(start);
+    start
 }
 
 impl BlockInverse {
-    /// Inverts all diagonal blocks of `a`.
+    /// Inverts all diagonal blocks of `a`; with a mask (the fine level) equal blocks share
+    /// their values.
     pub(crate) fn new(
         a: &CsrMatrix<f64>,
         blocks: &Blocks,
         free: Option<&[bool]>,
     ) -> Result<Self, SolverError> {
-        let offsets = blocks.squared_sizes();
+        let mut offsets = blocks.squared_sizes();
         let mut values = vec![0.0; offsets[offsets.len() - 1]];
         // Blocks are independent: parallel over groups, first failure by block index.
         let first_bad = for_block_groups_result(blocks, &offsets, &mut values, |k, out| {
@@ -122,7 +175,37 @@ impl BlockInverse {
         if let Some((k, row, pivot)) = first_bad {
             return Err(block_error(blocks, k, row, pivot));
         }
-        Ok(Self { offsets, values })
+        let n = blocks.len();
+        let len: Vec<u32> = (0..n)
+            .map(|k| u32::try_from(offsets[k + 1] - offsets[k]).expect("block size"))
+            .collect();
+        if free.is_none() {
+            offsets.truncate(n);
+            return Ok(Self {
+                start: offsets,
+                len,
+                values,
+                shared: None,
+            });
+        }
+        // Share equal blocks, in block order.
+        let mut shared = HashMap::new();
+        let mut unique = Vec::new();
+        let start = (0..n)
+            .map(|k| {
+                intern(
+                    &mut unique,
+                    &mut shared,
+                    &values[offsets[k]..offsets[k + 1]],
+                )
+            })
+            .collect();
+        Ok(Self {
+            start,
+            len,
+            values: unique,
+            shared: Some(shared),
+        })
     }
 
     /// Recomputes the inverse of block `k` from `a`.
@@ -133,15 +216,37 @@ impl BlockInverse {
         free: Option<&[bool]>,
         k: usize,
     ) -> Result<(), SolverError> {
-        let out = &mut self.values[self.offsets[k]..self.offsets[k + 1]];
+        let len = self.len[k] as usize;
+        let Some(shared) = &mut self.shared else {
+            let out = &mut self.values[self.start[k]..self.start[k] + len];
+            return invert_block(a, blocks.range(k), free, out)
+                .map_err(|(row, pivot)| block_error(blocks, k, row, pivot));
+        };
+        let mut local = [0.0f64; 64];
+        let mut heap = Vec::new();
+        let out: &mut [f64] = if len <= local.len() {
+            &mut local[..len]
+        } else {
+            heap.resize(len, 0.0);
+            &mut heap
+        };
         invert_block(a, blocks.range(k), free, out)
-            .map_err(|(row, pivot)| block_error(blocks, k, row, pivot))
+            .map_err(|(row, pivot)| block_error(blocks, k, row, pivot))?;
+        self.start[k] = intern(&mut self.values, shared, out);
+        Ok(())
     }
 
     /// The inverse of block `k`, row-major.
     #[inline]
     pub(crate) fn block(&self, k: usize) -> &[f64] {
-        &self.values[self.offsets[k]..self.offsets[k + 1]]
+        let start = self.start[k];
+        &self.values[start..start + self.len[k] as usize]
+    }
+
+    /// Number of distinct stored blocks' values (all blocks without sharing).
+    #[cfg(test)]
+    pub(crate) fn stored(&self) -> usize {
+        self.values.len()
     }
 
     /// `z = D⁻¹ r`.
@@ -373,5 +478,42 @@ mod tests {
         for (x, y) in m.iter().zip(&expected) {
             assert!((x - y).abs() < 1e-15, "{m:?}");
         }
+    }
+
+    #[test]
+    fn equal_fine_blocks_share_their_values_and_updates_keep_them_apart() {
+        // Block diagonal 4 blocks of 2: blocks 0, 2 and 3 equal, block 1 different.
+        let mut coo = CooMatrix::new(8, 8);
+        for k in 0..4 {
+            let d = if k == 1 { 5.0 } else { 3.0 };
+            coo.push(2 * k, 2 * k, d);
+            coo.push(2 * k + 1, 2 * k + 1, 2.0);
+            coo.push(2 * k, 2 * k + 1, 1.0);
+            coo.push(2 * k + 1, 2 * k, 1.0);
+        }
+        let a = CsrMatrix::from(&coo);
+        let blocks = Blocks::uniform(4, 2);
+        let free = [true; 8];
+        let mut shared = BlockInverse::new(&a, &blocks, Some(&free)).expect("SPD");
+        let plain = BlockInverse::new(&a, &blocks, None).expect("SPD");
+        assert_eq!(shared.stored(), 2 * 4);
+        assert_eq!(plain.stored(), 4 * 4);
+        assert_eq!(shared, plain);
+        // Block 2 changes: its own copy; block 0 and 3 unchanged.
+        let mut a2 = a.clone();
+        let (off, cols, vals) = a2.csr_data_mut();
+        for p in off[4]..off[5] {
+            if cols[p] == 4 {
+                vals[p] = 7.0;
+            }
+        }
+        shared.update(&a2, &blocks, Some(&free), 2).expect("SPD");
+        let fresh = BlockInverse::new(&a2, &blocks, None).expect("SPD");
+        assert_eq!(shared, fresh);
+        assert_eq!(shared.stored(), 3 * 4);
+        // Back to the original values: shares the first copy again, nothing new stored.
+        shared.update(&a, &blocks, Some(&free), 2).expect("SPD");
+        assert_eq!(shared, plain);
+        assert_eq!(shared.stored(), 3 * 4);
     }
 }
