@@ -42,6 +42,9 @@ pub struct BenchArgs {
     /// Lattice sizes for sections 2–5, replacing each section's own list.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
+    /// Lattice sizes of the fracture runs of sections 4–5 only (overrides `--sizes` there).
+    #[arg(long, value_delimiter = ',')]
+    pub run_sizes: Option<Vec<usize>>,
     /// Sections to run (1 machine, 2 operator, 3 CG, 4 iterations vs damage, 5 samples,
     /// 6 campaign, 7 connectivity).
     #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7])]
@@ -105,7 +108,18 @@ impl Config {
         if args.full && args.sizes.is_none() {
             sample_sizes.extend([24, 32]);
         }
-        if let Some(bad) = args.sizes.iter().flatten().find(|&&l| l < 3) {
+        let (mut iteration_sizes, mut sample_sizes) = (pick(&[8], &[8, 12, 16]), sample_sizes);
+        if let Some(s) = &args.run_sizes {
+            iteration_sizes = s.clone();
+            sample_sizes = s.clone();
+        }
+        if let Some(bad) = args
+            .sizes
+            .iter()
+            .chain(&args.run_sizes)
+            .flatten()
+            .find(|&&l| l < 3)
+        {
             bail!("--sizes: L = {bad} is too small (need L ≥ 3)");
         }
         let seconds = args.max_seconds.unwrap_or(if quick { 10.0 } else { 300.0 });
@@ -128,7 +142,7 @@ impl Config {
                 Timer::thorough(reps)
             },
             kernel_sizes: pick(&[8, 16], &[8, 16, 24, 32]),
-            iteration_sizes: pick(&[8], &[8, 12, 16]),
+            iteration_sizes,
             sample_sizes,
             budget: (seconds > 0.0).then(|| Duration::from_secs_f64(seconds)),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),

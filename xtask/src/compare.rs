@@ -94,6 +94,8 @@ pub fn run(args: CompareArgs) -> Result<()> {
         .par_iter()
         .map(|&(l, d, seed)| {
             let t = ThresholdSet::generate(&Lattice::new(l)?, d, seed)?;
+            // No timings: a worker waiting in `install` runs other cases meanwhile, so wall
+            // times here would mix samples (`cargo xtask bench` measures speed).
             let run = |solver| -> Result<RunResult> {
                 let settings = RunSettings { solver, ..RunSettings::default() };
                 Ok(rayon::ThreadPoolBuilder::new()
@@ -101,14 +103,11 @@ pub fn run(args: CompareArgs) -> Result<()> {
                     .build()?
                     .install(|| Simulation::new(&t, settings)?.run(&mut Silent))?)
             };
-            let clock = std::time::Instant::now();
             let direct = run(SolverSettings::Direct)?;
-            let t_direct = clock.elapsed().as_secs_f64();
             let iterative = run(cg)?;
-            let t_cg = clock.elapsed().as_secs_f64() - t_direct;
             let iters: usize = iterative.events.iter().filter_map(|e| e.iterations).sum();
             let timing = format!(
-                "[direct {t_direct:.2} s, cg {t_cg:.2} s, {:.0} iterations/break]",
+                "[cg {:.0} iterations/break]",
                 iters as f64 / iterative.events.len() as f64
             );
             if direct.ending != Ending::Split || iterative.ending != Ending::Split {
