@@ -137,6 +137,9 @@ pub struct DisorderReport {
     pub zeta_err: Option<f64>,
     /// Error rescaled by √(χ²/dof).
     pub zeta_err_scaled: Option<f64>,
+    /// The error quoted in the tables and plots: `zeta_err` scaled up by √(χ²/dof) when
+    /// χ²/dof > 1 (the points scatter more than their errors say), never scaled down.
+    pub zeta_err_quoted: Option<f64>,
     /// χ² per degree of freedom.
     pub chi2_per_dof: Option<f64>,
     /// Intercept of ln W = intercept + ζ ln L.
@@ -382,6 +385,12 @@ fn aggregate(loaded: &Loaded, reference: &Reference) -> Result<Report> {
             zeta: fit.as_ref().map(|f| f.zeta),
             zeta_err: fit.as_ref().and_then(|f| f.zeta_err),
             zeta_err_scaled: fit.as_ref().and_then(|f| f.zeta_err_scaled()),
+            zeta_err_quoted: fit
+                .as_ref()
+                .and_then(|f| match (f.zeta_err, f.zeta_err_scaled()) {
+                    (Some(e), Some(s)) => Some(e.max(s)),
+                    (e, s) => e.or(s),
+                }),
             chi2_per_dof: fit.as_ref().and_then(|f| f.chi2_per_dof),
             intercept: fit.as_ref().map(|f| f.intercept),
             fit_kind: fit.as_ref().map(|f| {
@@ -497,7 +506,7 @@ fn markdown(report: &Report) -> String {
             md,
             "| {} | {} | {} | {} | {} |",
             d.disorder,
-            pm(d.zeta, d.zeta_err, 3),
+            pm(d.zeta, d.zeta_err_quoted, 3),
             list(&d.window),
             pz,
             pw
@@ -537,11 +546,13 @@ fn markdown(report: &Report) -> String {
             (Some(_), _) => {
                 let _ = writeln!(
                     md,
-                    "**ζ = {}** ({} fit over L = {}; χ²/dof = {}; error rescaled by √(χ²/dof): {}).",
-                    pm(d.zeta, d.zeta_err, 3),
+                    "**ζ = {}** ({} fit over L = {}; χ²/dof = {}; error from the W errors {}, \
+                     rescaled by √(χ²/dof) {}; the larger is quoted).",
+                    pm(d.zeta, d.zeta_err_quoted, 3),
                     d.fit_kind.as_deref().unwrap_or("?"),
                     list(&d.window),
                     d.chi2_per_dof.map_or("—".into(), |c| format!("{c:.2}")),
+                    d.zeta_err.map_or("—".into(), |e| format!("{e:.3}")),
                     d.zeta_err_scaled.map_or("—".into(), |e| format!("{e:.3}"))
                 );
             }
@@ -634,7 +645,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
             println!(
                 "D = {}: ζ = {} over L = {}{paper}",
                 d.disorder,
-                pm(d.zeta, d.zeta_err, 3),
+                pm(d.zeta, d.zeta_err_quoted, 3),
                 if d.window.is_empty() {
                     "—".into()
                 } else {

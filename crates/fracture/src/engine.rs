@@ -76,6 +76,33 @@ fn rigid_modes(lattice: &Lattice) -> Vec<Vec<f64>> {
     rigid_body_modes_3d(&coords)
 }
 
+/// The multigrid preconditioner of the breaking loop for a lattice state: the assembled
+/// stiffness (the hierarchy's input, kept for incremental updates) and the AMG hierarchy
+/// built from it with `3×3×3` node aggregates and the six rigid-body modes. Apply it with
+/// the matrix-free operator as fine level: `amg.with_fine(&op)`.
+///
+/// # Errors
+/// [`FractureError::Solver`] (at step 1) if the hierarchy cannot be built, e.g. for a
+/// floating cluster left free in `free`.
+pub fn lattice_multigrid(
+    lattice: &Lattice,
+    params: &BeamParams,
+    intact: &IntactBeams,
+    free: &[bool],
+) -> Result<(StiffnessCsr, Amg), FractureError> {
+    let csr = StiffnessCsr::assemble(lattice, params, intact)?;
+    let amg = Amg::new(
+        csr.matrix(),
+        free,
+        6,
+        &aggregates(lattice),
+        &rigid_modes(lattice),
+        AmgSettings::default(),
+    )
+    .map_err(at_start)?;
+    Ok((csr, amg))
+}
+
 impl Engine {
     pub fn new(
         lattice: &Lattice,
@@ -101,16 +128,7 @@ impl Engine {
                         Preconditioner::Block(BlockJacobi::new(&op, 6).map_err(at_start)?)
                     }
                     PreconditionerKind::Amg => {
-                        let csr = StiffnessCsr::assemble(lattice, params, intact)?;
-                        let amg = Amg::new(
-                            csr.matrix(),
-                            free,
-                            6,
-                            &aggregates(lattice),
-                            &rigid_modes(lattice),
-                            AmgSettings::default(),
-                        )
-                        .map_err(at_start)?;
+                        let (csr, amg) = lattice_multigrid(lattice, params, intact, free)?;
                         let policy = RebuildPolicy::new(REBUILD_FACTOR);
                         Preconditioner::Multigrid(Box::new(Multigrid {
                             csr,

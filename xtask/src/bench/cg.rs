@@ -3,9 +3,10 @@
 use std::hint::black_box;
 
 use anyhow::Result;
-use beam_fem::LatticeOperator;
+use beam_fem::BeamParams;
+use fracture::lattice_multigrid;
 use solver::{
-    BlockJacobi, CgReport, CgSettings, CgWorkspace, ConjugateGradient, Jacobi, LinearOperator,
+    Amg, BlockJacobi, CgReport, CgSettings, CgWorkspace, ConjugateGradient, Jacobi, LinearOperator,
     Preconditioner, SolverError,
 };
 
@@ -24,23 +25,36 @@ const MAX_ITER: usize = 100_000;
 enum Precond {
     Jacobi,
     BlockJacobi,
+    Amg,
+}
+
+/// A built preconditioner (AMG keeps the hierarchy; its fine level is the caller's operator).
+enum Built {
+    Simple(Box<dyn Preconditioner + Send>),
+    Amg(Amg),
 }
 
 impl Precond {
-    const ALL: [Precond; 2] = [Precond::Jacobi, Precond::BlockJacobi];
+    const ALL: [Precond; 3] = [Precond::Jacobi, Precond::BlockJacobi, Precond::Amg];
 
     fn label(self) -> &'static str {
         match self {
             Precond::Jacobi => "jacobi",
             Precond::BlockJacobi => "block-jacobi",
+            Precond::Amg => "amg",
         }
     }
 
-    /// Built for `op` as the breaking loop builds it.
-    fn build(self, op: &LatticeOperator) -> Result<Box<dyn Preconditioner + Send>> {
+    /// Built for `p` as the breaking loop builds it.
+    fn build(self, p: &Problem) -> Result<Built> {
         Ok(match self {
-            Precond::Jacobi => Box::new(Jacobi::new(op)?),
-            Precond::BlockJacobi => Box::new(BlockJacobi::new(op, 6)?),
+            Precond::Jacobi => Built::Simple(Box::new(Jacobi::new(&p.op)?)),
+            Precond::BlockJacobi => Built::Simple(Box::new(BlockJacobi::new(&p.op, 6)?)),
+            Precond::Amg => {
+                let (_, amg) =
+                    lattice_multigrid(&p.lattice, &BeamParams::default(), &p.intact, &p.free)?;
+                Built::Amg(amg)
+            }
         })
     }
 }
@@ -104,12 +118,14 @@ pub fn section(config: &Config) -> Result<String> {
         ("µs/apply", Align::Right),
         ("iteration / apply", Align::Right),
     ]);
+    let mut amg_notes = Vec::new();
     for &l in &config.kernel_sizes {
         for damage in Damage::BOTH {
             let p = Problem::new(l, damage)?;
             let b = p.rhs();
             for threads in config.thread_counts() {
                 let rows = with_threads(threads, || -> Result<Vec<Vec<String>>> {
+                    let amg_notes = &mut amg_notes;
                     let apply = apply_time(&timer, &p);
                     let mut rows = Vec::new();
                     for kind in Precond::ALL {
@@ -118,8 +134,30 @@ pub fn section(config: &Config) -> Result<String> {
                             damage.label(),
                             kind.label()
                         );
-                        let pre = kind.build(&p.op)?;
-                        let solve = cold_solve(&timer, &p, pre.as_ref(), &b);
+                        let clock = std::time::Instant::now();
+                        let built = kind.build(&p)?;
+                        let setup = clock.elapsed().as_secs_f64();
+                        let solve = match &built {
+                            Built::Simple(pre) => cold_solve(&timer, &p, pre.as_ref(), &b),
+                            Built::Amg(amg) => {
+                                let info = amg.levels();
+                                amg_notes.push(format!(
+                                    "- L = {l}, {}, {threads} thread(s): setup {} ms, {} levels \
+                                     (DOFs {}), V-cycle ≈ {} fine-operator applies, operator \
+                                     complexity {}",
+                                    damage.label(),
+                                    num(setup * 1e3),
+                                    info.len(),
+                                    info.iter()
+                                        .map(|i| i.dofs.to_string())
+                                        .collect::<Vec<_>>()
+                                        .join(" → "),
+                                    num(amg.vcycle_cost()),
+                                    num(amg.operator_complexity()),
+                                ));
+                                cold_solve(&timer, &p, &amg.with_fine(&p.op), &b)
+                            }
+                        };
                         let (iterations, per_iter) = match &solve.outcome {
                             Ok(r) => (
                                 r.iterations.to_string(),
@@ -161,9 +199,14 @@ pub fn section(config: &Config) -> Result<String> {
          clusters (joined to neither loaded plane) found by a breadth-first search and \
          constrained. \"µs/iteration\" = solve time / iterations (it includes the \
          preconditioner, dot products, vector updates and the two true-residual applies); \
-         \"iteration / apply\" = that over one constrained operator apply.\n\n{}",
+         \"iteration / apply\" = that over one constrained operator apply. AMG is built as \
+         the breaking loop builds it (`fracture::lattice_multigrid`) and applied with the \
+         matrix-free operator as its fine level.\n\n{}\nAMG hierarchies (setup time = assembly \
+         of the CSR matrix + hierarchy; V-cycle cost from `Amg::vcycle_cost`, in \
+         multiply–adds of the fine CSR operator):\n\n{}\n",
         heading("3. Conjugate gradients (cold start)"),
         100.0 * super::fixtures::DAMAGE_FRACTION,
-        table.markdown()
+        table.markdown(),
+        amg_notes.join("\n")
     ))
 }

@@ -94,7 +94,7 @@ where
         Some(z) => format!(
             "D = {}: ζ = {z:.3} ± {:.3}",
             d.disorder,
-            d.zeta_err.unwrap_or(f64::NAN)
+            d.zeta_err_quoted.unwrap_or(f64::NAN)
         ),
         None => format!("D = {}", d.disorder),
     };
