@@ -37,6 +37,7 @@ pub(crate) enum Preconditioner {
     Multigrid(Box<Multigrid>),
 }
 
+#[allow(clippy::large_enum_variant)] // one engine per run: the size does not matter
 pub(crate) enum Engine {
     Iterative {
         op: LatticeOperator,

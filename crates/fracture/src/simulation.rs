@@ -39,21 +39,12 @@ use crate::{
 pub const TIE_TOLERANCE: f64 = 1e-9;
 
 /// Everything that defines a run besides the thresholds.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunSettings {
     /// Beam constants.
     pub params: BeamParams,
     /// Equilibrium solver.
     pub solver: SolverSettings,
-}
-
-impl Default for RunSettings {
-    fn default() -> Self {
-        Self {
-            params: BeamParams::default(),
-            solver: SolverSettings::default(),
-        }
-    }
 }
 
 /// How a run ended.

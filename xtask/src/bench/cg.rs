@@ -31,7 +31,7 @@ enum Precond {
 /// A built preconditioner (AMG keeps the hierarchy; its fine level is the caller's operator).
 enum Built {
     Simple(Box<dyn Preconditioner + Send>),
-    Amg(Amg),
+    Amg(Box<Amg>),
 }
 
 impl Precond {
@@ -53,7 +53,7 @@ impl Precond {
             Precond::Amg => {
                 let (_, amg) =
                     lattice_multigrid(&p.lattice, &BeamParams::default(), &p.intact, &p.free)?;
-                Built::Amg(amg)
+                Built::Amg(Box::new(amg))
             }
         })
     }
