@@ -13,7 +13,8 @@ pub enum PreconditionerKind {
     BlockJacobi,
     /// Smoothed-aggregation multigrid: 3×3×3 node aggregates, rigid-body modes as near-null
     /// space, Galerkin coarse operators updated per break, rebuilt when the iteration count
-    /// doubles (default: 1.4× faster than block-Jacobi at L = 8, 1.7× at L = 16).
+    /// doubles (default: 1.15× faster than block-Jacobi at L = 8 and 12, 1.5× at L = 16,
+    /// D = 4; about 14× its memory).
     Amg,
 }
 

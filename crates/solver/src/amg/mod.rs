@@ -77,8 +77,8 @@ pub struct AmgLevelInfo {
 /// applications, but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
 /// intact, randomly damaged or cracked. In whole fracture runs (warm starts, incremental
 /// updates, decision check; `D = 4`, one thread) AMG takes 20–21 iterations per break
-/// against 140–190 for block-Jacobi at `L = 8 … 12`, and the sample 0.7× the time at `L = 8`
-/// and 0.6× at `L = 16`. Use block-Jacobi for very small systems, as the reference and where
+/// against 120–160 for block-Jacobi at `L = 8 … 12`, and the sample takes 0.85× the time at
+/// `L = 8 … 12` and 0.68× at `L = 16`. Use block-Jacobi for very small systems, as the reference and where
 /// setup time or memory matter more than solve time (with the fracture engine's CSR
 /// matrix, AMG takes 15–25× the memory of the matrix-free block-Jacobi run: peak 125 MB
 /// against 8.5 MB at `L = 16`, 4.9 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
