@@ -1,11 +1,18 @@
 //! Global assembly into a nalgebra-sparse [`CsrMatrix`] with a fixed sparsity pattern.
 //!
-//! Use it for the direct solver, as a reference for the matrix-free operator, and wherever a
-//! real sparse matrix is wanted. The pattern has a full 6×6 block for every node and for every
-//! pair of nodes joined by a beam slot, whether the beam is intact or not, so breaking a beam
-//! only rewrites stored values: the beam's two off-diagonal blocks become zero and the two
-//! diagonal blocks are summed again from the remaining beams (O(1), and bit-identical to a
-//! fresh assembly without that beam).
+//! Use it for the direct solver, the multigrid setup, as a reference for the matrix-free
+//! operator, and wherever a real sparse matrix is wanted. The pattern covers every node and
+//! every pair of nodes joined by a beam slot, whether the beam is intact or not, so breaking
+//! a beam only rewrites stored values: the beam's two off-diagonal blocks become zero and
+//! the two diagonal blocks are summed again from the remaining beams (O(1), and
+//! bit-identical to a fresh assembly without that beam).
+//!
+//! Two layouts ([`BlockLayout`]): by default only the entries the element matrices can make
+//! non-zero are stored (10 of 36 in a beam's off-diagonal block, 18 in a node's diagonal
+//! block: 78 entries per node row block instead of 252, so 3.2× less memory and work);
+//! [`BlockLayout::Full`] stores full 6×6 blocks, the layout of a generic block-sparse code
+//! (kept as the benchmark's reference). Both hold the same values, and their products are
+//! bit-identical (the left-out entries are exact zeros).
 
 use lattice::{Axis, BeamId, IntactBeams, Lattice, NodeId};
 use nalgebra_sparse::CsrMatrix;
@@ -54,6 +61,48 @@ pub(crate) fn node_diagonal_block(
     d
 }
 
+/// Which entries of the 6×6 node blocks a [`StiffnessCsr`] stores.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BlockLayout {
+    /// Only the entries an element matrix can make non-zero (per block position: the union
+    /// over the axes and intact-beam combinations that can occur there).
+    #[default]
+    Element,
+    /// Full 6×6 blocks.
+    Full,
+}
+
+/// Per block kind, which of the 36 entries are stored: `[axis][row end][column end]` for a
+/// beam's off-diagonal blocks (`row end != column end`) and `diagonal` for node blocks.
+struct StoredEntries {
+    beam: [[[[bool; 36]; 2]; 2]; 3],
+    diagonal: [bool; 36],
+}
+
+impl StoredEntries {
+    fn new(blocks: &ElementBlocks, layout: BlockLayout) -> Self {
+        let full = layout == BlockLayout::Full;
+        let mut beam = [[[[full; 36]; 2]; 2]; 3];
+        let mut diagonal = [full; 36];
+        for (a, ends) in blocks.iter().enumerate() {
+            for (re, row_end) in ends.iter().enumerate() {
+                for (ce, block) in row_end.iter().enumerate() {
+                    for (e, &v) in block.iter().enumerate() {
+                        if v != 0.0 {
+                            if re == ce {
+                                diagonal[e] = true;
+                            } else {
+                                beam[a][re][ce][e] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Self { beam, diagonal }
+    }
+}
+
 /// The assembled stiffness matrix of the intact beams (no boundary conditions).
 #[derive(Debug, Clone)]
 pub struct StiffnessCsr {
@@ -64,18 +113,40 @@ pub struct StiffnessCsr {
 }
 
 impl StiffnessCsr {
-    /// Assembles `K` for the given intact beams.
+    /// Assembles `K` for the given intact beams, storing the entries the elements can make
+    /// non-zero ([`BlockLayout::Element`]).
     pub fn assemble(
         lattice: &Lattice,
         params: &BeamParams,
         intact: &IntactBeams,
     ) -> Result<Self, FemError> {
+        Self::assemble_with_layout(lattice, params, intact, BlockLayout::Element)
+    }
+
+    /// Assembles `K` with the given block layout.
+    pub fn assemble_with_layout(
+        lattice: &Lattice,
+        params: &BeamParams,
+        intact: &IntactBeams,
+        layout: BlockLayout,
+    ) -> Result<Self, FemError> {
         params.validate()?;
         let blocks = element_blocks(params);
+        let stored = StoredEntries::new(&blocks, layout);
         let nodes = lattice.node_count();
+        // exact sizes up front: no reallocation (and no freed copies) on large lattices
+        let count = |keep: &[bool; 36]| keep.iter().filter(|&&k| k).count();
+        let nnz = nodes * count(&stored.diagonal)
+            + lattice
+                .beams()
+                .map(|b| {
+                    let ends = &stored.beam[lattice.beam_origin(b).1.index()];
+                    count(&ends[0][1]) + count(&ends[1][0])
+                })
+                .sum::<usize>();
         let mut row_offsets = Vec::with_capacity(6 * nodes + 1);
-        let mut col_indices = Vec::new();
-        let mut values = Vec::new();
+        let mut col_indices = Vec::with_capacity(nnz);
+        let mut values = Vec::with_capacity(nnz);
         row_offsets.push(0);
         for n in 0..nodes {
             let mut partners: Vec<(NodeId, Option<BeamId>)> = lattice
@@ -87,16 +158,20 @@ impl StiffnessCsr {
             let diag = node_diagonal_block(lattice, &blocks, intact, n);
             for r in 0..6 {
                 for &(m, beam) in &partners {
-                    let block = match beam {
-                        None => diag,
-                        Some(b) if intact.is_intact(b) => {
+                    let (block, keep) = match beam {
+                        None => (diag, &stored.diagonal),
+                        Some(b) => {
                             let (lo, axis) = lattice.beam_origin(b);
                             let (re, ce) = if lo == n { (0, 1) } else { (1, 0) };
-                            blocks[axis.index()][re][ce]
+                            let keep = &stored.beam[axis.index()][re][ce];
+                            if intact.is_intact(b) {
+                                (blocks[axis.index()][re][ce], keep)
+                            } else {
+                                ([0.0; 36], keep)
+                            }
                         }
-                        Some(_) => [0.0; 36],
                     };
-                    for c in 0..6 {
+                    for c in (0..6).filter(|&c| keep[6 * r + c]) {
                         col_indices.push(6 * m + c);
                         values.push(block[6 * r + c]);
                     }
@@ -125,17 +200,26 @@ impl StiffnessCsr {
         &self.intact
     }
 
-    /// Overwrites the stored 6×6 block `(n, m)`.
+    /// Overwrites the stored entries of the 6×6 block `(n, m)` (the others are zero in
+    /// every block written there).
     fn write_block(&mut self, n: NodeId, m: NodeId, block: &[f64; 36]) {
         let (offsets, cols, vals) = self.matrix.csr_data_mut();
         for r in 0..6 {
             let row = 6 * n + r;
             let (start, end) = (offsets[row], offsets[row + 1]);
-            let pos = start
-                + cols[start..end]
-                    .binary_search(&(6 * m))
-                    .expect("block is in the fixed pattern");
-            vals[pos..pos + 6].copy_from_slice(&block[6 * r..6 * r + 6]);
+            let first = start + cols[start..end].partition_point(|&j| j < 6 * m);
+            let mut written = [false; 6];
+            for p in first..end {
+                let Some(c) = cols[p].checked_sub(6 * m).filter(|&c| c < 6) else {
+                    break;
+                };
+                vals[p] = block[6 * r + c];
+                written[c] = true;
+            }
+            debug_assert!(
+                (0..6).all(|c| written[c] || block[6 * r + c] == 0.0),
+                "a non-zero entry outside the fixed pattern"
+            );
         }
     }
 }

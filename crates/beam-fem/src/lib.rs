@@ -49,7 +49,7 @@ mod operator;
 mod params;
 mod stiffness;
 
-pub use assembly::StiffnessCsr;
+pub use assembly::{BlockLayout, StiffnessCsr};
 pub use boundary::BoundaryConditions;
 pub use element::{
     ElementMatrix, EndForces, end_forces, global_component, global_matrix, local_matrix,

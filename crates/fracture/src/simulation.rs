@@ -22,8 +22,8 @@
 //! next beam) and Eq. 25 for the roughness.
 
 use beam_fem::{
-    BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, load_vector, reaction_force,
-    total_displacement,
+    BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, end_forces, load_vector,
+    reaction_force, total_displacement,
 };
 use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
 use rayon::prelude::*;
@@ -260,7 +260,10 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
 
 impl<C: FailureCriterion> Simulation<'_, C> {
     /// λ_c of every beam slot (∞ for missing, broken, unloaded and floating beams), in
-    /// parallel; each entry depends only on its own beam, so the result is thread-independent.
+    /// parallel over rows of nodes along x; each entry depends only on its own beam, so the
+    /// result is thread-independent. The sweep walks the nodes in index order with their
+    /// coordinates known, so it needs no index arithmetic per beam, and gives each axis its
+    /// own instance of [`end_forces`] (same arithmetic as [`beam_fem::beam_end_forces`]).
     fn critical_loads(
         &self,
         k: &ElementStiffness,
@@ -269,27 +272,47 @@ impl<C: FailureCriterion> Simulation<'_, C> {
         u: &[f64],
         lambda_c: &mut [f64],
     ) {
-        let lat = &self.lattice;
+        let l = self.lattice.size();
+        let stride = [1, l, l * l];
+        let node =
+            |n: usize| -> [f64; 6] { u[6 * n..6 * n + 6].try_into().expect("6 DOFs per node") };
+        let rows_per_task = (4096 / (3 * l)).max(1);
         lambda_c
-            .par_iter_mut()
+            .par_chunks_mut(3 * l)
             .enumerate()
-            .with_min_len(4096)
-            .for_each(|(beam, lc)| {
-                *lc = if !intact.is_intact(beam) || lat.in_fixed_plane_beam(beam) {
-                    f64::INFINITY
-                } else {
-                    let (lo, hi) = lat.beam_ends(beam);
-                    if floating[lo] || floating[hi] {
-                        f64::INFINITY
-                    } else {
-                        let t = self
-                            .thresholds
-                            .get(beam)
-                            .expect("intact beams have thresholds");
-                        let f = beam_end_forces(lat, k, u, beam);
-                        self.criterion.critical_load(&f, &t)
+            .with_min_len(rows_per_task)
+            .for_each(|(row, out)| {
+                let (y, z) = (row % l, row / l);
+                let in_fixed_plane = z == 0 || z + 1 == l;
+                let has_upper = [true, y + 1 < l, z + 1 < l];
+                for (x, slots) in out.chunks_exact_mut(3).enumerate() {
+                    let lo = row * l + x;
+                    let ui = node(lo);
+                    for (a, lc) in slots.iter_mut().enumerate() {
+                        let b = 3 * lo + a;
+                        let exists = if a == 0 { x + 1 < l } else { has_upper[a] };
+                        *lc = if !exists
+                            || !intact.is_intact(b)
+                            || (a != 2 && in_fixed_plane)
+                            || floating[lo]
+                            || floating[lo + stride[a]]
+                        {
+                            f64::INFINITY
+                        } else {
+                            let t = self
+                                .thresholds
+                                .get(b)
+                                .expect("intact beams have thresholds");
+                            let uj = node(lo + stride[a]);
+                            let f = match a {
+                                0 => end_forces(k, 0, &ui, &uj),
+                                1 => end_forces(k, 1, &ui, &uj),
+                                _ => end_forces(k, 2, &ui, &uj),
+                            };
+                            self.criterion.critical_load(&f, &t)
+                        };
                     }
-                };
+                }
             });
     }
 }

@@ -155,6 +155,11 @@ pub enum SolverError {
         limit: usize,
     },
 
+    /// The multigrid preconditioner has no hierarchy: its last rebuild failed (it applies
+    /// the identity until a rebuild succeeds).
+    #[error("the multigrid hierarchy failed to build: rebuild it before updating it")]
+    NoHierarchy,
+
     /// Solver settings are out of range.
     #[error("invalid solver settings: {reason}")]
     InvalidSettings {

@@ -140,3 +140,48 @@ fn removal_in_place_equals_fresh_assembly() {
     assert!(op.remove_beam(b).is_err(), "removing twice is an error");
     assert!(csr.remove_beam(b).is_err());
 }
+
+/// Dense copy of a (small) CSR matrix.
+fn dense(a: &nalgebra_sparse::CsrMatrix<f64>) -> Vec<f64> {
+    let n = a.ncols();
+    let mut out = vec![0.0; a.nrows() * n];
+    for (i, j, &v) in a.triplet_iter() {
+        out[i * n + j] = v;
+    }
+    out
+}
+
+#[test]
+fn element_layout_holds_the_full_matrix_in_a_third_of_the_entries() {
+    let (lat, intact) = damaged(5, 0.0, 0);
+    let p = BeamParams::default();
+    let mut compact = StiffnessCsr::assemble(&lat, &p, &intact).unwrap();
+    let mut full =
+        StiffnessCsr::assemble_with_layout(&lat, &p, &intact, BlockLayout::Full).unwrap();
+    // 6 rows × (18 diagonal-block + 10 per beam) against 6 × 36 per block, for every node
+    let blocks: usize = (0..lat.node_count())
+        .map(|n| 1 + lat.incident_beams(n).count())
+        .sum();
+    let beams: usize = (0..lat.node_count())
+        .map(|n| lat.incident_beams(n).count())
+        .sum();
+    assert_eq!(full.matrix().nnz(), 36 * blocks);
+    assert_eq!(compact.matrix().nnz(), 18 * lat.node_count() + 10 * beams);
+    let (_, target) = damaged(5, 0.35, 8);
+    let x = random_vec(&mut rng(3), lat.dof_count());
+    for step in 0..2 {
+        assert_eq!(dense(compact.matrix()), dense(full.matrix()), "step {step}");
+        let (mut y1, mut y2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        compact.apply_stiffness(&x, &mut y1);
+        full.apply_stiffness(&x, &mut y2);
+        assert_eq!(y1, y2, "bit-identical products, step {step}");
+        if step == 0 {
+            for b in lat.beams().filter(|&b| !target.is_intact(b)) {
+                compact.remove_beam(b).unwrap();
+                full.remove_beam(b).unwrap();
+            }
+        }
+    }
+    let fresh = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
+    assert_eq!(compact.matrix().values(), fresh.matrix().values());
+}

@@ -82,7 +82,8 @@ struct Chebyshev {
 }
 
 impl Chebyshev {
-    fn new(level: &Level, settings: &AmgSettings) -> Self {
+    /// The smoother of level `l` (0 = fine).
+    fn new(level: &Level, l: usize, settings: &AmgSettings) -> Self {
         let hi = settings.eigen_safety * level.lambda;
         let lo = hi / settings.chebyshev_ratio;
         let theta = 0.5 * (hi + lo);
@@ -91,7 +92,11 @@ impl Chebyshev {
             theta,
             delta,
             sigma: theta / delta,
-            degree: settings.smoother_degree,
+            degree: if l == 0 {
+                settings.smoother_degree
+            } else {
+                settings.coarse_smoother_degree
+            },
         }
     }
 }
@@ -338,7 +343,7 @@ fn descend_with<O: LevelOperator + ?Sized>(
     a: &O,
 ) {
     let level = &h.levels[l];
-    let cheb = Chebyshev::new(level, settings);
+    let cheb = Chebyshev::new(level, l, settings);
     let (here, below) = ws.split_at_mut(1);
     let w = &mut here[0];
     pre_smooth(level, a, cheb, w);

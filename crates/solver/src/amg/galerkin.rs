@@ -49,7 +49,9 @@ impl RowAccumulator {
 }
 
 /// `X · Y` keeping every structural product (values that cancel to zero stay stored), so
-/// that the pattern depends only on the patterns of `X` and `Y`. Row-parallel.
+/// that the pattern depends only on the patterns of `X` and `Y`. Row-parallel. The
+/// reference [`galerkin`] reproduces.
+#[cfg(test)]
 fn product(x: &CsrMatrix<f64>, y: &CsrMatrix<f64>) -> CsrMatrix<f64> {
     let (x_off, x_cols, x_vals) = x.csr_data();
     let (y_off, y_cols, y_vals) = y.csr_data();
@@ -70,14 +72,67 @@ fn product(x: &CsrMatrix<f64>, y: &CsrMatrix<f64>) -> CsrMatrix<f64> {
     )
 }
 
-/// `Pᵀ A P` (with `pt = Pᵀ`), structural pattern (see [`product`]).
+/// The rows of `A P` a coarse row needs, kept while consecutive coarse rows (the DOFs of
+/// one aggregate) have the same support in `Pᵀ`.
+struct GalerkinRow {
+    acc: RowAccumulator,
+    inner: RowAccumulator,
+    /// Fine rows whose `A P` rows are cached, and those rows (sorted columns, values).
+    support: Vec<usize>,
+    ap_ptr: Vec<usize>,
+    ap_cols: Vec<usize>,
+    ap_vals: Vec<f64>,
+}
+
+/// `Pᵀ A P` (with `pt = Pᵀ`), structural pattern (see [`product`]), without forming `A P`
+/// (which would hold several times the entries of `P`): each coarse row sums
+/// `Pᵀ[I, j] (A P)[j, :]` over its support, with the rows of `A P` computed as [`product`]
+/// computes them (same values, same order of summation, so the result is bit-identical to
+/// `product(pt, &product(a, p))`) and reused across the coarse rows of one aggregate.
 pub(crate) fn galerkin(
     p: &CsrMatrix<f64>,
     pt: &CsrMatrix<f64>,
     a: &CsrMatrix<f64>,
 ) -> CsrMatrix<f64> {
-    let ap = product(a, p);
-    product(pt, &ap)
+    let (a_off, a_cols, a_vals) = a.csr_data();
+    let (p_off, p_cols, p_vals) = p.csr_data();
+    let (t_off, t_cols, t_vals) = pt.csr_data();
+    let nc = p.ncols();
+    let init = || GalerkinRow {
+        acc: RowAccumulator::new(nc),
+        inner: RowAccumulator::new(nc),
+        support: Vec::new(),
+        ap_ptr: vec![0],
+        ap_cols: Vec::new(),
+        ap_vals: Vec::new(),
+    };
+    par::build_rows(pt.nrows(), nc, init, |st, i, cols, vals| {
+        let support = &t_cols[t_off[i]..t_off[i + 1]];
+        if st.support != support {
+            st.support.clear();
+            st.support.extend_from_slice(support);
+            st.ap_ptr.truncate(1);
+            st.ap_cols.clear();
+            st.ap_vals.clear();
+            for &j in support {
+                for q in a_off[j]..a_off[j + 1] {
+                    let (k, ajk) = (a_cols[q], a_vals[q]);
+                    for r in p_off[k]..p_off[k + 1] {
+                        st.inner.add(p_cols[r], ajk * p_vals[r]);
+                    }
+                }
+                st.inner.flush(&mut st.ap_cols, &mut st.ap_vals);
+                st.ap_ptr.push(st.ap_cols.len());
+            }
+        }
+        for (s, q) in (t_off[i]..t_off[i + 1]).enumerate() {
+            let tij = t_vals[q];
+            for r in st.ap_ptr[s]..st.ap_ptr[s + 1] {
+                st.acc.add(st.ap_cols[r], tij * st.ap_vals[r]);
+            }
+        }
+        st.acc.flush(cols, vals);
+    })
 }
 
 /// A symmetric change of a level operator on a few DOFs, stored dense: `vals` is row-major
@@ -209,6 +264,49 @@ mod tests {
             coo.push(i, j, v);
         }
         CsrMatrix::from(&coo)
+    }
+
+    /// A random sparse `rows × cols` matrix, roughly `per_row` entries per row.
+    fn random_csr(rows: usize, cols: usize, per_row: usize, seed: u64) -> CsrMatrix<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut t = Vec::new();
+        for i in 0..rows {
+            for _ in 0..per_row {
+                let j = (next() * cols as f64) as usize % cols;
+                t.push((i, j, next() - 0.5));
+            }
+        }
+        csr(rows, cols, &t)
+    }
+
+    #[test]
+    fn galerkin_is_bit_identical_to_the_two_products() {
+        // Rows of `Pᵀ` in runs with equal supports (as the DOFs of one aggregate) and alone.
+        let n = 300;
+        let a0 = random_csr(n, n, 7, 1);
+        let a = &a0 + &a0.transpose();
+        let coarse = 40;
+        let mut t = Vec::new();
+        for (i, j, v) in random_csr(n, coarse / 4, 2, 2).triplet_iter() {
+            for c in 0..3 {
+                t.push((i, 4 * j + c, *v * (c + 1) as f64));
+            }
+            t.push((i, 4 * j + 3 - (i % 2) * 3, *v));
+        }
+        let p = csr(n, coarse, &t);
+        let pt = par::transpose(&p);
+        let fast = galerkin(&p, &pt, &a);
+        let reference = product(&pt, &product(&a, &p));
+        assert_eq!(fast.row_offsets(), reference.row_offsets());
+        assert_eq!(fast.col_indices(), reference.col_indices());
+        let bits = |m: &CsrMatrix<f64>| m.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&fast), bits(&reference));
     }
 
     #[test]

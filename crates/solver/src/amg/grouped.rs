@@ -27,7 +27,8 @@ pub(crate) struct GroupedRows {
     /// Per group, column-major `rows × cols` values.
     vals: Vec<f64>,
     ncols: usize,
-    /// Position in `vals` of every stored entry of the CSR matrix it was built from.
+    /// Position in `vals` of every stored entry of the CSR matrix it was built from (empty
+    /// for a copy that is never refreshed, [`GroupedRows::fixed`]).
     pos: Vec<u32>,
 }
 
@@ -42,15 +43,26 @@ const SUB: u8 = 2;
 const RESIDUAL: u8 = 3;
 
 impl GroupedRows {
-    /// Regroups the CSR matrix `a` by the row blocks `rows` (`rows.dofs() == a.nrows()`).
+    /// Regroups the CSR matrix `a` by the row blocks `rows` (`rows.dofs() == a.nrows()`),
+    /// keeping the map that [`refresh_rows`](Self::refresh_rows) needs.
     pub(crate) fn new(a: &CsrMatrix<f64>, rows: &Blocks) -> Self {
+        Self::build(a, rows, true)
+    }
+
+    /// As [`new`](Self::new), for a matrix whose values never change (the prolongators):
+    /// without the refresh map (4 bytes per entry).
+    pub(crate) fn fixed(a: &CsrMatrix<f64>, rows: &Blocks) -> Self {
+        Self::build(a, rows, false)
+    }
+
+    fn build(a: &CsrMatrix<f64>, rows: &Blocks, refreshable: bool) -> Self {
         assert_eq!(rows.dofs(), a.nrows(), "row groups must cover the rows");
         let (off, a_cols, a_vals) = a.csr_data();
         let mut col_ptr = Vec::with_capacity(rows.len() + 1);
         let mut val_ptr = Vec::with_capacity(rows.len() + 1);
         let mut cols: Vec<u32> = Vec::new();
         let mut vals: Vec<f64> = Vec::new();
-        let mut pos = vec![0u32; a.nnz()];
+        let mut pos = vec![0u32; if refreshable { a.nnz() } else { 0 }];
         let mut slot = vec![u32::MAX; a.ncols()];
         let mut union: Vec<usize> = Vec::new();
         col_ptr.push(0);
@@ -78,7 +90,9 @@ impl GroupedRows {
                 for p in off[i]..off[i + 1] {
                     let at = base + slot[a_cols[p]] as usize * s + r;
                     vals[at] = a_vals[p];
-                    pos[p] = u32::try_from(at).expect("value index fits in u32");
+                    if refreshable {
+                        pos[p] = u32::try_from(at).expect("value index fits in u32");
+                    }
                 }
             }
             for &j in &union {

@@ -31,9 +31,9 @@ pub(crate) struct Level {
     pub(crate) dinv: BlockInverse,
     /// Estimate of `λ_max(D⁻¹A)` from the last setup (no safety factor).
     pub(crate) lambda: f64,
-    /// Prolongator to the next level and its transpose.
+    /// Prolongator to the next level (its transpose is formed when a Galerkin product is
+    /// recomputed, and kept only grouped, for the V-cycle).
     pub(crate) p: CsrMatrix<f64>,
-    pub(crate) pt: CsrMatrix<f64>,
     /// `P` grouped by this level's blocks and `Pᵀ` by the next level's, for the V-cycle.
     pub(crate) p_rows: GroupedRows,
     pub(crate) pt_rows: GroupedRows,
@@ -87,6 +87,27 @@ pub(crate) fn masked_copy(a: &CsrMatrix<f64>, free: &[bool]) -> CsrMatrix<f64> {
 }
 
 impl Hierarchy {
+    /// No levels: the stand-in while a rebuild runs (and after a failed one). Its
+    /// [`is_placeholder`](Self::is_placeholder) is true; the V-cycle is not run on it.
+    pub(crate) fn placeholder(dim: usize, block: usize) -> Self {
+        let a = CsrMatrix::zeros(0, 0);
+        Self {
+            levels: Vec::new(),
+            coarsest: Coarsest {
+                chol: DenseCholesky::new(&a, None).expect("an empty matrix factors"),
+                a,
+                blocks: Blocks::uniform(0, block),
+            },
+            free: vec![false; dim],
+            block,
+        }
+    }
+
+    /// Whether this is a [`placeholder`](Self::placeholder).
+    pub(crate) fn is_placeholder(&self) -> bool {
+        self.coarsest.a.nrows() == 0 && !self.free.is_empty()
+    }
+
     /// Builds the hierarchy. `near_null` is row-major `n × k`; `aggregates` is the caller's
     /// (unchecked) first-level map.
     pub(crate) fn build(
@@ -143,20 +164,23 @@ impl Hierarchy {
                 settings.eigen_iterations,
             )?;
             let p = if settings.prolongator_damping > 0.0 {
-                prolongator::smooth(
+                let smoothed = prolongator::smooth(
                     &cur_a,
                     &cur_blocks,
                     &dinv,
                     &tent.p,
                     settings.prolongator_damping / lambda,
-                )
+                );
+                drop(tent.p);
+                smoothed
             } else {
                 tent.p
             };
             let pt = par::transpose(&p);
             let next_a = galerkin(&p, &pt, &cur_a);
-            let p_rows = GroupedRows::new(&p, &cur_blocks);
-            let pt_rows = GroupedRows::new(&pt, &tent.coarse_blocks);
+            let p_rows = GroupedRows::fixed(&p, &cur_blocks);
+            let pt_rows = GroupedRows::fixed(&pt, &tent.coarse_blocks);
+            drop(pt);
             let a_rows = (depth > 0).then(|| GroupedRows::new(&cur_a, &cur_blocks));
             levels.push(Level {
                 a: std::mem::replace(&mut cur_a, next_a),
@@ -164,7 +188,6 @@ impl Hierarchy {
                 dinv,
                 lambda,
                 p,
-                pt,
                 p_rows,
                 pt_rows,
                 a_rows,
@@ -233,7 +256,7 @@ impl Hierarchy {
         for l in from..self.levels.len() {
             let next = {
                 let lev = &self.levels[l];
-                galerkin(&lev.p, &lev.pt, &lev.a)
+                galerkin(&lev.p, &par::transpose(&lev.p), &lev.a)
             };
             let free = (l == 0).then_some(self.free.as_slice());
             let lev = &self.levels[l];

@@ -105,19 +105,21 @@ pub struct AmgLevelInfo {
 ///
 /// # Cost of a V-cycle
 ///
-/// On every level but the coarsest: Chebyshev smoothing of degree `k`
-/// ([`AmgSettings::smoother_degree`], default 2) before and after the coarse correction,
-/// `k` operator applications each (the first step from the zero guess is free, the last
-/// pre-smoothing step delivers the residual to restrict), one application of `Pᵀ` and one
-/// of `P`, and `2k` applications of `D⁻¹` (dense block products, 6 entries per row). With
-/// `3 × 3 × 3` aggregates on a beam lattice `P` has about 0.2 times as many entries as `A`
-/// and the first coarse operator about 0.1 times, so one V-cycle with `k = 2` costs about
-/// **5.2–5.7 fine-operator applications** (`L = 8 … 32`); [`Amg::vcycle_cost`] reports the
-/// figure for a given hierarchy. A CG iteration adds one operator application. Degree 1
-/// (damped block-Jacobi) halves the cost but raises the iteration count by 40–70 %
-/// (over 30 for damaged lattices), degree 3 saves 25 % of the iterations for 45 % more
-/// cost: all three do about the same total work, degree 2 keeps the counts lowest for its
-/// cost.
+/// On every level but the coarsest: Chebyshev smoothing of degree `k` before and after the
+/// coarse correction (`k` = [`AmgSettings::smoother_degree`], default 2, on the fine level,
+/// [`AmgSettings::coarse_smoother_degree`], default 1, below it), `k` operator
+/// applications each (the first step from the zero guess is free, the last pre-smoothing
+/// step delivers the residual to restrict), one application of `Pᵀ` and one of `P`, and
+/// `2k` applications of `D⁻¹` (dense block products, 6 entries per row). On a beam lattice
+/// stored with its element pattern (78 entries per node), `3 × 3 × 3` aggregates give a `P`
+/// with about 0.7 times the entries of `A` and a first coarse operator with about 0.4
+/// times; [`Amg::vcycle_cost`] reports the cost of a V-cycle in fine-operator
+/// applications for a given hierarchy. A CG iteration adds one operator application.
+/// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
+/// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
+/// the iterations for 45 % more cost. On the coarse levels degree 1 loses nothing: a whole
+/// `L = 12`, `D = 4` fracture run takes 18.1 CG iterations per break with it and 18.2 with
+/// degree 2, in 0.71× the time.
 ///
 /// # Updates after a break, and rebuilds
 ///
@@ -295,7 +297,10 @@ impl Amg {
     }
 
     /// Builds a fresh hierarchy (new aggregates, near-null space and prolongators) for the
-    /// current matrix, in place. On error the previous hierarchy is kept unchanged.
+    /// current matrix, in place. The inputs are checked first (an error there changes
+    /// nothing); then the current hierarchy is freed before the new one is built, so that
+    /// memory peaks at one hierarchy, not two. If the build itself fails, the [`Amg`] is
+    /// left without levels and applies the identity until a rebuild succeeds.
     ///
     /// # Errors
     /// As [`new`](Self::new) (the block size is that of construction).
@@ -308,12 +313,10 @@ impl Amg {
     ) -> Result<(), SolverError> {
         let (nn, k) = check_inputs(a, free, self.block, near_null)?;
         aggregation::compact(aggregates, a.nrows() / self.block)?;
-        let hierarchy = Hierarchy::build(a, free, self.block, aggregates, &nn, k, &self.settings)?;
-        self.install(hierarchy);
         self.aggregates = aggregates.to_vec();
         self.near_null = nn;
         self.near_null_count = k;
-        Ok(())
+        self.build_in_place(a, free)
     }
 
     /// As [`rebuild`](Self::rebuild) with the aggregates and near-null space of the last
@@ -335,6 +338,13 @@ impl Amg {
             });
         }
         check_matrix(a, free, self.block)?;
+        self.build_in_place(a, free)
+    }
+
+    /// Frees the current hierarchy, then builds a new one from the stored aggregates and
+    /// near-null space (inputs already checked).
+    fn build_in_place(&mut self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
+        self.install(Hierarchy::placeholder(a.nrows(), self.block));
         let hierarchy = Hierarchy::build(
             a,
             free,
@@ -386,6 +396,9 @@ impl Amg {
                 found: free.len(),
             });
         }
+        if self.hierarchy.is_placeholder() {
+            return Err(SolverError::NoHierarchy);
+        }
         let nblocks = n / self.block;
         if let Some(&k) = changed_blocks.iter().find(|&&k| k >= nblocks) {
             return Err(SolverError::DimensionMismatch {
@@ -416,6 +429,9 @@ impl Amg {
             });
         }
         check_matrix(a, free, self.block)?;
+        if self.hierarchy.is_placeholder() {
+            return Err(SolverError::NoHierarchy);
+        }
         self.hierarchy.recompute(a, free)
     }
 
@@ -480,9 +496,13 @@ impl Amg {
     /// level), `P` and `Pᵀ`, block inverses, and the dense coarse solve.
     pub fn vcycle_cost(&self) -> f64 {
         let h = &self.hierarchy;
-        let degree = self.settings.smoother_degree as f64;
         let mut flops = 0.0;
-        for lev in &h.levels {
+        for (l, lev) in h.levels.iter().enumerate() {
+            let degree = if l == 0 {
+                self.settings.smoother_degree
+            } else {
+                self.settings.coarse_smoother_degree
+            } as f64;
             let block_sq: usize = (0..lev.blocks.len())
                 .map(|k| lev.blocks.range(k).len().pow(2))
                 .sum();
@@ -548,6 +568,10 @@ impl Amg {
     fn vcycle_into<A: LinearOperator + ?Sized>(&self, fine: Option<&A>, r: &[f64], z: &mut [f64]) {
         let n = self.dim_internal();
         assert!(r.len() == n && z.len() == n, "Amg: length mismatch");
+        if self.hierarchy.is_placeholder() {
+            z.copy_from_slice(r);
+            return;
+        }
         let free = &self.hierarchy.free;
         let mut ws = self
             .workspace

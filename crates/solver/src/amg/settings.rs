@@ -17,6 +17,12 @@ pub struct AmgSettings {
     /// before and once after the coarse correction (default 2). Degree 1 is damped
     /// block-Jacobi. One V-cycle costs about `2 · degree + 1` fine-operator applications.
     pub smoother_degree: usize,
+    /// Degree of the Chebyshev smoother on the levels below the fine one (default 1:
+    /// damped block-Jacobi). On a beam lattice the first coarse operator has about as many
+    /// entries as `P`, so its smoothing costs as much as the fine level's; degree 1 there
+    /// keeps the iteration counts of degree 2 (measured: 18.1 against 18.2 CG iterations
+    /// per break over a whole `L = 12`, `D = 4` sample) at 0.7× the time per sample.
+    pub coarse_smoother_degree: usize,
     /// The Chebyshev smoother targets the interval `[λ_max / ratio, λ_max]` of `D⁻¹A`
     /// (default 20): the upper part of the spectrum, the lower part being left to the
     /// coarse levels.
@@ -56,6 +62,7 @@ impl Default for AmgSettings {
             max_levels: 10,
             max_coarse_dofs: 600,
             smoother_degree: 2,
+            coarse_smoother_degree: 1,
             chebyshev_ratio: 20.0,
             eigen_safety: 1.1,
             eigen_iterations: 12,
@@ -80,6 +87,9 @@ impl AmgSettings {
         }
         if self.smoother_degree == 0 {
             return invalid("AMG smoother_degree must be at least 1");
+        }
+        if self.coarse_smoother_degree == 0 {
+            return invalid("AMG coarse_smoother_degree must be at least 1");
         }
         if !(self.chebyshev_ratio > 1.0 && self.chebyshev_ratio.is_finite()) {
             return invalid("AMG chebyshev_ratio must be finite and > 1");

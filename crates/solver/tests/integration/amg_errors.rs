@@ -211,3 +211,40 @@ fn empty_system_is_harmless() {
     amg.update_rows(&a, &[], &[]).expect("empty update");
     assert_eq!(amg.num_levels(), 1);
 }
+
+#[test]
+fn failed_rebuild_leaves_the_identity_until_a_rebuild_succeeds() {
+    // A rebuild frees the old hierarchy first (one hierarchy in memory, not two); when the
+    // new build fails the preconditioner is the identity and refuses updates.
+    let (_, a, free, agg, modes) = setup();
+    let mut amg = build(&a, &free, B, &agg, &modes).expect("valid build");
+    let all_free = vec![true; a.nrows()];
+    assert!(matches!(
+        amg.rebuild_from_stored(&a, &all_free).unwrap_err(),
+        SolverError::NotPositiveDefinite { .. } | SolverError::BlockNotPositiveDefinite { .. }
+    ));
+    let r: Vec<f64> = (0..a.nrows()).map(|i| (i as f64 * 0.37).sin()).collect();
+    let mut z = vec![0.0; a.nrows()];
+    amg.apply(&r, &mut z);
+    assert_eq!(z, r, "identity after a failed rebuild");
+    assert!(matches!(
+        amg.update_rows(&a, &free, &[3]).unwrap_err(),
+        SolverError::NoHierarchy
+    ));
+    assert!(matches!(
+        amg.recompute_operators(&a, &free).unwrap_err(),
+        SolverError::NoHierarchy
+    ));
+    // Bad input to a rebuild is caught before anything is freed.
+    let fresh = build(&a, &free, B, &agg, &modes).expect("valid build");
+    let mut kept = fresh.clone();
+    assert!(kept.rebuild_from_stored(&a, &free[1..]).is_err());
+    let (mut z1, mut z2) = (vec![0.0; a.nrows()], vec![0.0; a.nrows()]);
+    kept.apply(&r, &mut z1);
+    fresh.apply(&r, &mut z2);
+    assert_eq!(z1, z2, "a rejected rebuild keeps the hierarchy");
+    // A successful rebuild restores the preconditioner exactly.
+    amg.rebuild_from_stored(&a, &free).expect("rebuild");
+    amg.apply(&r, &mut z1);
+    assert_eq!(z1, z2);
+}
