@@ -195,6 +195,11 @@ impl StiffnessCsr {
         &self.matrix
     }
 
+    /// The assembled matrix, taken out.
+    pub fn into_matrix(self) -> CsrMatrix<f64> {
+        self.matrix
+    }
+
     /// The intact beams this matrix holds.
     pub fn intact(&self) -> &IntactBeams {
         &self.intact

@@ -7,8 +7,9 @@
 //! - [`LatticeOperator`] is the fast matrix-free operator for the breaking loop;
 //!   [`StiffnessCsr`] the assembled nalgebra-sparse matrix, for the direct solver and as a
 //!   reference. Both implement [`Stiffness`] (plain `K`, O(1) beam removal).
-//! - [`BoundaryConditions`] says which DOFs are prescribed (default: [`open_cube`]
-//!   (BoundaryConditions::open_cube)); [`load_vector`], [`total_displacement`] and
+//!   [`StiffnessEntries`] gives single entries of `K` without storing it.
+//! - [`BoundaryConditions`] says which DOFs are prescribed (default:
+//!   [`open_cube`](BoundaryConditions::open_cube)); [`load_vector`], [`total_displacement`] and
 //!   [`reaction_force`] turn it into a solve and back.
 //!
 //! # Example: the intact cube under unit load
@@ -43,6 +44,7 @@
 mod assembly;
 mod boundary;
 mod element;
+mod entries;
 mod equilibrium;
 mod error;
 mod operator;
@@ -55,6 +57,7 @@ pub use element::{
     ElementMatrix, EndForces, end_forces, global_component, global_matrix, local_matrix,
     nodal_forces,
 };
+pub use entries::StiffnessEntries;
 pub use equilibrium::{beam_end_forces, load_vector, reaction_force, total_displacement};
 pub use error::FemError;
 pub use operator::LatticeOperator;

@@ -1,6 +1,6 @@
 //! The equilibrium engines behind the loop: matrix-free CG, or direct Cholesky.
 
-use beam_fem::{BeamParams, LatticeOperator, Stiffness, StiffnessCsr};
+use beam_fem::{BeamParams, LatticeOperator, Stiffness, StiffnessCsr, StiffnessEntries};
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
 use solver::{
     Amg, AmgSettings, BlockJacobi, CgReport, CgSettings, CgWorkspace, Checkpoint,
@@ -23,9 +23,11 @@ pub(crate) struct SolveStats {
     pub residual: Option<f64>,
 }
 
-/// Smoothed-aggregation multigrid with the assembled matrix it is built from.
+/// Smoothed-aggregation multigrid. The hierarchy holds the only copy of the assembled
+/// matrix; `entries` computes the rows that change at a break and assembles the matrix
+/// afresh for a rebuild.
 pub(crate) struct Multigrid {
-    csr: StiffnessCsr,
+    entries: StiffnessEntries,
     amg: Amg,
     policy: RebuildPolicy,
     rebuilds: usize,
@@ -50,6 +52,19 @@ pub(crate) enum Engine {
         /// The last factorization; its symbolic analysis is reused while the pattern holds.
         factor: Option<DirectSolver>,
     },
+}
+
+impl Multigrid {
+    /// A fresh hierarchy from the current matrix (assembled for it and handed over; the
+    /// old hierarchy is freed first).
+    fn rebuild(&mut self, free: &[bool]) -> Result<(), SolverError> {
+        self.amg.clear();
+        self.amg
+            .rebuild_owned(self.entries.assemble().into_matrix(), free)?;
+        self.policy.rebuilt();
+        self.rebuilds += 1;
+        Ok(())
+    }
 }
 
 fn at_start(e: SolverError) -> FractureError {
@@ -104,6 +119,23 @@ pub fn lattice_multigrid(
     Ok((csr, amg))
 }
 
+/// The hierarchy of [`lattice_multigrid`], built from a matrix it takes over (one copy).
+fn owned_multigrid(
+    lattice: &Lattice,
+    csr: StiffnessCsr,
+    free: &[bool],
+) -> Result<Amg, FractureError> {
+    Amg::new_owned(
+        csr.into_matrix(),
+        free,
+        6,
+        &aggregates(lattice),
+        &rigid_modes(lattice),
+        AmgSettings::default(),
+    )
+    .map_err(at_start)
+}
+
 impl Engine {
     pub fn new(
         lattice: &Lattice,
@@ -129,10 +161,11 @@ impl Engine {
                         Preconditioner::Block(BlockJacobi::new(&op, 6).map_err(at_start)?)
                     }
                     PreconditionerKind::Amg => {
-                        let (csr, amg) = lattice_multigrid(lattice, params, intact, free)?;
+                        let entries = StiffnessEntries::new(lattice, params, intact)?;
+                        let amg = owned_multigrid(lattice, entries.assemble(), free)?;
                         let policy = RebuildPolicy::new(REBUILD_FACTOR);
                         Preconditioner::Multigrid(Box::new(Multigrid {
-                            csr,
+                            entries,
                             amg,
                             policy,
                             rebuilds: 0,
@@ -214,11 +247,8 @@ impl Engine {
         } = self
             && m.policy.observe(iterations)
         {
-            m.amg
-                .rebuild_from_stored(m.csr.matrix(), free)
+            m.rebuild(free)
                 .map_err(|source| FractureError::Solver { step, source })?;
-            m.policy.rebuilt();
-            m.rebuilds += 1;
         }
         Ok(())
     }
@@ -263,17 +293,16 @@ impl Engine {
                         }
                     }
                     Preconditioner::Multigrid(m) => {
-                        m.csr.remove_beam(b)?;
+                        m.entries.remove_beam(b)?;
                         let mut changed = Vec::with_capacity(2 + floating.len());
                         changed.extend([lo, hi]);
                         changed.extend_from_slice(floating);
-                        if m.amg.update_rows(m.csr.matrix(), free, &changed).is_err() {
+                        let entries = &m.entries;
+                        let rows =
+                            |i: usize, cols: &[usize], out: &mut [f64]| entries.row(i, cols, out);
+                        if m.amg.update_rows_with(free, &changed, &rows).is_err() {
                             // a frozen hierarchy that no longer fits: build it afresh
-                            m.amg
-                                .rebuild_from_stored(m.csr.matrix(), free)
-                                .map_err(wrap)?;
-                            m.policy.rebuilt();
-                            m.rebuilds += 1;
+                            m.rebuild(free).map_err(wrap)?;
                         }
                     }
                 }

@@ -85,8 +85,8 @@ mod solve;
 pub mod vector;
 
 pub use amg::{
-    Amg, AmgLevelInfo, AmgSettings, AmgWithFine, NOT_AGGREGATED, RebuildPolicy, box_aggregates,
-    rigid_body_modes_3d,
+    Amg, AmgLevelInfo, AmgSettings, AmgWithFine, MatrixRows, NOT_AGGREGATED, RebuildPolicy,
+    box_aggregates, rigid_body_modes_3d,
 };
 pub use block_jacobi::BlockJacobi;
 pub use cg::{CgReport, CgSettings, CgWorkspace, Checkpoint, ConjugateGradient};

@@ -185,3 +185,37 @@ fn element_layout_holds_the_full_matrix_in_a_third_of_the_entries() {
     let fresh = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
     assert_eq!(compact.matrix().values(), fresh.matrix().values());
 }
+
+#[test]
+fn entries_on_demand_equal_the_assembled_matrix_which_is_exactly_symmetric() {
+    let (lat, intact) = damaged(5, 0.0, 0);
+    let p = BeamParams::default();
+    let (_, target) = damaged(5, 0.3, 4);
+    let mut entries = StiffnessEntries::new(&lat, &p, &intact).unwrap();
+    for b in lat.beams().filter(|&b| !target.is_intact(b)) {
+        entries.remove_beam(b).unwrap();
+    }
+    assert!(
+        entries
+            .remove_beam(lat.beams().find(|&b| !target.is_intact(b)).unwrap())
+            .is_err()
+    );
+    let csr = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
+    let a = csr.matrix();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for i in 0..a.nrows() {
+        let row = a.row(i);
+        let mut out = vec![f64::NAN; row.nnz()];
+        entries.row(i, row.col_indices(), &mut out);
+        assert_eq!(bits(&out), bits(row.values()), "row {i}");
+    }
+    // entries outside the structure are zero
+    let mut far = [f64::NAN];
+    entries.row(0, &[6 * 24], &mut far);
+    assert_eq!(far, [0.0]);
+    // exact symmetry: what an update that reads columns from rows relies on
+    let t = a.transpose();
+    assert_eq!(t.col_indices(), a.col_indices());
+    assert_eq!(bits(t.values()), bits(a.values()));
+    assert_eq!(bits(entries.assemble().matrix().values()), bits(a.values()));
+}

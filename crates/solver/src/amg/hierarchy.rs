@@ -10,7 +10,7 @@ use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
 use super::settings::AmgSettings;
 use super::tentative::tentative;
-use super::{eigen, par, prolongator};
+use super::{MatrixRows, eigen, par, prolongator};
 use crate::error::SolverError;
 
 /// The coarsest level may exceed `max_coarse_dofs` (when coarsening stalls or `max_levels`
@@ -61,6 +61,16 @@ pub(crate) struct Hierarchy {
     pub(crate) block: usize,
 }
 
+/// Where [`Hierarchy::update`] reads the new values of the changed fine rows.
+#[derive(Clone, Copy)]
+pub(crate) enum FineRows<'a> {
+    /// The caller's whole matrix (same pattern as the fine copy).
+    Csr(&'a CsrMatrix<f64>),
+    /// `rows(i, cols, out)`: `out[k] = A[i, cols[k]]` over the fine copy's pattern; the
+    /// entries of unchanged rows in changed columns follow by symmetry.
+    Computed(&'a MatrixRows<'a>),
+}
+
 /// Reusable buffers of [`Hierarchy::update`].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct UpdateScratch {
@@ -75,7 +85,13 @@ pub(crate) struct UpdateScratch {
 /// `a` with the rows and columns of constrained DOFs zeroed (pattern kept).
 pub(crate) fn masked_copy(a: &CsrMatrix<f64>, free: &[bool]) -> CsrMatrix<f64> {
     let mut out = a.clone();
-    let (offsets, cols, vals) = out.csr_data_mut();
+    mask_in_place(&mut out, free);
+    out
+}
+
+/// Zeroes the rows and columns of constrained DOFs of `a` (pattern kept).
+pub(crate) fn mask_in_place(a: &mut CsrMatrix<f64>, free: &[bool]) {
+    let (offsets, cols, vals) = a.csr_data_mut();
     for i in 0..free.len() {
         for p in offsets[i]..offsets[i + 1] {
             if !(free[i] && free[cols[p]]) {
@@ -83,7 +99,6 @@ pub(crate) fn masked_copy(a: &CsrMatrix<f64>, free: &[bool]) -> CsrMatrix<f64> {
             }
         }
     }
-    out
 }
 
 impl Hierarchy {
@@ -119,8 +134,22 @@ impl Hierarchy {
         k: usize,
         settings: &AmgSettings,
     ) -> Result<Self, SolverError> {
+        Self::build_owned(a.clone(), free, block, aggregates, near_null, k, settings)
+    }
+
+    /// As [`build`](Self::build), masking `a` in place and keeping it as the fine copy.
+    pub(crate) fn build_owned(
+        mut a: CsrMatrix<f64>,
+        free: &[bool],
+        block: usize,
+        aggregates: &[u32],
+        near_null: &[f64],
+        k: usize,
+        settings: &AmgSettings,
+    ) -> Result<Self, SolverError> {
         let n = a.nrows();
-        let mut cur_a = masked_copy(a, free);
+        mask_in_place(&mut a, free);
+        let mut cur_a = a;
         let mut cur_blocks = Blocks::uniform(n / block, block);
         let mut cur_nn = near_null.to_vec();
         let mut levels: Vec<Level> = Vec::new();
@@ -282,7 +311,7 @@ impl Hierarchy {
     /// `Pᵀ ΔA P`, level by level.
     pub(crate) fn update(
         &mut self,
-        a: &CsrMatrix<f64>,
+        a: FineRows<'_>,
         free: &[bool],
         changed: &[usize],
         scratch: &mut UpdateScratch,
@@ -388,16 +417,90 @@ impl Hierarchy {
     /// the fine operator, returning the change `(i, j, new − old)` (both orders).
     fn update_fine(
         &mut self,
-        a: &CsrMatrix<f64>,
+        a: FineRows<'_>,
         block: usize,
         list: &[usize],
         changed: &[bool],
     ) -> Result<Vec<(usize, usize, f64)>, SolverError> {
         let free = std::mem::take(&mut self.free);
-        let result = update_fine_values(self.operator_mut(0), a, &free, block, list, changed);
+        let mine = self.operator_mut(0);
+        let result = match a {
+            FineRows::Csr(a) => update_fine_values(mine, a, &free, block, list, changed),
+            FineRows::Computed(rows) => {
+                update_fine_computed(mine, rows, &free, block, list, changed)
+            }
+        };
         self.free = free;
         result
     }
+}
+
+fn pattern_error(row: usize) -> SolverError {
+    SolverError::InvalidPattern {
+        row,
+        reason: "differs from the pattern the AMG hierarchy was built with",
+    }
+}
+
+/// [`update_fine_values`] with the new rows computed by `rows` and the entries of unchanged
+/// rows in changed columns taken from symmetry: the same change, entry for entry and in the
+/// same order, when the caller's matrix is exactly symmetric.
+fn update_fine_computed(
+    mine: &mut CsrMatrix<f64>,
+    rows: &MatrixRows<'_>,
+    free: &[bool],
+    block: usize,
+    list: &[usize],
+    changed: &[bool],
+) -> Result<Vec<(usize, usize, f64)>, SolverError> {
+    let masked = |i: usize, j: usize, v: f64| if free[i] && free[j] { v } else { 0.0 };
+    // New values of every changed row, checked before anything is written.
+    let mut new_rows: Vec<f64> = Vec::new();
+    {
+        let (off, cols, _) = mine.csr_data();
+        for &k in list {
+            for i in k * block..(k + 1) * block {
+                let start = new_rows.len();
+                new_rows.resize(start + off[i + 1] - off[i], 0.0);
+                rows(i, &cols[off[i]..off[i + 1]], &mut new_rows[start..]);
+            }
+        }
+    }
+    if new_rows.iter().any(|v| !v.is_finite()) {
+        return Err(SolverError::NonFinite { iterations: 0 });
+    }
+    let mut entries = Vec::new();
+    let mut sym: Vec<(usize, usize, f64)> = Vec::new();
+    {
+        let (off, cols, vals) = mine.csr_data_mut();
+        let mut at = 0;
+        for &k in list {
+            for i in k * block..(k + 1) * block {
+                for p in off[i]..off[i + 1] {
+                    let (j, v) = (cols[p], new_rows[at]);
+                    at += 1;
+                    let new = masked(i, j, v);
+                    if new != vals[p] {
+                        entries.push((i, j, new - vals[p]));
+                        vals[p] = new;
+                    }
+                    if !changed[j / block] {
+                        sym.push((j, i, v));
+                    }
+                }
+            }
+        }
+    }
+    for (j, i, v) in sym {
+        let pm = par::find(mine, j, i).ok_or_else(|| pattern_error(j))?;
+        let new = masked(j, i, v);
+        let old = mine.values()[pm];
+        if new != old {
+            entries.push((j, i, new - old));
+            mine.values_mut()[pm] = new;
+        }
+    }
+    Ok(entries)
 }
 
 fn update_fine_values(
@@ -408,10 +511,6 @@ fn update_fine_values(
     list: &[usize],
     changed: &[bool],
 ) -> Result<Vec<(usize, usize, f64)>, SolverError> {
-    let pattern_error = |row| SolverError::InvalidPattern {
-        row,
-        reason: "differs from the pattern the AMG hierarchy was built with",
-    };
     if a.nnz() != mine.nnz() {
         return Err(pattern_error(0));
     }

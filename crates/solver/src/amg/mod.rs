@@ -34,11 +34,15 @@ pub use nullspace::rigid_body_modes_3d;
 pub use policy::RebuildPolicy;
 pub use settings::AmgSettings;
 
+/// Entries of a matrix computed on demand: `rows(i, cols, out)` sets `out[k] = A[i, cols[k]]`
+/// (see [`Amg::update_rows_with`]).
+pub type MatrixRows<'a> = dyn Fn(usize, &[usize], &mut [f64]) + 'a;
+
 use crate::error::SolverError;
 use crate::operator::LinearOperator;
 use crate::preconditioner::Preconditioner;
 use cycle::Workspace;
-use hierarchy::{Hierarchy, UpdateScratch};
+use hierarchy::{FineRows, Hierarchy, UpdateScratch};
 
 /// Size and cost figures of one level of an [`Amg`] hierarchy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,9 +67,17 @@ pub struct AmgLevelInfo {
 /// a first-level aggregation of the blocks (nodes) and a near-null space (for beam
 /// lattices: the six rigid-body modes, [`rigid_body_modes_3d`]).
 ///
-/// The hierarchy keeps its own copy of the (masked) fine matrix (memory: about that of the
-/// matrix again, plus 0.5 times for `P`, `Pᵀ` and the coarse levels), so the caller may keep
-/// modifying its matrix in place and hand it back to [`update_rows`](Self::update_rows).
+/// The hierarchy keeps its own copy of the (masked) fine matrix, so the caller may keep
+/// modifying its matrix in place and hand it back to [`update_rows`](Self::update_rows) —
+/// or keep no matrix at all: [`new_owned`](Self::new_owned) takes the matrix over,
+/// [`update_rows_with`](Self::update_rows_with) takes the changed rows from a function,
+/// and [`clear`](Self::clear) then [`rebuild_owned`](Self::rebuild_owned) rebuild from a
+/// freshly assembled one (the fracture loop does this).
+/// Memory, measured on a beam lattice at `L = 64` (element-pattern CSR, 20.2 M entries,
+/// 336 MB): the hierarchy holds about 3.7 times the caller's matrix (its fine copy, `P` as
+/// CSR and grouped for the V-cycle, `Pᵀ` grouped, the coarse levels, the work vectors and
+/// the near-null space); a build adds about 0.5 times the matrix while it runs, and a
+/// rebuild frees the old hierarchy before it starts.
 ///
 /// # When to use it
 ///
@@ -80,8 +92,8 @@ pub struct AmgLevelInfo {
 /// against 120–160 for block-Jacobi at `L = 8 … 12`, and the sample takes 0.85× the time at
 /// `L = 8 … 12` and 0.68× at `L = 16`. Use block-Jacobi for very small systems, as the reference and where
 /// setup time or memory matter more than solve time (with the fracture engine's CSR
-/// matrix, AMG takes 15–25× the memory of the matrix-free block-Jacobi run: peak 125 MB
-/// against 8.5 MB at `L = 16`, 4.9 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
+/// matrix, AMG takes 5–11× the memory of the matrix-free block-Jacobi run: peak 40 MB
+/// against 8 MB at `L = 16`, 2.3 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
 /// where it wins by a factor growing with `L`.
 ///
 /// # Construction
@@ -279,10 +291,26 @@ impl Amg {
         near_null: &[Vec<f64>],
         settings: AmgSettings,
     ) -> Result<Self, SolverError> {
+        Self::new_owned(a.clone(), free, block, aggregates, near_null, settings)
+    }
+
+    /// As [`new`](Self::new), taking the matrix: it is masked in place and kept as the
+    /// hierarchy's fine copy (no second copy while building).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn new_owned(
+        a: CsrMatrix<f64>,
+        free: &[bool],
+        block: usize,
+        aggregates: &[u32],
+        near_null: &[Vec<f64>],
+        settings: AmgSettings,
+    ) -> Result<Self, SolverError> {
         settings.validate()?;
-        let (nn, k) = check_inputs(a, free, block, near_null)?;
+        let (nn, k) = check_inputs(&a, free, block, near_null)?;
         aggregation::compact(aggregates, a.nrows() / block)?;
-        let hierarchy = Hierarchy::build(a, free, block, aggregates, &nn, k, &settings)?;
+        let hierarchy = Hierarchy::build_owned(a, free, block, aggregates, &nn, k, &settings)?;
         Ok(Self {
             settings,
             block,
@@ -294,6 +322,43 @@ impl Amg {
             near_null_count: k,
             scratch: UpdateScratch::default(),
         })
+    }
+
+    /// Frees the hierarchy (keeping the aggregates and near-null space of the last build):
+    /// the preconditioner is the identity, and refuses updates, until a rebuild. Call it
+    /// before assembling the matrix for [`rebuild_owned`](Self::rebuild_owned), so that
+    /// the old hierarchy and the new matrix are never in memory together.
+    pub fn clear(&mut self) {
+        let n = self.dim_internal();
+        self.install(Hierarchy::placeholder(n, self.block));
+    }
+
+    /// As [`rebuild_from_stored`](Self::rebuild_from_stored), taking the matrix: it is
+    /// masked in place and kept as the fine copy.
+    ///
+    /// # Errors
+    /// As [`rebuild_from_stored`](Self::rebuild_from_stored).
+    pub fn rebuild_owned(&mut self, a: CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
+        let n = self.dim_internal();
+        if a.nrows() != n {
+            return Err(SolverError::DimensionMismatch {
+                expected: n,
+                found: a.nrows(),
+            });
+        }
+        check_matrix(&a, free, self.block)?;
+        self.clear();
+        let hierarchy = Hierarchy::build_owned(
+            a,
+            free,
+            self.block,
+            &self.aggregates,
+            &self.near_null,
+            self.near_null_count,
+            &self.settings,
+        )?;
+        self.install(hierarchy);
+        Ok(())
     }
 
     /// Builds a fresh hierarchy (new aggregates, near-null space and prolongators) for the
@@ -344,7 +409,7 @@ impl Amg {
     /// Frees the current hierarchy, then builds a new one from the stored aggregates and
     /// near-null space (inputs already checked).
     fn build_in_place(&mut self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
-        self.install(Hierarchy::placeholder(a.nrows(), self.block));
+        self.clear();
         let hierarchy = Hierarchy::build(
             a,
             free,
@@ -407,7 +472,49 @@ impl Amg {
             });
         }
         self.hierarchy
-            .update(a, free, changed_blocks, &mut self.scratch)
+            .update(FineRows::Csr(a), free, changed_blocks, &mut self.scratch)
+    }
+
+    /// As [`update_rows`](Self::update_rows), with the new values of the changed rows
+    /// computed by the caller instead of read from its matrix: `rows(i, cols, out)` sets
+    /// `out[k]` to the new (unmasked) entry `A[i, cols[k]]` for the columns `cols` of row
+    /// `i`'s stored pattern. The entries of unchanged rows in changed columns are taken
+    /// from symmetry, so the matrix must be exactly symmetric; the result is then
+    /// bit-identical to [`update_rows`](Self::update_rows) with the whole new matrix. With
+    /// it (and [`rebuild_owned`](Self::rebuild_owned)) the caller need not keep a copy of
+    /// the matrix: the hierarchy's is the only one.
+    ///
+    /// # Errors
+    /// As [`update_rows`](Self::update_rows).
+    pub fn update_rows_with(
+        &mut self,
+        free: &[bool],
+        changed_blocks: &[usize],
+        rows: &MatrixRows<'_>,
+    ) -> Result<(), SolverError> {
+        let n = self.dim_internal();
+        if free.len() != n {
+            return Err(SolverError::DimensionMismatch {
+                expected: n,
+                found: free.len(),
+            });
+        }
+        if self.hierarchy.is_placeholder() {
+            return Err(SolverError::NoHierarchy);
+        }
+        let nblocks = n / self.block;
+        if let Some(&k) = changed_blocks.iter().find(|&&k| k >= nblocks) {
+            return Err(SolverError::DimensionMismatch {
+                expected: nblocks,
+                found: k + 1,
+            });
+        }
+        self.hierarchy.update(
+            FineRows::Computed(rows),
+            free,
+            changed_blocks,
+            &mut self.scratch,
+        )
     }
 
     /// Recomputes every level operator from `a` (any pattern) and `free` with the

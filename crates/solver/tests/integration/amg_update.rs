@@ -237,3 +237,89 @@ fn many_updates_then_rebuild() {
     amg.apply(&r, &mut z1);
     assert_eq!(bits(&z1), bits(&z2));
 }
+
+#[test]
+fn updates_from_computed_rows_and_owned_rebuilds_equal_the_matrix_forms() {
+    // `update_rows_with` (rows computed by the caller, columns by symmetry) and
+    // `new_owned` / `rebuild_owned` give bit-identical hierarchies to their forms that
+    // read the caller's whole matrix, through breaks that leave a node floating.
+    let l = 9;
+    let mut lat = Lattice::new(l);
+    lat.damage(0.08, 11);
+    let a0 = lat.assemble();
+    let free0 = lat.mask();
+    let mut by_matrix = lat.amg(&a0, &free0);
+    let modes = rigid_body_modes_3d(&lat.coordinates());
+    let mut by_rows = Amg::new_owned(
+        a0.clone(),
+        &free0,
+        B,
+        &lat.aggregates(),
+        &modes,
+        solver::AmgSettings::default(),
+    )
+    .expect("owned build");
+    let r = random_vector(a0.nrows(), 5);
+    let vcycle = |amg: &Amg| {
+        let mut z = vec![0.0; r.len()];
+        amg.apply(&r, &mut z);
+        bits(&z)
+    };
+    assert_eq!(vcycle(&by_matrix), vcycle(&by_rows), "new_owned");
+    let n = node(l, 4, 4, 4);
+    let mut broken: Vec<usize> = lat
+        .incident(n)
+        .into_iter()
+        .filter(|&b| lat.intact[b])
+        .collect();
+    broken.extend(
+        (0..lat.beams.len())
+            .filter(|&b| lat.intact[b])
+            .step_by(41)
+            .take(6),
+    );
+    let (mut a, mut free) = (a0.clone(), free0.clone());
+    for &b in &broken {
+        if !lat.intact[b] {
+            continue;
+        }
+        lat.intact[b] = false;
+        a = lat.assemble();
+        free = lat.mask();
+        let (lo, hi, _) = lat.beams[b];
+        by_matrix.update_rows(&a, &free, &[lo, hi]).expect("update");
+        let rows = |i: usize, cols: &[usize], out: &mut [f64]| {
+            let row = a.row(i);
+            for (o, &j) in out.iter_mut().zip(cols) {
+                *o = match row.col_indices().binary_search(&j) {
+                    Ok(p) => row.values()[p],
+                    Err(_) => 0.0,
+                };
+            }
+        };
+        by_rows
+            .update_rows_with(&free, &[lo, hi], &rows)
+            .expect("update with rows");
+        assert_eq!(vcycle(&by_matrix), vcycle(&by_rows), "after breaking {b}");
+    }
+    assert!(
+        free[B * n..B * n + B].iter().all(|f| !f),
+        "node is floating"
+    );
+    for lev in 0..by_matrix.num_levels() {
+        let (x, y) = (
+            by_matrix.level_operator(lev).expect("level"),
+            by_rows.level_operator(lev).expect("level"),
+        );
+        assert_eq!(bits(x.values()), bits(y.values()), "level {lev}");
+    }
+    by_matrix.rebuild_from_stored(&a, &free).expect("rebuild");
+    by_rows.clear();
+    let mut z = vec![0.0; r.len()];
+    by_rows.apply(&r, &mut z);
+    assert_eq!(z, r, "a cleared hierarchy is the identity");
+    by_rows
+        .rebuild_owned(a.clone(), &free)
+        .expect("owned rebuild");
+    assert_eq!(vcycle(&by_matrix), vcycle(&by_rows), "rebuild_owned");
+}
