@@ -2,7 +2,9 @@
 //! floating clusters found and constrained; the preconditioners, kept in one list.
 
 use anyhow::{Context, Result};
-use beam_fem::{BeamParams, BoundaryConditions, LatticeOperator, StiffnessCsr, load_vector};
+use beam_fem::{
+    BeamParams, BlockLayout, BoundaryConditions, LatticeOperator, StiffnessCsr, load_vector,
+};
 use fracture::{PreconditionerKind, SolverSettings};
 use lattice::{IntactBeams, Lattice};
 use rand::{RngExt, SeedableRng};
@@ -171,8 +173,18 @@ impl Problem {
 
     /// The assembled (unconstrained) stiffness matrix of the same beams.
     pub fn csr(&self) -> Result<StiffnessCsr> {
-        StiffnessCsr::assemble(&self.lattice, &BeamParams::default(), &self.intact)
-            .context("assembling the CSR matrix")
+        self.csr_with_layout(BlockLayout::Element)
+    }
+
+    /// As [`csr`](Self::csr) with the given block layout.
+    pub fn csr_with_layout(&self, layout: BlockLayout) -> Result<StiffnessCsr> {
+        StiffnessCsr::assemble_with_layout(
+            &self.lattice,
+            &BeamParams::default(),
+            &self.intact,
+            layout,
+        )
+        .context("assembling the CSR matrix")
     }
 
     /// The unit-load right-hand side `b = −K u_p` on free DOFs.

@@ -3,7 +3,7 @@
 use std::hint::black_box;
 
 use anyhow::Result;
-use beam_fem::{Stiffness, StiffnessCsr};
+use beam_fem::{BlockLayout, Stiffness, StiffnessCsr};
 use nalgebra_sparse::na::{DMatrixView, DMatrixViewMut};
 use nalgebra_sparse::ops::{Op, serial::spmm_csr_dense};
 use solver::LinearOperator;
@@ -29,6 +29,9 @@ const OPERATOR_BYTES_PER_NODE: usize = 2;
 enum Kernel {
     /// `solver::LinearOperator::apply` on the assembled matrix (row-parallel).
     CsrParallel,
+    /// nalgebra-sparse's serial product on the full-6×6-block layout (one thread): the
+    /// reference of earlier benchmarks (`BlockLayout::Full`).
+    CsrFullNalgebra,
     /// nalgebra-sparse's own serial product `spmm_csr_dense` (always one thread).
     CsrNalgebra,
     /// `LatticeOperator` as a `LinearOperator`: constrained to the free DOFs (what CG uses).
@@ -38,8 +41,9 @@ enum Kernel {
 }
 
 impl Kernel {
-    const ALL: [Kernel; 4] = [
+    const ALL: [Kernel; 5] = [
         Kernel::CsrParallel,
+        Kernel::CsrFullNalgebra,
         Kernel::CsrNalgebra,
         Kernel::Constrained,
         Kernel::Unconstrained,
@@ -49,6 +53,7 @@ impl Kernel {
         match self {
             Kernel::CsrParallel => "CSR (solver spmv)",
             Kernel::CsrNalgebra => "CSR (nalgebra-sparse serial spmm_csr_dense)",
+            Kernel::CsrFullNalgebra => "CSR, full 6×6 blocks (nalgebra-sparse serial)",
             Kernel::Constrained => "matrix-free, constrained",
             Kernel::Unconstrained => "matrix-free, unconstrained K",
         }
@@ -56,7 +61,7 @@ impl Kernel {
 
     /// Whether it runs on a pool of `threads`.
     fn runs_on(self, threads: usize) -> bool {
-        self != Kernel::CsrNalgebra || threads == 1
+        !matches!(self, Kernel::CsrNalgebra | Kernel::CsrFullNalgebra) || threads == 1
     }
 }
 
@@ -67,12 +72,25 @@ struct Work {
     flops: f64,
 }
 
-/// Bytes and flops of `kernel` on `p` (whose CSR matrix has `nnz` stored entries).
-fn work(kernel: Kernel, p: &Problem, nnz: usize) -> Work {
+/// The assembled matrices the CSR kernels time.
+struct Matrices {
+    /// Element layout (the one the solvers use).
+    csr: StiffnessCsr,
+    /// Full 6×6 blocks.
+    full: StiffnessCsr,
+}
+
+/// Bytes and flops of `kernel` on `p` with the matrices `m`.
+fn work(kernel: Kernel, p: &Problem, m: &Matrices) -> Work {
     let n = p.dim();
     let vectors = 2 * n * size_of::<f64>();
+    let nnz = if kernel == Kernel::CsrFullNalgebra {
+        m.full.matrix().nnz()
+    } else {
+        m.csr.matrix().nnz()
+    };
     match kernel {
-        Kernel::CsrParallel | Kernel::CsrNalgebra => Work {
+        Kernel::CsrParallel | Kernel::CsrNalgebra | Kernel::CsrFullNalgebra => Work {
             bytes: (nnz * (size_of::<f64>() + size_of::<usize>()) + vectors) as f64,
             flops: (2 * nnz) as f64,
         },
@@ -98,15 +116,17 @@ fn beam_ends(p: &Problem, constrained: bool) -> usize {
 }
 
 /// One timed product of `kernel` into `y`.
-fn apply(kernel: Kernel, p: &Problem, csr: &StiffnessCsr, x: &[f64], y: &mut [f64]) {
+fn apply(kernel: Kernel, p: &Problem, m: &Matrices, x: &[f64], y: &mut [f64]) {
+    let nalgebra = |a: &StiffnessCsr, y: &mut [f64]| {
+        let n = x.len();
+        let xv = DMatrixView::from_slice(x, n, 1);
+        let yv = DMatrixViewMut::from_slice(y, n, 1);
+        spmm_csr_dense(0.0, yv, 1.0, Op::NoOp(a.matrix()), Op::NoOp(xv));
+    };
     match kernel {
-        Kernel::CsrParallel => LinearOperator::apply(csr.matrix(), x, y),
-        Kernel::CsrNalgebra => {
-            let n = x.len();
-            let xv = DMatrixView::from_slice(x, n, 1);
-            let yv = DMatrixViewMut::from_slice(y, n, 1);
-            spmm_csr_dense(0.0, yv, 1.0, Op::NoOp(csr.matrix()), Op::NoOp(xv));
-        }
+        Kernel::CsrParallel => LinearOperator::apply(m.csr.matrix(), x, y),
+        Kernel::CsrNalgebra => nalgebra(&m.csr, y),
+        Kernel::CsrFullNalgebra => nalgebra(&m.full, y),
         Kernel::Constrained => LinearOperator::apply(&p.op, x, y),
         Kernel::Unconstrained => p.op.apply_stiffness(x, y),
     }
@@ -116,7 +136,7 @@ fn apply(kernel: Kernel, p: &Problem, csr: &StiffnessCsr, x: &[f64], y: &mut [f6
 fn time_kernels(
     config: &Config,
     p: &Problem,
-    csr: &StiffnessCsr,
+    m: &Matrices,
     threads: usize,
 ) -> Result<Vec<(Kernel, Timing)>> {
     let x = p.test_vector();
@@ -127,7 +147,7 @@ fn time_kernels(
             .filter(|k| k.runs_on(threads))
             .map(|k| {
                 let t = config.timer.measure(|| {
-                    apply(k, p, csr, black_box(&x), &mut y);
+                    apply(k, p, m, black_box(&x), &mut y);
                     black_box(&mut y);
                 });
                 (k, t)
@@ -175,13 +195,18 @@ pub fn section(config: &Config) -> Result<String> {
         ("speed-up fast/CSR", Align::Right),
         ("same, fastest samples", Align::Right),
         ("speed-up unconstrained/CSR", Align::Right),
+        ("speed-up fast/full-block nalgebra", Align::Right),
     ]);
     let mut notes = Vec::new();
     for &l in &config.kernel_sizes {
         for damage in Damage::BOTH {
             eprintln!("[bench]   operator L={l} {}", damage.label());
             let p = Problem::new(l, damage)?;
-            let csr = p.csr()?;
+            let m = Matrices {
+                csr: p.csr()?,
+                full: p.csr_with_layout(BlockLayout::Full)?,
+            };
+            let csr = &m.csr;
             let nnz = csr.matrix().nnz();
             notes.push(format!(
                 "L = {l}, {}: {} intact beams, {} floating nodes, max |K x (matrix-free) − K x \
@@ -189,10 +214,10 @@ pub fn section(config: &Config) -> Result<String> {
                 damage.label(),
                 p.intact.count(),
                 p.floating_count(),
-                agreement(&p, &csr)
+                agreement(&p, csr)
             ));
             for threads in config.thread_counts() {
-                let times = time_kernels(config, &p, &csr, threads)?;
+                let times = time_kernels(config, &p, &m, threads)?;
                 let of = |k: Kernel| {
                     times
                         .iter()
@@ -208,7 +233,7 @@ pub fn section(config: &Config) -> Result<String> {
                 let csr_time = of(Kernel::CsrParallel).unwrap_or(f64::NAN);
                 for &(k, timing) in &times {
                     let t = timing.median.as_secs_f64();
-                    let w = work(k, &p, nnz);
+                    let w = work(k, &p, &m);
                     detail.push(vec![
                         l.to_string(),
                         damage.label(),
@@ -238,15 +263,19 @@ pub fn section(config: &Config) -> Result<String> {
                     ratio(csr_time / fast),
                     ratio(best(Kernel::CsrParallel) / best(Kernel::Constrained)),
                     ratio(csr_time / plain),
+                    of(Kernel::CsrFullNalgebra).map_or("—".into(), |t| ratio(t / fast)),
                 ]);
             }
         }
     }
     Ok(format!(
         "{}Time of one `y = K x`. CSR: the assembled `StiffnessCsr` matrix (unconstrained `K`; \
-         its fixed pattern keeps the zero blocks of removed beams), through \
+         its fixed pattern stores the entries the element matrices can make non-zero, 78 per \
+         node, and keeps those of removed beams as zeros), through \
          `solver::LinearOperator::apply` (row-parallel for ≥ 4096 rows, so serial at L = 8) and \
-         through nalgebra-sparse's serial `spmm_csr_dense`. Matrix-free: `LatticeOperator` as the \
+         through nalgebra-sparse's serial `spmm_csr_dense`; and, as in the benchmarks before \
+         2026-12-15, nalgebra's serial product on the same matrix stored as full 6×6 blocks \
+         (252 entries per node; last column, one thread). Matrix-free: `LatticeOperator` as the \
          constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
          constrained) and its plain `Stiffness::apply_stiffness`. \"speed-up fast/CSR\" = CSR \
          (solver spmv) time / constrained matrix-free time at the same thread count. Times, \
