@@ -118,8 +118,8 @@ pub struct AmgLevelInfo {
 /// # Cost of a V-cycle
 ///
 /// On every level but the coarsest: Chebyshev smoothing of degree `k` before and after the
-/// coarse correction (`k` = [`AmgSettings::smoother_degree`], default 2, on the fine level,
-/// [`AmgSettings::coarse_smoother_degree`], default 1, below it), `k` operator
+/// coarse correction (`k` = [`AmgSettings::smoother_degree`] on the fine level,
+/// [`AmgSettings::coarse_smoother_degree`] below it, both 2 by default), `k` operator
 /// applications each (the first step from the zero guess is free, the last pre-smoothing
 /// step delivers the residual to restrict), one application of `Pᵀ` and one of `P`, and
 /// `2k` applications of `D⁻¹` (dense block products, 6 entries per row). On a beam lattice
@@ -129,9 +129,8 @@ pub struct AmgLevelInfo {
 /// applications for a given hierarchy. A CG iteration adds one operator application.
 /// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
 /// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
-/// the iterations for 45 % more cost. On the coarse levels degree 1 loses nothing: a whole
-/// `L = 12`, `D = 4` fracture run takes 18.1 CG iterations per break with it and 18.2 with
-/// degree 2, in 0.71× the time.
+/// the iterations for 45 % more cost. On the coarse levels degree 1 keeps the iteration
+/// counts within 3 % but did not make whole fracture runs measurably faster.
 ///
 /// # Updates after a break, and rebuilds
 ///

@@ -17,11 +17,11 @@ pub struct AmgSettings {
     /// before and once after the coarse correction (default 2). Degree 1 is damped
     /// block-Jacobi. One V-cycle costs about `2 · degree + 1` fine-operator applications.
     pub smoother_degree: usize,
-    /// Degree of the Chebyshev smoother on the levels below the fine one (default 1:
-    /// damped block-Jacobi). On a beam lattice the first coarse operator has about as many
-    /// entries as `P`, so its smoothing costs as much as the fine level's; degree 1 there
-    /// keeps the iteration counts of degree 2 (measured: 18.1 against 18.2 CG iterations
-    /// per break over a whole `L = 12`, `D = 4` sample) at 0.7× the time per sample.
+    /// Degree of the Chebyshev smoother on the levels below the fine one (default 2, as on
+    /// the fine level). Degree 1 there halves the cost of the coarse smoothing; measured on
+    /// whole `D = 4` fracture runs it changes the CG iterations per break from 18.2 to 18.1
+    /// at `L = 12` and from 18.4 to 19.0 at `L = 16`, and the time per sample by less than
+    /// the run-to-run noise of the development machine (±10 %), so the default stays 2.
     pub coarse_smoother_degree: usize,
     /// The Chebyshev smoother targets the interval `[λ_max / ratio, λ_max]` of `D⁻¹A`
     /// (default 20): the upper part of the spectrum, the lower part being left to the
@@ -62,7 +62,7 @@ impl Default for AmgSettings {
             max_levels: 10,
             max_coarse_dofs: 600,
             smoother_degree: 2,
-            coarse_smoother_degree: 1,
+            coarse_smoother_degree: 2,
             chebyshev_ratio: 20.0,
             eigen_safety: 1.1,
             eigen_iterations: 12,
