@@ -123,22 +123,10 @@ impl Hierarchy {
         self.coarsest.a.nrows() == 0 && !self.free.is_empty()
     }
 
-    /// Builds the hierarchy. `near_null` is row-major `n × k`; `aggregates` is the caller's
-    /// (unchecked) first-level map.
+    /// Builds the hierarchy, masking `a` in place and keeping it as the fine copy.
+    /// `near_null` is row-major `n × k`; `aggregates` is the caller's (unchecked)
+    /// first-level map.
     pub(crate) fn build(
-        a: &CsrMatrix<f64>,
-        free: &[bool],
-        block: usize,
-        aggregates: &[u32],
-        near_null: &[f64],
-        k: usize,
-        settings: &AmgSettings,
-    ) -> Result<Self, SolverError> {
-        Self::build_owned(a.clone(), free, block, aggregates, near_null, k, settings)
-    }
-
-    /// As [`build`](Self::build), masking `a` in place and keeping it as the fine copy.
-    pub(crate) fn build_owned(
         mut a: CsrMatrix<f64>,
         free: &[bool],
         block: usize,
@@ -423,13 +411,7 @@ impl Hierarchy {
         changed: &[bool],
     ) -> Result<Vec<(usize, usize, f64)>, SolverError> {
         let free = std::mem::take(&mut self.free);
-        let mine = self.operator_mut(0);
-        let result = match a {
-            FineRows::Csr(a) => update_fine_values(mine, a, &free, block, list, changed),
-            FineRows::Computed(rows) => {
-                update_fine_computed(mine, rows, &free, block, list, changed)
-            }
-        };
+        let result = update_fine_values(self.operator_mut(0), a, &free, block, list, changed);
         self.free = free;
         result
     }
@@ -442,12 +424,16 @@ fn pattern_error(row: usize) -> SolverError {
     }
 }
 
-/// [`update_fine_values`] with the new rows computed by `rows` and the entries of unchanged
-/// rows in changed columns taken from symmetry: the same change, entry for entry and in the
-/// same order, when the caller's matrix is exactly symmetric.
-fn update_fine_computed(
+/// Copies the new (masked) values of the changed rows and their symmetric columns into
+/// the fine copy `mine`, returning the change `(i, j, new − old)` (both orders). The new
+/// rows come from the caller's matrix (its pattern checked first, so that a pattern error
+/// leaves the values untouched) or from the caller's function; the entries `(j, i)` of
+/// unchanged rows `j` in changed columns from the caller's matrix or, for a function, from
+/// symmetry (the same change, entry for entry and in the same order, when the caller's
+/// matrix is exactly symmetric).
+fn update_fine_values(
     mine: &mut CsrMatrix<f64>,
-    rows: &MatrixRows<'_>,
+    source: FineRows<'_>,
     free: &[bool],
     block: usize,
     list: &[usize],
@@ -457,12 +443,32 @@ fn update_fine_computed(
     // New values of every changed row, checked before anything is written.
     let mut new_rows: Vec<f64> = Vec::new();
     {
-        let (off, cols, _) = mine.csr_data();
+        let (m_off, m_cols, _) = mine.csr_data();
+        if let FineRows::Csr(a) = source
+            && a.nnz() != mine.nnz()
+        {
+            return Err(pattern_error(0));
+        }
         for &k in list {
             for i in k * block..(k + 1) * block {
-                let start = new_rows.len();
-                new_rows.resize(start + off[i + 1] - off[i], 0.0);
-                rows(i, &cols[off[i]..off[i + 1]], &mut new_rows[start..]);
+                let cols = &m_cols[m_off[i]..m_off[i + 1]];
+                match source {
+                    FineRows::Csr(a) => {
+                        let (a_off, a_cols, a_vals) = a.csr_data();
+                        if a_off[i] != m_off[i]
+                            || a_off[i + 1] != m_off[i + 1]
+                            || a_cols[a_off[i]..a_off[i + 1]] != *cols
+                        {
+                            return Err(pattern_error(i));
+                        }
+                        new_rows.extend_from_slice(&a_vals[a_off[i]..a_off[i + 1]]);
+                    }
+                    FineRows::Computed(rows) => {
+                        let start = new_rows.len();
+                        new_rows.resize(start + cols.len(), 0.0);
+                        rows(i, cols, &mut new_rows[start..]);
+                    }
+                }
             }
         }
     }
@@ -491,88 +497,27 @@ fn update_fine_computed(
             }
         }
     }
-    for (j, i, v) in sym {
-        let pm = par::find(mine, j, i).ok_or_else(|| pattern_error(j))?;
+    // Entries (j, i) of unchanged rows j in the columns of changed DOFs i.
+    for (j, i, v_ij) in sym {
+        let v = match source {
+            FineRows::Csr(a) => match (par::find(a, j, i), par::find(mine, j, i)) {
+                (Some(pa), Some(_)) => a.values()[pa],
+                (None, None) => continue,
+                _ => return Err(pattern_error(j)),
+            },
+            FineRows::Computed(_) => v_ij,
+        };
+        if !v.is_finite() {
+            return Err(SolverError::NonFinite { iterations: 0 });
+        }
+        let Some(pm) = par::find(mine, j, i) else {
+            return Err(pattern_error(j));
+        };
         let new = masked(j, i, v);
         let old = mine.values()[pm];
         if new != old {
             entries.push((j, i, new - old));
             mine.values_mut()[pm] = new;
-        }
-    }
-    Ok(entries)
-}
-
-fn update_fine_values(
-    mine: &mut CsrMatrix<f64>,
-    a: &CsrMatrix<f64>,
-    free: &[bool],
-    block: usize,
-    list: &[usize],
-    changed: &[bool],
-) -> Result<Vec<(usize, usize, f64)>, SolverError> {
-    if a.nnz() != mine.nnz() {
-        return Err(pattern_error(0));
-    }
-    let (a_off, a_cols, a_vals) = a.csr_data();
-    let masked = |i: usize, j: usize, v: f64| if free[i] && free[j] { v } else { 0.0 };
-    let mut entries = Vec::new();
-    // Check the changed rows first, so that a pattern error leaves the values untouched.
-    {
-        let (m_off, m_cols, _) = mine.csr_data();
-        for &k in list {
-            for i in k * block..(k + 1) * block {
-                if a_off[i] != m_off[i]
-                    || a_off[i + 1] != m_off[i + 1]
-                    || a_cols[a_off[i]..a_off[i + 1]] != m_cols[m_off[i]..m_off[i + 1]]
-                {
-                    return Err(pattern_error(i));
-                }
-                if a_vals[a_off[i]..a_off[i + 1]]
-                    .iter()
-                    .any(|v| !v.is_finite())
-                {
-                    return Err(SolverError::NonFinite { iterations: 0 });
-                }
-            }
-        }
-    }
-    let mut sym: Vec<(usize, usize)> = Vec::new();
-    for &k in list {
-        for i in k * block..(k + 1) * block {
-            for p in a_off[i]..a_off[i + 1] {
-                let j = a_cols[p];
-                let new = masked(i, j, a_vals[p]);
-                let old = mine.values()[p];
-                if new != old {
-                    entries.push((i, j, new - old));
-                    mine.values_mut()[p] = new;
-                }
-                if !changed[j / block] {
-                    sym.push((j, i));
-                }
-            }
-        }
-    }
-    // Entries (j, i) of unchanged rows j in the columns of changed DOFs i.
-    for (j, i) in sym {
-        let theirs = par::find(a, j, i);
-        let ours = par::find(mine, j, i);
-        match (theirs, ours) {
-            (Some(pa), Some(pm)) => {
-                let v = a_vals[pa];
-                if !v.is_finite() {
-                    return Err(SolverError::NonFinite { iterations: 0 });
-                }
-                let new = masked(j, i, v);
-                let old = mine.values()[pm];
-                if new != old {
-                    entries.push((j, i, new - old));
-                    mine.values_mut()[pm] = new;
-                }
-            }
-            (None, None) => {}
-            _ => return Err(pattern_error(j)),
         }
     }
     Ok(entries)

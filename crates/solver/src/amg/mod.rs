@@ -309,7 +309,7 @@ impl Amg {
         settings.validate()?;
         let (nn, k) = check_inputs(&a, free, block, near_null)?;
         aggregation::compact(aggregates, a.nrows() / block)?;
-        let hierarchy = Hierarchy::build_owned(a, free, block, aggregates, &nn, k, &settings)?;
+        let hierarchy = Hierarchy::build(a, free, block, aggregates, &nn, k, &settings)?;
         Ok(Self {
             settings,
             block,
@@ -338,26 +338,9 @@ impl Amg {
     /// # Errors
     /// As [`rebuild_from_stored`](Self::rebuild_from_stored).
     pub fn rebuild_owned(&mut self, a: CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
-        let n = self.dim_internal();
-        if a.nrows() != n {
-            return Err(SolverError::DimensionMismatch {
-                expected: n,
-                found: a.nrows(),
-            });
-        }
-        check_matrix(&a, free, self.block)?;
+        self.check_rebuild(&a, free)?;
         self.clear();
-        let hierarchy = Hierarchy::build_owned(
-            a,
-            free,
-            self.block,
-            &self.aggregates,
-            &self.near_null,
-            self.near_null_count,
-            &self.settings,
-        )?;
-        self.install(hierarchy);
-        Ok(())
+        self.build_from_stored(a, free)
     }
 
     /// Builds a fresh hierarchy (new aggregates, near-null space and prolongators) for the
@@ -380,7 +363,8 @@ impl Amg {
         self.aggregates = aggregates.to_vec();
         self.near_null = nn;
         self.near_null_count = k;
-        self.build_in_place(a, free)
+        self.clear();
+        self.build_from_stored(a.clone(), free)
     }
 
     /// As [`rebuild`](Self::rebuild) with the aggregates and near-null space of the last
@@ -394,6 +378,13 @@ impl Amg {
         a: &CsrMatrix<f64>,
         free: &[bool],
     ) -> Result<(), SolverError> {
+        self.check_rebuild(a, free)?;
+        self.clear();
+        self.build_from_stored(a.clone(), free)
+    }
+
+    /// The checks of a rebuild from the stored aggregates, before anything is freed.
+    fn check_rebuild(&self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
         let n = self.dim_internal();
         if a.nrows() != n {
             return Err(SolverError::DimensionMismatch {
@@ -401,14 +392,12 @@ impl Amg {
                 found: a.nrows(),
             });
         }
-        check_matrix(a, free, self.block)?;
-        self.build_in_place(a, free)
+        check_matrix(a, free, self.block)
     }
 
-    /// Frees the current hierarchy, then builds a new one from the stored aggregates and
-    /// near-null space (inputs already checked).
-    fn build_in_place(&mut self, a: &CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
-        self.clear();
+    /// Builds and installs a hierarchy from the stored aggregates and near-null space
+    /// (inputs checked, old hierarchy already freed).
+    fn build_from_stored(&mut self, a: CsrMatrix<f64>, free: &[bool]) -> Result<(), SolverError> {
         let hierarchy = Hierarchy::build(
             a,
             free,
@@ -454,22 +443,7 @@ impl Amg {
                 found: if a.nrows() != n { a.nrows() } else { a.ncols() },
             });
         }
-        if free.len() != n {
-            return Err(SolverError::DimensionMismatch {
-                expected: n,
-                found: free.len(),
-            });
-        }
-        if self.hierarchy.is_placeholder() {
-            return Err(SolverError::NoHierarchy);
-        }
-        let nblocks = n / self.block;
-        if let Some(&k) = changed_blocks.iter().find(|&&k| k >= nblocks) {
-            return Err(SolverError::DimensionMismatch {
-                expected: nblocks,
-                found: k + 1,
-            });
-        }
+        self.check_update(free, changed_blocks)?;
         self.hierarchy
             .update(FineRows::Csr(a), free, changed_blocks, &mut self.scratch)
     }
@@ -491,6 +465,17 @@ impl Amg {
         changed_blocks: &[usize],
         rows: &MatrixRows<'_>,
     ) -> Result<(), SolverError> {
+        self.check_update(free, changed_blocks)?;
+        self.hierarchy.update(
+            FineRows::Computed(rows),
+            free,
+            changed_blocks,
+            &mut self.scratch,
+        )
+    }
+
+    /// The checks shared by the incremental updates.
+    fn check_update(&self, free: &[bool], changed_blocks: &[usize]) -> Result<(), SolverError> {
         let n = self.dim_internal();
         if free.len() != n {
             return Err(SolverError::DimensionMismatch {
@@ -508,12 +493,7 @@ impl Amg {
                 found: k + 1,
             });
         }
-        self.hierarchy.update(
-            FineRows::Computed(rows),
-            free,
-            changed_blocks,
-            &mut self.scratch,
-        )
+        Ok(())
     }
 
     /// Recomputes every level operator from `a` (any pattern) and `free` with the
