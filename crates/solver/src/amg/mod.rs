@@ -92,8 +92,8 @@ pub struct AmgLevelInfo {
 /// against 120–160 for block-Jacobi at `L = 8 … 12`, and the sample takes 0.85× the time at
 /// `L = 8 … 12` and 0.68× at `L = 16`. Use block-Jacobi for very small systems, as the reference and where
 /// setup time or memory matter more than solve time (with the fracture engine's CSR
-/// matrix, AMG takes 5–11× the memory of the matrix-free block-Jacobi run: peak 40 MB
-/// against 8 MB at `L = 16`, 2.3 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
+/// matrix, AMG takes 4–10× the memory of the matrix-free block-Jacobi run: peak 35 MB
+/// against 8 MB at `L = 16`, 1.9 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
 /// where it wins by a factor growing with `L`.
 ///
 /// # Construction
