@@ -93,9 +93,10 @@ fn rigid_modes(lattice: &Lattice) -> Vec<Vec<f64>> {
 }
 
 /// The multigrid preconditioner of the breaking loop for a lattice state: the assembled
-/// stiffness (the hierarchy's input, kept for incremental updates) and the AMG hierarchy
-/// built from it with `3×3×3` node aggregates and the six rigid-body modes. Apply it with
-/// the matrix-free operator as fine level: `amg.with_fine(&op)`.
+/// stiffness and the AMG hierarchy built from (a copy of) it with `3×3×3` node aggregates
+/// and the six rigid-body modes, exactly as the loop builds it (the loop hands its matrix
+/// over instead of keeping it). Apply it with the matrix-free operator as fine level:
+/// `amg.with_fine(&op)`.
 ///
 /// # Errors
 /// [`FractureError::Solver`] (at step 1) if the hierarchy cannot be built, e.g. for a
@@ -107,15 +108,7 @@ pub fn lattice_multigrid(
     free: &[bool],
 ) -> Result<(StiffnessCsr, Amg), FractureError> {
     let csr = StiffnessCsr::assemble(lattice, params, intact)?;
-    let amg = Amg::new(
-        csr.matrix(),
-        free,
-        6,
-        &aggregates(lattice),
-        &rigid_modes(lattice),
-        AmgSettings::default(),
-    )
-    .map_err(at_start)?;
+    let amg = owned_multigrid(lattice, csr.clone(), free)?;
     Ok((csr, amg))
 }
 

@@ -33,6 +33,18 @@ impl RowAccumulator {
         }
     }
 
+    /// Adds `Σ_k x_k Y[cols_k, :]`, the row of `X Y` whose entries of `X` are `(cols, x)`,
+    /// summed in the order of `cols` and of each row of `Y`.
+    #[inline]
+    fn add_row_times(&mut self, cols: &[usize], x: &[f64], y: &CsrMatrix<f64>) {
+        let (y_off, y_cols, y_vals) = y.csr_data();
+        for (&j, &xj) in cols.iter().zip(x) {
+            for q in y_off[j]..y_off[j + 1] {
+                self.add(y_cols[q], xj * y_vals[q]);
+            }
+        }
+    }
+
     /// Appends the row in increasing column order and resets.
     fn flush(&mut self, cols: &mut Vec<usize>, vals: &mut Vec<f64>) {
         let first = cols.len();
@@ -54,19 +66,14 @@ impl RowAccumulator {
 #[cfg(test)]
 fn product(x: &CsrMatrix<f64>, y: &CsrMatrix<f64>) -> CsrMatrix<f64> {
     let (x_off, x_cols, x_vals) = x.csr_data();
-    let (y_off, y_cols, y_vals) = y.csr_data();
     let ncols = y.ncols();
     par::build_rows(
         x.nrows(),
         ncols,
         || RowAccumulator::new(ncols),
         |acc, i, cols, vals| {
-            for p in x_off[i]..x_off[i + 1] {
-                let (j, xij) = (x_cols[p], x_vals[p]);
-                for q in y_off[j]..y_off[j + 1] {
-                    acc.add(y_cols[q], xij * y_vals[q]);
-                }
-            }
+            let range = x_off[i]..x_off[i + 1];
+            acc.add_row_times(&x_cols[range.clone()], &x_vals[range], y);
             acc.flush(cols, vals);
         },
     )
@@ -95,7 +102,6 @@ pub(crate) fn galerkin(
     a: &CsrMatrix<f64>,
 ) -> CsrMatrix<f64> {
     let (a_off, a_cols, a_vals) = a.csr_data();
-    let (p_off, p_cols, p_vals) = p.csr_data();
     let (t_off, t_cols, t_vals) = pt.csr_data();
     let nc = p.ncols();
     let init = || GalerkinRow {
@@ -115,12 +121,9 @@ pub(crate) fn galerkin(
             st.ap_cols.clear();
             st.ap_vals.clear();
             for &j in support {
-                for q in a_off[j]..a_off[j + 1] {
-                    let (k, ajk) = (a_cols[q], a_vals[q]);
-                    for r in p_off[k]..p_off[k + 1] {
-                        st.inner.add(p_cols[r], ajk * p_vals[r]);
-                    }
-                }
+                let range = a_off[j]..a_off[j + 1];
+                st.inner
+                    .add_row_times(&a_cols[range.clone()], &a_vals[range], p);
                 st.inner.flush(&mut st.ap_cols, &mut st.ap_vals);
                 st.ap_ptr.push(st.ap_cols.len());
             }

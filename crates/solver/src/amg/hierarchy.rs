@@ -499,20 +499,18 @@ fn update_fine_values(
     }
     // Entries (j, i) of unchanged rows j in the columns of changed DOFs i.
     for (j, i, v_ij) in sym {
-        let v = match source {
-            FineRows::Csr(a) => match (par::find(a, j, i), par::find(mine, j, i)) {
-                (Some(pa), Some(_)) => a.values()[pa],
+        let (v, pm) = match (source, par::find(mine, j, i)) {
+            (FineRows::Csr(a), pm) => match (par::find(a, j, i), pm) {
+                (Some(pa), Some(pm)) => (a.values()[pa], pm),
                 (None, None) => continue,
                 _ => return Err(pattern_error(j)),
             },
-            FineRows::Computed(_) => v_ij,
+            (FineRows::Computed(_), Some(pm)) => (v_ij, pm),
+            (FineRows::Computed(_), None) => return Err(pattern_error(j)),
         };
         if !v.is_finite() {
             return Err(SolverError::NonFinite { iterations: 0 });
         }
-        let Some(pm) = par::find(mine, j, i) else {
-            return Err(pattern_error(j));
-        };
         let new = masked(j, i, v);
         let old = mine.values()[pm];
         if new != old {

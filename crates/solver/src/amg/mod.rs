@@ -328,6 +328,9 @@ impl Amg {
     /// before assembling the matrix for [`rebuild_owned`](Self::rebuild_owned), so that
     /// the old hierarchy and the new matrix are never in memory together.
     pub fn clear(&mut self) {
+        if self.hierarchy.is_placeholder() {
+            return;
+        }
         let n = self.dim_internal();
         self.install(Hierarchy::placeholder(n, self.block));
     }
