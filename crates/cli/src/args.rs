@@ -63,6 +63,8 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = PreconditionerChoice::Amg)]
     pub preconditioner: PreconditionerChoice,
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
+    /// The accuracy of λ_c rests mainly on it: measured at L = 12, D = 4, the largest λ_c
+    /// error was 3.6e-7 with 1e-8 and 1.4e-5 with 1e-6.
     #[arg(long, default_value_t = 1e-8)]
     pub tol: f64,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest

@@ -17,6 +17,15 @@
 //! solve 100 times tighter, and the break sequence equals the direct solver's
 //! (`cargo xtask compare`).
 //!
+//! An iterate that already meets the tightened residual is checked again at once, so the two
+//! checkpoints compared are often the same iterate: the accuracy of λ_c rests on `rel_tol`
+//! more than on the comparison. Measured on the same run against a solve to 1e-12: largest
+//! λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. Rules comparing distinct
+//! iterates did not do better for the same work: λ_c can stall for several iterations and
+//! then move again (stopping once λ_c moved by ≤ 1e-7 over 3 iterations, from a first
+//! tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per break,
+//! against 18.2 for the default rule).
+//!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the
 //! next beam) and Eq. 25 for the roughness.

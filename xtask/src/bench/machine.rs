@@ -78,7 +78,7 @@ pub fn header(config: &Config) -> Result<String> {
          - Date: {}\n\
          - Commit: {commit}\n\
          - Command: `{command}`\n\
-         - Build: release profile, `{rustc}`\n\
+         - Build: release profile, `{rustc}`, vector instructions: {} (`.cargo/config.toml`)\n\
          - Mode: {}\n\
          - Load average at the start (1, 5, 15 min): {} (well above 0: other \
            processes were using the cores, and timings are noisier)\n\n\
@@ -89,10 +89,24 @@ pub fn header(config: &Config) -> Result<String> {
         m.logical_cpus,
         m.usable_threads,
         utc_now(),
+        vector_instructions(),
         mode(config),
         load_average(),
         config.threads,
     ))
+}
+
+/// The widest vector instruction set this binary was compiled for.
+fn vector_instructions() -> &'static str {
+    if cfg!(target_feature = "avx512f") {
+        "AVX-512"
+    } else if cfg!(target_feature = "avx2") {
+        "AVX2 + FMA (x86-64-v3)"
+    } else if cfg!(target_feature = "sse2") {
+        "SSE2 (x86-64 baseline)"
+    } else {
+        "the target's baseline"
+    }
 }
 
 /// The run's mode: quick or default, repetitions, budget.
