@@ -93,10 +93,10 @@ fn rigid_modes(lattice: &Lattice) -> Vec<Vec<f64>> {
 }
 
 /// The multigrid preconditioner of the breaking loop for a lattice state: the assembled
-/// stiffness and the AMG hierarchy built from (a copy of) it with `3×3×3` node aggregates
-/// and the six rigid-body modes, exactly as the loop builds it (the loop hands its matrix
-/// over instead of keeping it). Apply it with the matrix-free operator as fine level:
-/// `amg.with_fine(&op)`.
+/// stiffness and the AMG hierarchy built from (a copy of) it with `3×3×3` node aggregates,
+/// the six rigid-body modes and [`loop_amg_settings`], exactly as the loop builds it (the
+/// loop hands its matrix over instead of keeping it). Apply it with the matrix-free operator
+/// as fine level: `amg.with_fine(&op)`.
 ///
 /// # Errors
 /// [`FractureError::Solver`] (at step 1) if the hierarchy cannot be built, e.g. for a
@@ -112,6 +112,23 @@ pub fn lattice_multigrid(
     Ok((csr, amg))
 }
 
+/// The multigrid settings of the breaking loop: the solver's defaults but a fine-level
+/// Chebyshev smoother of degree 3 (not 2) on the interval `[λ_max / 30, λ_max]` (not `/ 20`).
+/// Measured on whole `D = 4` samples, one thread: CG iterations per break 18.2 → 14.1 at
+/// `L = 12`, 18.4 → 14.4 at `L = 16` (median of the last 5 % of the breaks 40 → 30) and
+/// 18.0 → 15.1 at `L = 24` (43 → 35); a V-cycle costs two fine-operator applications more,
+/// so the time per sample stayed within the noise (`L = 16`, same-time A/B then swapped:
+/// 141.8 / 132.2 s against 143.4 / 125.8 s). Degree 4 took 12.5 iterations per break at
+/// `L = 12` and no less time; ratios 20–45 differ by less than 4 % in iterations, 12 and 90
+/// are worse.
+pub fn loop_amg_settings() -> AmgSettings {
+    AmgSettings {
+        smoother_degree: 3,
+        chebyshev_ratio: 30.0,
+        ..AmgSettings::default()
+    }
+}
+
 /// The hierarchy of [`lattice_multigrid`], built from a matrix it takes over (one copy).
 fn owned_multigrid(
     lattice: &Lattice,
@@ -124,7 +141,7 @@ fn owned_multigrid(
         6,
         &aggregates(lattice),
         &rigid_modes(lattice),
-        AmgSettings::default(),
+        loop_amg_settings(),
     )
     .map_err(at_start)
 }

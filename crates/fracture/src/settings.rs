@@ -12,9 +12,10 @@ pub enum PreconditionerKind {
     /// campaigns.
     BlockJacobi,
     /// Smoothed-aggregation multigrid: 3×3×3 node aggregates, rigid-body modes as near-null
-    /// space, Galerkin coarse operators updated per break, rebuilt when the iteration count
-    /// doubles (default: 1.15× faster than block-Jacobi at L = 8 and 12, 1.5× at L = 16,
-    /// D = 4; about 14× its memory).
+    /// space, a degree-3 Chebyshev smoother on the fine level
+    /// ([`loop_amg_settings`](crate::loop_amg_settings)), Galerkin coarse operators updated
+    /// per break, rebuilt when the iteration count doubles (default: faster than
+    /// block-Jacobi from L = 8 on, 1.3–1.5× at L = 16, D = 4; 4–10× its memory).
     Amg,
 }
 

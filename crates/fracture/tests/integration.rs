@@ -5,4 +5,5 @@ mod integration {
     pub mod common;
     mod criterion;
     mod disorder;
+    mod multigrid;
 }

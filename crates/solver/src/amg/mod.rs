@@ -88,9 +88,10 @@ pub struct AmgLevelInfo {
 /// 120–320 at `L = 24`). One AMG-preconditioned iteration costs about 6.5 fine-operator
 /// applications, but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
 /// intact, randomly damaged or cracked. In whole fracture runs (warm starts, incremental
-/// updates, decision check; `D = 4`, one thread) AMG takes 20–21 iterations per break
-/// against 120–160 for block-Jacobi at `L = 8 … 12`, and the sample takes 0.85× the time at
-/// `L = 8 … 12` and 0.68× at `L = 16`. Use block-Jacobi for very small systems, as the reference and where
+/// updates, decision check; `D = 4`, one thread; fine-level smoother of degree 3) AMG takes
+/// 14 iterations per break against 120–200 for block-Jacobi at `L = 8 … 16`, and the sample
+/// takes 0.75–0.85× the time at `L = 8 … 12` and 0.6× at `L = 16`. Use block-Jacobi for
+/// very small systems, as the reference and where
 /// setup time or memory matter more than solve time (with the fracture engine's CSR
 /// matrix, AMG takes 4–10× the memory of the matrix-free block-Jacobi run: peak 35 MB
 /// against 8 MB at `L = 16`, 1.9 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
