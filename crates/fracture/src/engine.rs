@@ -107,8 +107,23 @@ pub fn lattice_multigrid(
     intact: &IntactBeams,
     free: &[bool],
 ) -> Result<(StiffnessCsr, Amg), FractureError> {
+    lattice_multigrid_with(lattice, params, intact, free, loop_amg_settings())
+}
+
+/// As [`lattice_multigrid`] with other multigrid settings (same aggregates and near-null
+/// space), e.g. to compare the loop's settings with others.
+///
+/// # Errors
+/// As [`lattice_multigrid`]; also for invalid `settings`.
+pub fn lattice_multigrid_with(
+    lattice: &Lattice,
+    params: &BeamParams,
+    intact: &IntactBeams,
+    free: &[bool],
+    settings: AmgSettings,
+) -> Result<(StiffnessCsr, Amg), FractureError> {
     let csr = StiffnessCsr::assemble(lattice, params, intact)?;
-    let amg = owned_multigrid(lattice, csr.clone(), free)?;
+    let amg = owned_multigrid(lattice, csr.clone(), free, settings)?;
     Ok((csr, amg))
 }
 
@@ -129,11 +144,12 @@ pub fn loop_amg_settings() -> AmgSettings {
     }
 }
 
-/// The hierarchy of [`lattice_multigrid`], built from a matrix it takes over (one copy).
+/// The hierarchy of [`lattice_multigrid_with`], built from a matrix it takes over (one copy).
 fn owned_multigrid(
     lattice: &Lattice,
     csr: StiffnessCsr,
     free: &[bool],
+    settings: AmgSettings,
 ) -> Result<Amg, FractureError> {
     Amg::new_owned(
         csr.into_matrix(),
@@ -141,7 +157,7 @@ fn owned_multigrid(
         6,
         &aggregates(lattice),
         &rigid_modes(lattice),
-        loop_amg_settings(),
+        settings,
     )
     .map_err(at_start)
 }
@@ -172,7 +188,12 @@ impl Engine {
                     }
                     PreconditionerKind::Amg => {
                         let entries = StiffnessEntries::new(lattice, params, intact)?;
-                        let amg = owned_multigrid(lattice, entries.assemble(), free)?;
+                        let amg = owned_multigrid(
+                            lattice,
+                            entries.assemble(),
+                            free,
+                            loop_amg_settings(),
+                        )?;
                         let policy = RebuildPolicy::new(REBUILD_FACTOR);
                         Preconditioner::Multigrid(Box::new(Multigrid {
                             entries,

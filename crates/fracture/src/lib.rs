@@ -38,7 +38,7 @@ mod summary;
 
 pub use criterion::{AxialBending, FailureCriterion, critical_load};
 pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
-pub use engine::{lattice_multigrid, loop_amg_settings};
+pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 pub use error::FractureError;
 pub use event::{BreakEvent, Control, Observer, Progress, Silent};
 pub use settings::{PreconditionerKind, SolverSettings};

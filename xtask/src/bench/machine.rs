@@ -100,8 +100,10 @@ pub fn header(config: &Config) -> Result<String> {
 fn vector_instructions() -> &'static str {
     if cfg!(target_feature = "avx512f") {
         "AVX-512"
-    } else if cfg!(target_feature = "avx2") {
+    } else if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
         "AVX2 + FMA (x86-64-v3)"
+    } else if cfg!(target_feature = "avx2") {
+        "AVX2"
     } else if cfg!(target_feature = "sse2") {
         "SSE2 (x86-64 baseline)"
     } else {

@@ -1,12 +1,9 @@
 //! The breaking loop's multigrid settings against the solver's defaults.
 
 use beam_fem::{BeamParams, BoundaryConditions, LatticeOperator, load_vector};
-use fracture::{lattice_multigrid, loop_amg_settings};
+use fracture::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 use lattice::{IntactBeams, Lattice, floating_nodes};
-use solver::{
-    Amg, AmgSettings, CgSettings, CgWorkspace, ConjugateGradient, NOT_AGGREGATED, box_aggregates,
-    rigid_body_modes_3d,
-};
+use solver::{Amg, AmgSettings, CgSettings, CgWorkspace, ConjugateGradient};
 
 /// A lattice with about 30 % of its beams removed (a fixed pseudo-random choice).
 fn damaged(l: usize) -> (Lattice, IntactBeams) {
@@ -37,21 +34,10 @@ fn the_loop_smoother_takes_fewer_iterations_than_the_solver_defaults() {
     let (mut b, mut scratch) = (vec![0.0; n], vec![0.0; n]);
     load_vector(&op, &bc, &free, &mut b, &mut scratch);
 
-    let (csr, loop_amg) = lattice_multigrid(&lat, &params, &intact, &free).unwrap();
+    let (_, loop_amg) = lattice_multigrid(&lat, &params, &intact, &free).unwrap();
     // the same hierarchy with the solver's default smoother
-    let mut agg = box_aggregates([10; 3], [3; 3]);
-    for n in lat.plane(0).chain(lat.plane(9)) {
-        agg[n] = NOT_AGGREGATED;
-    }
-    let coords: Vec<[f64; 3]> = (0..lat.node_count())
-        .map(|n| {
-            let (x, y, z) = lat.coords(n);
-            [x as f64, y as f64, z as f64]
-        })
-        .collect();
-    let modes = rigid_body_modes_3d(&coords);
-    let default_amg =
-        Amg::new(csr.matrix(), &free, 6, &agg, &modes, AmgSettings::default()).unwrap();
+    let (_, default_amg) =
+        lattice_multigrid_with(&lat, &params, &intact, &free, AmgSettings::default()).unwrap();
     assert_eq!(loop_amg.num_levels(), default_amg.num_levels());
     assert!(loop_amg_settings().smoother_degree > AmgSettings::default().smoother_degree);
 
