@@ -9,6 +9,11 @@
 //! Cost per level of degree `k`: `k` operator applications before (the first step from the
 //! zero guess is free, the last one yields the residual to restrict) and `k` after, plus one
 //! application each of `P` and `Pᵀ`.
+//!
+//! On the fine level the caller's operator only computes `q = A v`; the update of the
+//! residual (`r = b − q` or `r ← r − q`) is left [`Pending`] and done by the next smoother
+//! step in its own pass over the node blocks, with the same arithmetic, instead of in a
+//! pass of its own (six fewer sweeps over three fine vectors per V-cycle at degree 3).
 
 use std::ops::Range;
 
@@ -101,11 +106,55 @@ impl Chebyshev {
     }
 }
 
-/// One fused smoother step over all blocks: `d ← c_d d + c_w D⁻¹ r`, then `x ← d`
-/// (`overwrite`) or `x ← x + d`.
+/// A product `q = A v` that a level operator left in `q` for the next smoother step to fold
+/// into the residual `r`, in the same pass over the vectors as the step itself.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Pending<'a> {
+    /// `r` is up to date.
+    Nothing,
+    /// `r = b − q` is still to be formed.
+    Residual(&'a [f64]),
+    /// `r ← r − q` is still to be done.
+    Sub,
+}
+
+impl Pending<'_> {
+    /// Does the pending update of the entries `range` of `r` (`r` holds just those).
+    #[inline(always)]
+    fn apply_to(self, q: &[f64], range: Range<usize>, r: &mut [f64]) {
+        match self {
+            Pending::Nothing => {}
+            Pending::Residual(b) => {
+                for ((ri, &bi), &qi) in r.iter_mut().zip(&b[range.clone()]).zip(&q[range]) {
+                    *ri = bi - qi;
+                }
+            }
+            Pending::Sub => {
+                for (ri, &qi) in r.iter_mut().zip(&q[range]) {
+                    *ri -= qi;
+                }
+            }
+        }
+    }
+
+    /// Does the pending update of `r` on its own.
+    fn settle(self, q: &[f64], r: &mut [f64]) {
+        match self {
+            Pending::Nothing => {}
+            Pending::Residual(b) => par::sub_into(b, q, r),
+            Pending::Sub => par::sub_assign(r, q),
+        }
+    }
+}
+
+/// One fused smoother step over all blocks: `r` first receives the `pending` update, then
+/// `d ← c_d d + c_w D⁻¹ r`, then `x ← d` (`overwrite`) or `x ← x + d`.
+#[allow(clippy::too_many_arguments)]
 fn step(
     level: &Level,
-    r: &[f64],
+    pending: Pending<'_>,
+    q: &[f64],
+    r: &mut [f64],
     d: &mut [f64],
     x: &mut [f64],
     c_d: f64,
@@ -116,13 +165,15 @@ fn step(
     let dinv = &level.dinv;
     if blocks.uniform_size() == Some(6) {
         match (c_d == 0.0, overwrite) {
-            (true, true) => step6::<true, true>(level, r, d, x, c_d, c_w),
-            (true, false) => step6::<true, false>(level, r, d, x, c_d, c_w),
-            (false, true) => step6::<false, true>(level, r, d, x, c_d, c_w),
-            (false, false) => step6::<false, false>(level, r, d, x, c_d, c_w),
+            (true, true) => step6::<true, true>(level, pending, q, r, d, x, c_d, c_w),
+            (true, false) => step6::<true, false>(level, pending, q, r, d, x, c_d, c_w),
+            (false, true) => step6::<false, true>(level, pending, q, r, d, x, c_d, c_w),
+            (false, false) => step6::<false, false>(level, pending, q, r, d, x, c_d, c_w),
         }
         return;
     }
+    pending.settle(q, r);
+    let r: &[f64] = r;
     for_block_groups(
         blocks.ptr(),
         (x, d, r),
@@ -170,22 +221,27 @@ fn step(
 /// branches resolved at compile time. Same arithmetic as the generic path: `D⁻¹` blocks are
 /// exactly symmetric, so row `a` of a block is read as its column `a`, summed in the same
 /// order.
+#[allow(clippy::too_many_arguments)]
 fn step6<const ZERO_D: bool, const OVERWRITE: bool>(
     level: &Level,
-    r: &[f64],
+    pending: Pending<'_>,
+    q: &[f64],
+    r: &mut [f64],
     d: &mut [f64],
     x: &mut [f64],
     c_d: f64,
     c_w: f64,
 ) {
     let dinv = &level.dinv;
-    let group = |range: Range<usize>, lanes: (&mut [f64], &mut [f64], &[f64])| {
+    let group = |range: Range<usize>, lanes: (&mut [f64], &mut [f64], &mut [f64])| {
         let (x, d, r) = lanes;
         let first = range.start;
         for k in range {
             let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
             let o = 6 * (k - first);
-            let rk: &[f64; 6] = r[o..o + 6].try_into().expect("6 entries");
+            let rk: &mut [f64; 6] = (&mut r[o..o + 6]).try_into().expect("6 entries");
+            pending.apply_to(q, 6 * k..6 * k + 6, rk);
+            let rk: &[f64; 6] = rk;
             let mut acc = [0.0f64; 6];
             for b in 0..6 {
                 let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
@@ -210,59 +266,65 @@ fn step6<const ZERO_D: bool, const OVERWRITE: bool>(
 
 /// The operator a smoothed level is applied with: the level's CSR matrix, or (fine level
 /// only) a caller's operator representing the same masked matrix.
+/// Both may leave the update of `r` [`Pending`] on the product in `q` (scratch of the
+/// level's length), for the next smoother step or [`Pending::settle`] to do.
 pub(crate) trait LevelOperator {
-    /// `r = b − A x` (`q` is scratch of the level's length).
-    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], q: &mut [f64]);
-    /// `r ← r − A x` (`q` is scratch of the level's length).
-    fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]);
+    /// `r = b − A x`.
+    fn residual<'b>(&self, b: &'b [f64], x: &[f64], r: &mut [f64], q: &mut [f64]) -> Pending<'b>;
+    /// `r ← r − A x`.
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]) -> Pending<'static>;
 }
 
 impl LevelOperator for CsrMatrix<f64> {
     #[inline]
-    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+    fn residual<'b>(&self, b: &'b [f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) -> Pending<'b> {
         par::residual(self, b, x, r);
+        Pending::Nothing
     }
 
     #[inline]
-    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) -> Pending<'static> {
         par::matvec_sub(self, x, r);
+        Pending::Nothing
     }
 }
 
 impl LevelOperator for GroupedRows {
     #[inline]
-    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+    fn residual<'b>(&self, b: &'b [f64], x: &[f64], r: &mut [f64], _q: &mut [f64]) -> Pending<'b> {
         GroupedRows::residual(self, b, x, r);
+        Pending::Nothing
     }
 
     #[inline]
-    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) {
+    fn matvec_sub(&self, x: &[f64], r: &mut [f64], _q: &mut [f64]) -> Pending<'static> {
         self.apply_sub(x, r);
+        Pending::Nothing
     }
 }
 
-/// A caller's fine operator ([`LinearOperator`]): one application into `q`, then the
-/// vector update.
+/// A caller's fine operator ([`LinearOperator`]): one application into `q`, the vector
+/// update left pending (it then costs no pass of its own).
 pub(crate) struct Fine<'a, A: ?Sized>(pub(crate) &'a A);
 
 impl<A: LinearOperator + ?Sized> LevelOperator for Fine<'_, A> {
-    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64], q: &mut [f64]) {
+    fn residual<'b>(&self, b: &'b [f64], x: &[f64], _r: &mut [f64], q: &mut [f64]) -> Pending<'b> {
         self.0.apply(x, q);
-        par::sub_into(b, q, r);
+        Pending::Residual(b)
     }
 
-    fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]) {
+    fn matvec_sub(&self, x: &[f64], _r: &mut [f64], q: &mut [f64]) -> Pending<'static> {
         self.0.apply(x, q);
-        par::sub_assign(r, q);
+        Pending::Sub
     }
 }
 
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.
 fn pre_smooth<O: LevelOperator + ?Sized>(level: &Level, a: &O, cheb: Chebyshev, w: &mut LevelWork) {
     let LevelWork { b, x, r, d, q } = w;
-    step(level, b, d, x, 0.0, 1.0 / cheb.theta, true);
-    a.residual(b, x, r, q);
-    chebyshev_tail(level, a, cheb, x, r, d, q, true);
+    step(level, Pending::Nothing, q, b, d, x, 0.0, 1.0 / cheb.theta, true);
+    let pending = a.residual(b, x, r, q);
+    chebyshev_tail(level, a, cheb, x, r, d, q, pending, true);
 }
 
 /// Post-smoothing from the current `x`: `x ← x + S (b − A x)`.
@@ -273,14 +335,14 @@ fn post_smooth<O: LevelOperator + ?Sized>(
     w: &mut LevelWork,
 ) {
     let LevelWork { b, x, r, d, q } = w;
-    a.residual(b, x, r, q);
-    step(level, r, d, x, 0.0, 1.0 / cheb.theta, false);
-    chebyshev_tail(level, a, cheb, x, r, d, q, false);
+    let pending = a.residual(b, x, r, q);
+    step(level, pending, q, r, d, x, 0.0, 1.0 / cheb.theta, false);
+    chebyshev_tail(level, a, cheb, x, r, d, q, Pending::Nothing, false);
 }
 
-/// Steps `2 ..= degree`; `r` is the residual of `x` on entry. Pre-smoothing
-/// (`residual_after`) keeps `r` up to date after every step, so that it ends as the residual
-/// of the result; post-smoothing updates `r` only before each step.
+/// Steps `2 ..= degree`; `r` is the residual of `x` on entry, once `pending` is done.
+/// Pre-smoothing (`residual_after`) keeps `r` up to date after every step, so that it ends as
+/// the residual of the result; post-smoothing updates `r` only before each step.
 #[allow(clippy::too_many_arguments)]
 fn chebyshev_tail<O: LevelOperator + ?Sized>(
     level: &Level,
@@ -290,20 +352,23 @@ fn chebyshev_tail<O: LevelOperator + ?Sized>(
     r: &mut [f64],
     d: &mut [f64],
     q: &mut [f64],
+    mut pending: Pending<'_>,
     residual_after: bool,
 ) {
     let mut rho_old = 1.0 / cheb.sigma;
     for _ in 1..cheb.degree {
         if !residual_after {
-            a.matvec_sub(d, r, q);
+            pending = a.matvec_sub(d, r, q);
         }
         let rho = 1.0 / (2.0 * cheb.sigma - rho_old);
-        step(level, r, d, x, rho * rho_old, 2.0 * rho / cheb.delta, false);
+        step(level, pending, q, r, d, x, rho * rho_old, 2.0 * rho / cheb.delta, false);
+        pending = Pending::Nothing;
         rho_old = rho;
         if residual_after {
-            a.matvec_sub(d, r, q);
+            pending = a.matvec_sub(d, r, q);
         }
     }
+    pending.settle(q, r);
 }
 
 /// Runs one V-cycle for the right-hand side in `ws.levels[0].b`, leaving the result in

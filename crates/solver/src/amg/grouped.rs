@@ -3,9 +3,16 @@
 //! union of their patterns) and a dense column-major value block, so a product reads one
 //! column index per group instead of per entry and updates the group's rows together.
 //!
+//! The values are stored in single precision (`f32`, rounded once from the `f64` matrix)
+//! and every product is computed in `f64`: these matrices are only ever the V-cycle's, which
+//! needs a fixed linear map close to the exact one, not the exact one, and their values are
+//! what the V-cycle reads most (at `L = 16`, the two transfers read ~7 MB per cycle in
+//! `f64`). `Pᵀ` built from `P` rounds the same numbers, so it stays the exact transpose of the
+//! stored `P` and the V-cycle stays symmetric.
+//!
 //! Each row is summed over its columns in increasing order, as [`par::matvec`] sums a CSR
-//! row; the padding entries are zeros, so the products equal the CSR ones (up to the sign
-//! of zero results).
+//! row; the padding entries are zeros, so the products equal the CSR products of the rounded
+//! matrix (up to the sign of zero results).
 
 use std::ops::Range;
 
@@ -24,8 +31,8 @@ pub(crate) struct GroupedRows {
     /// Per group, start of its values.
     val_ptr: Vec<usize>,
     cols: Vec<u32>,
-    /// Per group, column-major `rows × cols` values.
-    vals: Vec<f64>,
+    /// Per group, column-major `rows × cols` values, rounded to `f32`.
+    vals: Vec<f32>,
     ncols: usize,
     /// Position in `vals` of every stored entry of the CSR matrix it was built from (empty
     /// for a copy that is never refreshed, [`GroupedRows::fixed`]).
@@ -61,7 +68,7 @@ impl GroupedRows {
         let mut col_ptr = Vec::with_capacity(rows.len() + 1);
         let mut val_ptr = Vec::with_capacity(rows.len() + 1);
         let mut cols: Vec<u32> = Vec::new();
-        let mut vals: Vec<f64> = Vec::new();
+        let mut vals: Vec<f32> = Vec::new();
         let mut pos = vec![0u32; if refreshable { a.nnz() } else { 0 }];
         let mut slot = vec![u32::MAX; a.ncols()];
         let mut union: Vec<usize> = Vec::new();
@@ -89,7 +96,7 @@ impl GroupedRows {
             for (r, i) in range.enumerate() {
                 for p in off[i]..off[i + 1] {
                     let at = base + slot[a_cols[p]] as usize * s + r;
-                    vals[at] = a_vals[p];
+                    vals[at] = a_vals[p] as f32;
                     if refreshable {
                         pos[p] = u32::try_from(at).expect("value index fits in u32");
                     }
@@ -119,7 +126,7 @@ impl GroupedRows {
         let (off, _, a_vals) = a.csr_data();
         for &i in rows {
             for p in off[i]..off[i + 1] {
-                self.vals[self.pos[p] as usize] = a_vals[p];
+                self.vals[self.pos[p] as usize] = a_vals[p] as f32;
             }
         }
     }
@@ -190,7 +197,7 @@ fn combine<const M: u8>(old: f64, acc: f64, b: &[f64], r: usize) -> f64 {
 #[inline(always)]
 fn group<const S: usize, const M: u8>(
     cols: &[u32],
-    vals: &[f64],
+    vals: &[f32],
     x: &[f64],
     b: &[f64],
     out: &mut [f64],
@@ -199,7 +206,7 @@ fn group<const S: usize, const M: u8>(
     for (&j, v) in cols.iter().zip(vals.chunks_exact(S)) {
         let xj = x[j as usize];
         for a in 0..S {
-            acc[a] += v[a] * xj;
+            acc[a] += f64::from(v[a]) * xj;
         }
     }
     for (r, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
@@ -211,7 +218,7 @@ fn group<const S: usize, const M: u8>(
 fn group_any<const M: u8>(
     s: usize,
     cols: &[u32],
-    vals: &[f64],
+    vals: &[f32],
     x: &[f64],
     b: &[f64],
     out: &mut [f64],
@@ -221,7 +228,7 @@ fn group_any<const M: u8>(
         for (c, &j) in cols.iter().enumerate() {
             let xj = x[j as usize];
             for (a, &v) in acc[..s].iter_mut().zip(&vals[c * s..(c + 1) * s]) {
-                *a += v * xj;
+                *a += f64::from(v) * xj;
             }
         }
         for (r, o) in out.iter_mut().enumerate() {
@@ -231,7 +238,7 @@ fn group_any<const M: u8>(
         for (r, o) in out.iter_mut().enumerate() {
             let mut a = 0.0;
             for (c, &j) in cols.iter().enumerate() {
-                a += vals[c * s + r] * x[j as usize];
+                a += f64::from(vals[c * s + r]) * x[j as usize];
             }
             *o = combine::<M>(*o, a, b, r);
         }
@@ -244,6 +251,21 @@ mod tests {
 
     use super::*;
     use crate::amg::par;
+
+    #[test]
+    fn values_are_stored_rounded_to_single_precision() {
+        let mut coo = CooMatrix::new(2, 2);
+        coo.push(0, 0, 0.1);
+        coo.push(0, 1, 1.0 / 3.0);
+        coo.push(1, 1, 2.0);
+        let a = CsrMatrix::from(&coo);
+        let g = GroupedRows::new(&a, &Blocks::uniform(1, 2));
+        let mut y = vec![0.0; 2];
+        g.apply::<false>(&[1.0, 1.0], &mut y);
+        assert_eq!(y[0], f64::from(0.1f32) + f64::from(1.0f32 / 3.0));
+        assert_ne!(y[0], 0.1 + 1.0 / 3.0);
+        assert_eq!(y[1], 2.0);
+    }
 
     #[test]
     fn grouped_products_equal_csr_products() {
@@ -259,7 +281,8 @@ mod tests {
         for i in 0..m {
             for j in 0..n {
                 if next() < 0.4 {
-                    coo.push(i, j, next() - 0.5);
+                    // values exact in f32, so that the stored copy is the matrix itself
+                    coo.push(i, j, f64::from((next() - 0.5) as f32));
                 }
             }
         }
