@@ -322,7 +322,17 @@ impl<A: LinearOperator + ?Sized> LevelOperator for Fine<'_, A> {
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.
 fn pre_smooth<O: LevelOperator + ?Sized>(level: &Level, a: &O, cheb: Chebyshev, w: &mut LevelWork) {
     let LevelWork { b, x, r, d, q } = w;
-    step(level, Pending::Nothing, q, b, d, x, 0.0, 1.0 / cheb.theta, true);
+    step(
+        level,
+        Pending::Nothing,
+        q,
+        b,
+        d,
+        x,
+        0.0,
+        1.0 / cheb.theta,
+        true,
+    );
     let pending = a.residual(b, x, r, q);
     chebyshev_tail(level, a, cheb, x, r, d, q, pending, true);
 }
@@ -361,7 +371,17 @@ fn chebyshev_tail<O: LevelOperator + ?Sized>(
             pending = a.matvec_sub(d, r, q);
         }
         let rho = 1.0 / (2.0 * cheb.sigma - rho_old);
-        step(level, pending, q, r, d, x, rho * rho_old, 2.0 * rho / cheb.delta, false);
+        step(
+            level,
+            pending,
+            q,
+            r,
+            d,
+            x,
+            rho * rho_old,
+            2.0 * rho / cheb.delta,
+            false,
+        );
         pending = Pending::Nothing;
         rho_old = rho;
         if residual_after {

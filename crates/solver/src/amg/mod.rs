@@ -74,10 +74,10 @@ pub struct AmgLevelInfo {
 /// and [`clear`](Self::clear) then [`rebuild_owned`](Self::rebuild_owned) rebuild from a
 /// freshly assembled one (the fracture loop does this).
 /// Memory, measured on a beam lattice at `L = 64` (element-pattern CSR, 20.2 M entries,
-/// 336 MB): the hierarchy holds about 3.7 times the caller's matrix (its fine copy, `P` as
-/// CSR and grouped for the V-cycle, `Pᵀ` grouped, the coarse levels, the work vectors and
-/// the near-null space); a build adds about 0.5 times the matrix while it runs, and a
-/// rebuild frees the old hierarchy before it starts.
+/// 336 MB): the hierarchy holds about 2.9 times the caller's matrix (its fine copy, `P` as
+/// CSR and, values in `f32`, grouped for the V-cycle, `Pᵀ` grouped in `f32`, the coarse
+/// levels, the work vectors and the near-null space); a build adds about 0.5 times the
+/// matrix while it runs, and a rebuild frees the old hierarchy before it starts.
 ///
 /// # When to use it
 ///
@@ -85,16 +85,18 @@ pub struct AmgLevelInfo {
 /// (about 1.2 fine-operator applications with the CG vector work) but only sees one node
 /// at a time: its CG iteration count grows like the lattice size `L` and with damage
 /// (measured, tension test to `1e-8`: 40–110 iterations at `L = 8`, 80–210 at `L = 16`,
-/// 120–320 at `L = 24`). One AMG-preconditioned iteration costs about 6.5 fine-operator
-/// applications, but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
+/// 120–320 at `L = 24`). One AMG-preconditioned iteration costs about 6.5 applications of
+/// an element-pattern CSR fine operator by flop count, and 15–17 applications of the
+/// fracture loop's much faster matrix-free operator by measured time (see *Cost of a
+/// V-cycle*), but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
 /// intact, randomly damaged or cracked. In whole fracture runs (warm starts, incremental
 /// updates, decision check; `D = 4`, one thread; fine-level smoother of degree 3) AMG takes
 /// 14 iterations per break against 120–200 for block-Jacobi at `L = 8 … 16`, and the sample
-/// takes 0.75–0.85× the time at `L = 8 … 12` and 0.6× at `L = 16`. Use block-Jacobi for
+/// takes 0.75–0.85× the time at `L = 8 … 12` and 0.5× at `L = 16`. Use block-Jacobi for
 /// very small systems, as the reference and where
 /// setup time or memory matter more than solve time (with the fracture engine's CSR
-/// matrix, AMG takes 4–10× the memory of the matrix-free block-Jacobi run: peak 35 MB
-/// against 8 MB at `L = 16`, 1.9 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
+/// matrix, AMG takes 4–8× the memory of the matrix-free block-Jacobi run: peak 35 MB
+/// against 8 MB at `L = 16`, 1.6 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
 /// where it wins by a factor growing with `L`.
 ///
 /// # Construction
@@ -128,6 +130,18 @@ pub struct AmgLevelInfo {
 /// with about 0.7 times the entries of `A` and a first coarse operator with about 0.4
 /// times; [`Amg::vcycle_cost`] reports the cost of a V-cycle in fine-operator
 /// applications for a given hierarchy. A CG iteration adds one operator application.
+///
+/// Measured time, the fracture loop's settings (fine degree 3) and its matrix-free fine
+/// operator, one thread, `L = 16` with 30 % of the beams removed (`L = 24` in brackets):
+/// one V-cycle ≈ 15.5 (13.6) fine-operator applications, of which the six fine-operator
+/// applications take 43 % (47 %), the six fine smoother steps (`6 × 6` block products and
+/// vector updates) 35 % (28 %), `P` and `Pᵀ` 13 % (15 %) and the coarse levels 8 % (10 %).
+/// The kernels run well below the arithmetic peak (fused multiply–adds made no
+/// difference) and are limited by moving data through the caches, which is why the
+/// transfers and coarse operators keep their values in `f32` (−37 % on the transfers,
+/// −5 % (−13 %) on the cycle) and why the fine level's residual updates are done inside
+/// the next smoother step rather than in passes of their own.
+///
 /// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
 /// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
 /// the iterations for 45 % more cost. On the coarse levels degree 1 keeps the iteration
