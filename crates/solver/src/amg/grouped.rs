@@ -10,9 +10,9 @@
 //! `f64`). `Pᵀ` built from `P` rounds the same numbers, so it stays the exact transpose of the
 //! stored `P` and the V-cycle stays symmetric.
 //!
-//! Each row is summed over its columns in increasing order, as [`par::matvec`] sums a CSR
-//! row; the padding entries are zeros, so the products equal the CSR products of the rounded
-//! matrix (up to the sign of zero results).
+//! Each row is summed over its columns in increasing order, as
+//! [`par::matvec`](super::par::matvec) sums a CSR row; the padding entries are zeros, so the
+//! products equal the CSR products of the rounded matrix (up to the sign of zero results).
 
 use std::ops::Range;
 
