@@ -13,7 +13,9 @@
 //! On the fine level the caller's operator only computes `q = A v`; the update of the
 //! residual (`r = b − q` or `r ← r − q`) is left [`Pending`] and done by the next smoother
 //! step in its own pass over the node blocks, with the same arithmetic, instead of in a
-//! pass of its own (six fewer sweeps over three fine vectors per V-cycle at degree 3).
+//! pass of its own (five of the six such updates of a V-cycle at degree 3; the last one of
+//! the pre-smoothing, whose residual is restricted, keeps its own pass). Measured against
+//! separate passes: 2–3 % of the V-cycle at `L = 16` and `24`.
 
 use std::ops::Range;
 
