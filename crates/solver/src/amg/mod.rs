@@ -139,7 +139,7 @@ pub struct AmgLevelInfo {
 /// The kernels run well below the arithmetic peak (fused multiply–adds made no
 /// difference) and are limited by moving data through the caches, which is why the
 /// transfers and coarse operators keep their values in `f32` (−37 % on the transfers,
-/// −5 % (−13 %) on the cycle) and why the fine level's residual updates are done inside
+/// −5 % (−14 %) on the cycle) and why the fine level's residual updates are done inside
 /// the next smoother step rather than in passes of their own.
 ///
 /// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
