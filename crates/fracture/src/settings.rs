@@ -15,7 +15,7 @@ pub enum PreconditionerKind {
     /// space, a degree-3 Chebyshev smoother on the fine level
     /// ([`loop_amg_settings`](crate::loop_amg_settings)), Galerkin coarse operators updated
     /// per break, rebuilt when the iteration count doubles (default: faster than
-    /// block-Jacobi from L = 8 on, 1.3–1.5× at L = 16, D = 4; 4–10× its memory).
+    /// block-Jacobi from L = 8 on, about 2× at L = 16, D = 4; 4–8× its memory).
     Amg,
 }
 

@@ -139,13 +139,16 @@ impl Pending<'_> {
         }
     }
 
-    /// Does the pending update of `r` on its own.
+    /// Does the pending update of the whole of `r` on its own (row-parallel).
     fn settle(self, q: &[f64], r: &mut [f64]) {
-        match self {
-            Pending::Nothing => {}
-            Pending::Residual(b) => par::sub_into(b, q, r),
-            Pending::Sub => par::sub_assign(r, q),
+        if let Pending::Nothing = self {
+            return;
         }
+        assert_eq!(q.len(), r.len(), "pending update: length mismatch");
+        if let Pending::Residual(b) = self {
+            assert_eq!(b.len(), r.len(), "pending residual: length mismatch");
+        }
+        par::rows(r, |first, r| self.apply_to(q, first..first + r.len(), r));
     }
 }
 

@@ -83,7 +83,7 @@ where
 }
 
 /// Row-parallel driver: `f(first_row, y_chunk)` over chunks of `y`.
-fn rows<F>(y: &mut [f64], f: F)
+pub(crate) fn rows<F>(y: &mut [f64], f: F)
 where
     F: Fn(usize, &mut [f64]) + Sync,
 {
@@ -157,35 +157,6 @@ pub(crate) fn residual(a: &CsrMatrix<f64>, b: &[f64], x: &[f64], r: &mut [f64]) 
     rows(r, |first, r| {
         for (k, ri) in r.iter_mut().enumerate() {
             *ri = b[first + k] - row_dot(a, first + k, x);
-        }
-    });
-}
-
-/// `r = b − q` (element-wise).
-pub(crate) fn sub_into(b: &[f64], q: &[f64], r: &mut [f64]) {
-    assert!(
-        b.len() == r.len() && q.len() == r.len(),
-        "sub_into: length mismatch"
-    );
-    rows(r, |first, r| {
-        let n = r.len();
-        for ((ri, &bi), &qi) in r
-            .iter_mut()
-            .zip(&b[first..first + n])
-            .zip(&q[first..first + n])
-        {
-            *ri = bi - qi;
-        }
-    });
-}
-
-/// `r ← r − q` (element-wise).
-pub(crate) fn sub_assign(r: &mut [f64], q: &[f64]) {
-    assert!(q.len() == r.len(), "sub_assign: length mismatch");
-    rows(r, |first, r| {
-        let n = r.len();
-        for (ri, &qi) in r.iter_mut().zip(&q[first..first + n]) {
-            *ri -= qi;
         }
     });
 }
