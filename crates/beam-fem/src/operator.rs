@@ -1,11 +1,14 @@
 //! The matrix-free lattice operator: the fast `y = K_ff x` of the breaking loop.
 //!
 //! Every beam of one direction has the same element matrix, so nothing is stored per beam but
-//! one bit: per node a byte of intact incident beams and a byte of free DOFs. `apply` computes
-//! each node's row from its own and its neighbours' displacements with the few non-zero
-//! couplings of [`end_forces`](crate::end_forces) (about a third of a dense 12×12), in
-//! parallel over nodes and with a fixed summation order, so the result is bit-identical for any
-//! number of threads. Breaking a beam clears two bits.
+//! one bit: per node a byte of intact incident beams and a byte of free DOFs. `apply` sweeps
+//! over the nodes in index order and computes each node's row from its own and its
+//! neighbours' displacements with the few non-zero couplings of
+//! [`end_forces`](crate::end_forces) (about a third of a dense 12×12): each beam once, at its
+//! lower node, which passes the upper node's share on (a small ring per axis). Sweeps of whole
+//! z planes run in parallel; every row is summed in a fixed order from the same numbers
+//! however the sweeps are split, so the result is bit-identical for any number of threads.
+//! Breaking a beam clears two bits.
 //!
 //! As a [`LinearOperator`] it is the *constrained* operator: rows and columns of DOFs that are
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
@@ -22,9 +25,14 @@ use crate::{
     element::nodal_forces,
 };
 
-/// Nodes per parallel work item.
-const NODE_CHUNK: usize = 512;
+/// Fewest nodes per parallel work item of an apply.
+const MIN_SWEEP_NODES: usize = 256;
 const ALL_FREE: u8 = 0x3f;
+
+thread_local! {
+    /// Per thread, the forces a [`LatticeOperator`] sweep passes on (allocated on first use).
+    static RINGS: std::cell::RefCell<Vec<[f64; 6]>> = const { std::cell::RefCell::new(Vec::new()) };
+}
 
 /// Matrix-free stiffness operator of the intact beams with constrained DOFs.
 #[derive(Debug, Clone)]
@@ -89,70 +97,116 @@ impl LatticeOperator {
         }
     }
 
-    /// Row `n` (6 entries) of `K x` (`MASKED = false`) or of the constrained operator.
-    #[inline(always)]
-    fn node_row<const MASKED: bool>(&self, n: NodeId, x: &[f64], out: &mut [f64]) {
-        let fm = if MASKED { self.free[n] } else { ALL_FREE };
-        let xn = load(x, n);
-        if fm == 0 {
-            out.copy_from_slice(&xn);
-            return;
-        }
-        let xn_m = mask(xn, fm);
-        let links = self.links[n];
-        let mut acc = [0.0; 6];
-        // one call per axis with the axis a constant, so that the component permutation is
-        // resolved at compile time and the accumulator stays in registers
-        self.add_axis::<0, MASKED>(n, x, &xn_m, links, &mut acc);
-        self.add_axis::<1, MASKED>(n, x, &xn_m, links, &mut acc);
-        self.add_axis::<2, MASKED>(n, x, &xn_m, links, &mut acc);
-        if fm == ALL_FREE {
-            out.copy_from_slice(&acc);
-        } else {
-            for c in 0..6 {
-                out[c] = if fm & (1 << c) != 0 { acc[c] } else { xn[c] };
-            }
-        }
-    }
-
-    /// Adds the forces at node `n` of its intact beams along `±A`.
-    #[inline(always)]
-    fn add_axis<const A: usize, const MASKED: bool>(
-        &self,
-        n: NodeId,
-        x: &[f64],
-        xn: &[f64; 6],
-        links: u8,
-        acc: &mut [f64; 6],
-    ) {
-        let s = self.strides[A];
-        if links & (1 << (2 * A)) != 0 {
-            let xm = self.neighbour::<MASKED>(x, n + s);
-            let (lo, _) = nodal_forces(&self.k, A, xn, &xm);
-            add(acc, &lo);
-        }
-        if links & (2 << (2 * A)) != 0 {
-            let xm = self.neighbour::<MASKED>(x, n - s);
-            let (_, hi) = nodal_forces(&self.k, A, &xm, xn);
-            add(acc, &hi);
-        }
-    }
-
     #[inline(always)]
     fn neighbour<const MASKED: bool>(&self, x: &[f64], m: NodeId) -> [f64; 6] {
         let xm = load(x, m);
         if MASKED { mask(xm, self.free[m]) } else { xm }
     }
 
+    /// Rows `start..start + y.len() / 6` (6 entries each) of `K x` (`MASKED = false`) or of
+    /// the constrained operator, in one sweep over these consecutive nodes. Each beam's end
+    /// forces are computed once, at its lower node, and the upper node's share waits in
+    /// `rings` (per axis `a`, the last `min(strides[a], nodes)` nodes' `+a` beams: at least
+    /// `1 + min(l, nodes) + min(l², nodes)` slots) until that node's turn. A node computes
+    /// the forces of its `−a` beams itself when their lower node lies before `start`: the
+    /// same function of the same two displacements, so every row has the same bits however
+    /// the nodes are split into sweeps.
+    fn sweep<const MASKED: bool>(
+        &self,
+        start: NodeId,
+        x: &[f64],
+        y: &mut [f64],
+        rings: &mut [[f64; 6]],
+    ) {
+        let [_, sy, sz] = self.strides;
+        let (ring_x, rest) = rings.split_at_mut(1);
+        let (ring_y, ring_z) = rest.split_at_mut(sy.min(y.len() / 6));
+        let (mut py, mut pz) = (0, 0);
+        for (k, yn) in y.chunks_exact_mut(6).enumerate() {
+            let n = start + k;
+            let fm = if MASKED { self.free[n] } else { ALL_FREE };
+            let xn = load(x, n);
+            let xn_m = mask(xn, fm);
+            let links = self.links[n];
+            let mut acc = [0.0; 6];
+            self.sweep_axis::<0, MASKED>(n, k, x, &xn_m, links, fm != 0, &mut acc, &mut ring_x[0]);
+            self.sweep_axis::<1, MASKED>(n, k, x, &xn_m, links, fm != 0, &mut acc, &mut ring_y[py]);
+            self.sweep_axis::<2, MASKED>(n, k, x, &xn_m, links, fm != 0, &mut acc, &mut ring_z[pz]);
+            if fm == ALL_FREE {
+                yn.copy_from_slice(&acc);
+            } else {
+                for c in 0..6 {
+                    yn[c] = if fm & (1 << c) != 0 { acc[c] } else { xn[c] };
+                }
+            }
+            py = if py + 1 == sy { 0 } else { py + 1 };
+            pz = if pz + 1 == sz { 0 } else { pz + 1 };
+        }
+    }
+
+    /// Adds the forces at node `n` (the `k`-th of its sweep) of its intact beams along `±A`
+    /// (nothing if the node has no free DOF, `free = false`). `slot` holds the upper-end
+    /// forces of the `−A` beam if its lower node was swept (`k ≥ stride`) and receives those
+    /// of the `+A` beam.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn sweep_axis<const A: usize, const MASKED: bool>(
+        &self,
+        n: NodeId,
+        k: usize,
+        x: &[f64],
+        xn: &[f64; 6],
+        links: u8,
+        free: bool,
+        acc: &mut [f64; 6],
+        slot: &mut [f64; 6],
+    ) {
+        let s = self.strides[A];
+        let up = (links & (1 << (2 * A)) != 0).then(|| {
+            let xm = self.neighbour::<MASKED>(x, n + s);
+            nodal_forces(&self.k, A, xn, &xm)
+        });
+        if free {
+            if let Some((lo, _)) = up {
+                add(acc, &lo);
+            }
+            if links & (2 << (2 * A)) != 0 {
+                let hi = if k >= s {
+                    *slot
+                } else {
+                    let xm = self.neighbour::<MASKED>(x, n - s);
+                    nodal_forces(&self.k, A, &xm, xn).1
+                };
+                add(acc, &hi);
+            }
+        }
+        if let Some((_, hi)) = up {
+            *slot = hi;
+        }
+    }
+
     fn apply_impl<const MASKED: bool>(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.dim(), "x has the wrong length");
         assert_eq!(y.len(), self.dim(), "y has the wrong length");
-        y.par_chunks_mut(6 * NODE_CHUNK)
+        let [_, sy, sz] = self.strides;
+        // whole z planes per work item, so that most −z beams find their forces in the ring;
+        // one sweep on one thread (the numbers do not depend on the split)
+        let l = self.lattice.size();
+        let planes = if rayon::current_num_threads() == 1 {
+            l
+        } else {
+            l.div_ceil(4).max(MIN_SWEEP_NODES.div_ceil(sz))
+        };
+        let chunk = planes * sz;
+        y.par_chunks_mut(6 * chunk)
             .enumerate()
             .for_each(|(ci, yc)| {
-                for (k, yn) in yc.chunks_exact_mut(6).enumerate() {
-                    self.node_row::<MASKED>(ci * NODE_CHUNK + k, x, yn);
-                }
+                RINGS.with_borrow_mut(|rings| {
+                    if rings.len() < 1 + sy + sz {
+                        rings.resize(1 + sy + sz, [0.0; 6]);
+                    }
+                    self.sweep::<MASKED>(ci * chunk, x, yc, rings);
+                });
             });
     }
 
@@ -273,7 +327,7 @@ impl Stiffness for LatticeOperator {
 
     fn stiffness_rows(&self, x: &[f64], nodes: &[NodeId], y: &mut [f64]) {
         for &n in nodes {
-            self.node_row::<false>(n, x, &mut y[6 * n..6 * n + 6]);
+            self.sweep::<false>(n, x, &mut y[6 * n..6 * n + 6], &mut [[0.0; 6]; 3]);
         }
     }
 
@@ -281,7 +335,7 @@ impl Stiffness for LatticeOperator {
         let mut row = [0.0; 6];
         dofs.iter()
             .map(|&d| {
-                self.node_row::<false>(d / 6, u, &mut row);
+                self.sweep::<false>(d / 6, u, &mut row, &mut [[0.0; 6]; 3]);
                 row[d % 6]
             })
             .sum()

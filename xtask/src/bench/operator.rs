@@ -13,12 +13,15 @@ use super::fixtures::{Damage, Problem};
 use super::table::{Align, Table, heading, num, ratio};
 use super::timing::{Timing, with_threads};
 
-/// Floating-point operations of the matrix-free kernel per beam end, counted from
-/// `beam_fem::end_forces` / `nodal_forces` for the end whose row is computed:
-/// 4 subtractions (axial, two transverse and twist differences), 12 multiplications and
-/// 8 additions (N: 1 mul; Vy, Vz: 2 mul + 2 add each; T: 1 mul; My, Mz: 3 mul + 2 add each),
-/// then 6 additions into the node's accumulator. Sign flips are not counted.
-pub const FLOPS_PER_BEAM_END: usize = 4 + 12 + 8 + 6;
+/// Floating-point operations of the matrix-free kernel per intact beam, which it computes
+/// once (at its lower node, in a sweep), counted from `beam_fem::end_forces` /
+/// `nodal_forces`: 4 subtractions (axial, two transverse and twist differences), 18
+/// multiplications and 12 additions (N: 1 mul; Vy, Vz: 2 mul + 2 add each; T: 1 mul; My, Mz
+/// at both ends: 3 mul + 2 add each). Sign flips are not counted.
+pub const FLOPS_PER_BEAM: usize = 4 + 18 + 12;
+
+/// Additions per beam end into its node's accumulator (ends at nodes with a free DOF).
+pub const FLOPS_PER_BEAM_END: usize = 6;
 
 /// Bytes per node the matrix-free operator streams besides `x` and `y`: one byte of intact
 /// links, one byte of free DOFs.
@@ -96,12 +99,14 @@ fn work(kernel: Kernel, p: &Problem, m: &Matrices) -> Work {
         },
         Kernel::Constrained | Kernel::Unconstrained => Work {
             bytes: (vectors + OPERATOR_BYTES_PER_NODE * p.lattice.node_count()) as f64,
-            flops: (FLOPS_PER_BEAM_END * beam_ends(p, kernel == Kernel::Constrained)) as f64,
+            flops: (FLOPS_PER_BEAM * p.intact.count()
+                + FLOPS_PER_BEAM_END * beam_ends(p, kernel == Kernel::Constrained))
+                as f64,
         },
     }
 }
 
-/// Beam ends whose contribution the matrix-free kernel computes: both ends of every intact
+/// Beam ends whose forces the matrix-free kernel adds to a row: both ends of every intact
 /// beam, or (constrained) only the ends at nodes with at least one free DOF.
 fn beam_ends(p: &Problem, constrained: bool) -> usize {
     let lat = &p.lattice;
@@ -283,9 +288,12 @@ pub fn section(config: &Config) -> Result<String> {
          affected by other processes on a shared machine).\n\n\
          Bytes counted: CSR {} B per stored entry (value + column index) + `x` + `y`; \
          matrix-free `x` once + `y` + {OPERATOR_BYTES_PER_NODE} B per node. Flops: CSR 2 per \
-         stored entry; matrix-free {FLOPS_PER_BEAM_END} per computed beam end (from \
-         `end_forces`/`nodal_forces`; the constrained operator skips rows of fully constrained \
-         nodes).\n\n{}\n### Details\n\n{}\n{}\n",
+         stored entry; matrix-free {FLOPS_PER_BEAM} per intact beam (from \
+         `end_forces`/`nodal_forces`: each beam is computed once, at its lower node) and \
+         {FLOPS_PER_BEAM_END} per beam end added to a row (the constrained operator adds none \
+         to rows of fully constrained nodes). With several threads the sweeps that start \
+         inside the lattice compute the −z beams of their first plane a second time; those \
+         operations are not counted.\n\n{}\n### Details\n\n{}\n{}\n",
         heading("2. Operator apply"),
         size_of::<f64>() + size_of::<usize>(),
         summary.markdown(),
@@ -298,6 +306,7 @@ pub fn section(config: &Config) -> Result<String> {
 mod tests {
     #[test]
     fn flop_count() {
-        assert_eq!(super::FLOPS_PER_BEAM_END, 30);
+        // both ends of a beam: 30 each when computed separately, 46 when computed together
+        assert_eq!(super::FLOPS_PER_BEAM + 2 * super::FLOPS_PER_BEAM_END, 46);
     }
 }

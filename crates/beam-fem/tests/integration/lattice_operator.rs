@@ -108,6 +108,61 @@ fn matrix_free_equals_csr_with_constraints() {
     assert!(max_abs_diff(&b1, &b2) < 1e-15);
 }
 
+/// `apply` passes each beam's upper-end forces on within a sweep and splits the lattice
+/// into sweeps by thread count; every row must still be the bits of that node's own row
+/// (`stiffness_rows`, node by node), masked rows the bits of `P K P x + (I − P) x`.
+#[test]
+fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
+    // L = 9: with several threads the sweeps start at planes 0, 4 and 8, so some nodes
+    // find their −z forces in the sweep and others compute them
+    let (lat, intact) = damaged(9, 0.3, 17);
+    let p = BeamParams::default();
+    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+    let bc = BoundaryConditions::open_cube(&lat);
+    let mut floating = vec![false; lat.node_count()];
+    floating[lat.node(4, 4, 4)] = true;
+    let free = bc.free_dofs(&floating);
+    op.set_free_dofs(&free).unwrap();
+    let x = random_vec(&mut rng(8), lat.dof_count());
+    let other = random_vec(&mut rng(9), lat.dof_count());
+    let nodes: Vec<usize> = (0..lat.node_count()).collect();
+    let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+    let mut rows = vec![0.0; x.len()];
+    op.stiffness_rows(&x, &nodes, &mut rows);
+    let masked_x: Vec<f64> = x
+        .iter()
+        .zip(&free)
+        .map(|(&a, &f)| if f { a } else { 0.0 })
+        .collect();
+    let mut constrained = vec![0.0; x.len()];
+    op.stiffness_rows(&masked_x, &nodes, &mut constrained);
+    for d in 0..x.len() {
+        if !free[d] {
+            constrained[d] = x[d];
+        }
+    }
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (mut y, mut z) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        pool.install(|| {
+            // first another vector, so that nothing left over from a sweep of `x` can pass
+            op.apply(&other, &mut y);
+            op.apply_stiffness(&x, &mut y);
+            op.apply(&other, &mut z);
+            op.apply(&x, &mut z);
+        });
+        assert_eq!(bits(&y), bits(&rows), "K x, {threads} threads");
+        assert_eq!(
+            bits(&z),
+            bits(&constrained),
+            "constrained, {threads} threads"
+        );
+    }
+}
+
 #[test]
 fn removal_in_place_equals_fresh_assembly() {
     let (lat, intact) = damaged(4, 0.0, 0);
