@@ -64,7 +64,8 @@ pub struct RunArgs {
     pub preconditioner: PreconditionerChoice,
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
     /// The accuracy of λ_c rests mainly on it: measured at L = 12, D = 4, the largest λ_c
-    /// error was 3.6e-7 with 1e-8 and 1.4e-5 with 1e-6.
+    /// error was 3.6e-7 with 1e-8 and 1.4e-5 with 1e-6; at L = 16 1.6e-6 with 1e-8 (one
+    /// late break of 5144) and 4.6e-7 with 3e-9.
     #[arg(long, default_value_t = 1e-8)]
     pub tol: f64,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest

@@ -14,6 +14,12 @@ use crate::{FractureError, PreconditionerKind, SolverSettings};
 pub const AGGREGATE_SIZE: usize = 3;
 /// The multigrid hierarchy is rebuilt when a solve needs more than this factor times the
 /// iterations of the first solve after the last (re)build.
+///
+/// Measured with 1.3 instead (`D = 4`, seed 1, one thread, same-time pairs): the same break
+/// sequences and 6–7 % fewer CG iterations per break (L = 16: 13.6 against 14.4, median of
+/// the last 5 % 27 against 29.5; L = 24: 14.1 against 15.1, 33 against 35), but no time
+/// saved (L = 24: 1925 against 1929 s; L = 16: 120.5 against 115.6 s): the extra rebuilds
+/// cost what the iterations save. 1.2 was slower (L = 12: 25 against 22 s).
 pub const REBUILD_FACTOR: f64 = 2.0;
 
 /// Figures of one solve.
