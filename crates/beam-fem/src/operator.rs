@@ -8,7 +8,9 @@
 //! lower node, which passes the upper node's share on (a small ring per axis). Sweeps of whole
 //! z planes run in parallel; every row is summed in a fixed order from the same numbers
 //! however the sweeps are split, so the result is bit-identical for any number of threads.
-//! Breaking a beam clears two bits.
+//! Breaking a beam clears two bits. On one thread the product can also be
+//! [streamed](LinearOperator::apply_streamed): handed out 64 nodes at a time as the sweep
+//! goes, for the V-cycle's smoother to consume while the vectors are in cache.
 //!
 //! As a [`LinearOperator`] it is the *constrained* operator: rows and columns of DOFs that are
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
@@ -17,13 +19,16 @@
 
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
 use rayon::prelude::*;
-use solver::LinearOperator;
+use solver::{FinishPiece, LinearOperator};
 
 use crate::{
     BeamParams, ElementStiffness, FemError, Stiffness,
     assembly::{ElementBlocks, element_blocks},
     element::nodal_forces,
 };
+
+/// Nodes per piece of [`LatticeOperator::apply_streamed`].
+const STREAM_NODES: usize = 64;
 
 /// Fewest nodes per parallel work item of an apply.
 const MIN_SWEEP_NODES: usize = 256;
@@ -103,8 +108,10 @@ impl LatticeOperator {
         if MASKED { mask(xm, self.free[m]) } else { xm }
     }
 
-    /// Rows `start..start + y.len() / 6` (6 entries each) of `K x` (`MASKED = false`) or of
-    /// the constrained operator, in one sweep over these consecutive nodes. Each beam's end
+    /// Rows (6 entries each) of `K x` (`MASKED = false`) or of the constrained operator, in
+    /// one sweep over the `nodes` consecutive nodes from `start`, or a part of it: `y` holds
+    /// the rows of the sweep's nodes `from .. from + y.len() / 6` (a sweep in parts continues
+    /// with the same `rings`). Each beam's end
     /// forces are computed once, at its lower node, and the upper node's share waits in
     /// `rings` (per axis `a`, the last `min(strides[a], nodes)` nodes' `+a` beams: at least
     /// `1 + min(l, nodes) + min(l², nodes)` slots) until that node's turn. A node computes
@@ -114,15 +121,17 @@ impl LatticeOperator {
     fn sweep<const MASKED: bool>(
         &self,
         start: NodeId,
+        (from, nodes): (usize, usize),
         x: &[f64],
         y: &mut [f64],
         rings: &mut [[f64; 6]],
     ) {
         let [_, sy, sz] = self.strides;
         let (ring_x, rest) = rings.split_at_mut(1);
-        let (ring_y, ring_z) = rest.split_at_mut(sy.min(y.len() / 6));
-        let (mut py, mut pz) = (0, 0);
-        for (k, yn) in y.chunks_exact_mut(6).enumerate() {
+        let (ring_y, ring_z) = rest.split_at_mut(sy.min(nodes));
+        let (mut py, mut pz) = (from % sy, from % sz);
+        for (j, yn) in y.chunks_exact_mut(6).enumerate() {
+            let k = from + j;
             let n = start + k;
             let fm = if MASKED { self.free[n] } else { ALL_FREE };
             let xn = load(x, n);
@@ -205,7 +214,8 @@ impl LatticeOperator {
                     if rings.len() < 1 + sy + sz {
                         rings.resize(1 + sy + sz, [0.0; 6]);
                     }
-                    self.sweep::<MASKED>(ci * chunk, x, yc, rings);
+                    let nodes = yc.len() / 6;
+                    self.sweep::<MASKED>(ci * chunk, (0, nodes), x, yc, rings);
                 });
             });
     }
@@ -277,6 +287,32 @@ impl LinearOperator for LatticeOperator {
         self.apply_impl::<true>(x, y);
     }
 
+    /// One sweep over all nodes, handed out 64 nodes at a time: a node's
+    /// displacements are last read at its own turn (its beams to lower nodes were computed
+    /// at theirs, those to upper nodes at its own). Not when the product would run on
+    /// several threads, nor for an `align` that does not divide 6.
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        if align == 0 || 6 % align != 0 || rayon::current_num_threads() > 1 {
+            return false;
+        }
+        assert_eq!(x.len(), self.dim(), "x has the wrong length");
+        let [_, sy, sz] = self.strides;
+        let nodes = self.lattice.node_count();
+        let mut rows = [0.0; 6 * STREAM_NODES];
+        RINGS.with_borrow_mut(|rings| {
+            if rings.len() < 1 + sy + sz {
+                rings.resize(1 + sy + sz, [0.0; 6]);
+            }
+            for from in (0..nodes).step_by(STREAM_NODES) {
+                let dofs = 6 * from..6 * (from + STREAM_NODES).min(nodes);
+                let rows = &mut rows[..dofs.len()];
+                self.sweep::<true>(0, (from, nodes), x, rows, rings);
+                finish(dofs.start, &mut x[dofs], rows);
+            }
+        });
+        true
+    }
+
     fn diagonal(&self, out: &mut [f64]) {
         for (n, o) in out.chunks_exact_mut(6).enumerate() {
             let d = self.node_block(n);
@@ -327,7 +363,8 @@ impl Stiffness for LatticeOperator {
 
     fn stiffness_rows(&self, x: &[f64], nodes: &[NodeId], y: &mut [f64]) {
         for &n in nodes {
-            self.sweep::<false>(n, x, &mut y[6 * n..6 * n + 6], &mut [[0.0; 6]; 3]);
+            let y = &mut y[6 * n..6 * n + 6];
+            self.sweep::<false>(n, (0, 1), x, y, &mut [[0.0; 6]; 3]);
         }
     }
 
@@ -335,7 +372,7 @@ impl Stiffness for LatticeOperator {
         let mut row = [0.0; 6];
         dofs.iter()
             .map(|&d| {
-                self.sweep::<false>(d / 6, u, &mut row, &mut [[0.0; 6]; 3]);
+                self.sweep::<false>(d / 6, (0, 1), u, &mut row, &mut [[0.0; 6]; 3]);
                 row[d % 6]
             })
             .sum()

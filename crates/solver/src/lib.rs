@@ -95,6 +95,6 @@ pub use direct::{DEFAULT_MIN_PIVOT_RATIO, DirectSolver};
 pub use error::SolverError;
 pub use jacobi::Jacobi;
 pub use masked::{Masked, copy_constrained};
-pub use operator::LinearOperator;
+pub use operator::{FinishPiece, LinearOperator};
 pub use preconditioner::{IdentityPreconditioner, Preconditioner};
 pub use solve::{CgSolver, SolveReport, SolveSpd};

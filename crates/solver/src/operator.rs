@@ -6,6 +6,10 @@
 //! preconditioning needs. Implementations must be deterministic: the same `x` gives the same
 //! `y` bit for bit, whatever the number of rayon threads.
 
+/// What [`LinearOperator::apply_streamed`] hands each finished piece of `A x` to:
+/// `(first row, x entries of the piece, A x entries of the piece)`.
+pub type FinishPiece<'a> = dyn FnMut(usize, &mut [f64], &[f64]) + 'a;
+
 /// A square linear operator `y = A x` on `f64` vectors.
 pub trait LinearOperator: Sync {
     /// Number of rows (= columns).
@@ -79,6 +83,25 @@ pub trait LinearOperator: Sync {
             }
         }
     }
+
+    /// Computes `y = A x` in pieces, in increasing order of the rows, and hands every
+    /// finished piece to `finish(first, x_piece, y_piece)`: rows `first .. first + len` of
+    /// `y`, with the same entries of `x`, which `finish` may overwrite (once a piece is handed
+    /// out, the operator reads none of those entries of `x` again). Every piece starts and
+    /// ends at a multiple of `align`; the pieces cover all rows, each once.
+    ///
+    /// Returns `false`, without touching `x` or calling `finish`, when the operator does not
+    /// compute its rows in order (the provided implementation, or a parallel product). The
+    /// caller then applies the operator and makes its own pass over the result.
+    ///
+    /// Use it to fuse the product with a pass that consumes `A x` row by row and updates `x`
+    /// (a smoother step: the [`Amg`](crate::Amg) V-cycle's fine level), so that `y` is never
+    /// written to memory and the vectors are read while they are still in cache. Results
+    /// must not depend on whether the product was streamed.
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        let _ = (align, x, finish);
+        false
+    }
 }
 
 impl<T: LinearOperator + ?Sized> LinearOperator for &T {
@@ -105,6 +128,10 @@ impl<T: LinearOperator + ?Sized> LinearOperator for &T {
     fn apply_masked(&self, free: &[bool], x: &[f64], y: &mut [f64], scratch: &mut Vec<f64>) {
         (**self).apply_masked(free, x, y, scratch)
     }
+
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        (**self).apply_streamed(align, x, finish)
+    }
 }
 
 impl<T: LinearOperator + ?Sized> LinearOperator for Box<T> {
@@ -130,5 +157,9 @@ impl<T: LinearOperator + ?Sized> LinearOperator for Box<T> {
 
     fn apply_masked(&self, free: &[bool], x: &[f64], y: &mut [f64], scratch: &mut Vec<f64>) {
         (**self).apply_masked(free, x, y, scratch)
+    }
+
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        (**self).apply_streamed(align, x, finish)
     }
 }

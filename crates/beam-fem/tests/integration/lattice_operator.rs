@@ -163,6 +163,65 @@ fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
     }
 }
 
+/// `apply_streamed` hands out the rows of `apply`, bit for bit, in order and in whole nodes,
+/// and never reads an entry of `x` it has handed out: overwriting every piece changes no
+/// later row. On several threads it declines and leaves `x` alone.
+#[test]
+fn streamed_rows_are_the_rows_of_apply_and_never_read_a_handed_out_x() {
+    let (lat, intact) = damaged(9, 0.3, 21);
+    let p = BeamParams::default();
+    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+    let bc = BoundaryConditions::open_cube(&lat);
+    let mut floating = vec![false; lat.node_count()];
+    floating[lat.node(2, 6, 3)] = true;
+    op.set_free_dofs(&bc.free_dofs(&floating)).unwrap();
+    let x = random_vec(&mut rng(31), lat.dof_count());
+    let mut expected = vec![0.0; x.len()];
+    op.apply(&x, &mut expected);
+    let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for align in [1, 2, 3, 6] {
+        let mut streamed = x.clone();
+        let mut rows = Vec::new();
+        let mut pieces = Vec::new();
+        let done = one.install(|| {
+            op.apply_streamed(align, &mut streamed, &mut |first, xp, yp| {
+                assert_eq!(xp.len(), yp.len());
+                pieces.push(first..first + yp.len());
+                rows.extend_from_slice(yp);
+                xp.fill(f64::NAN);
+            })
+        });
+        assert!(done, "one thread streams (align {align})");
+        assert_eq!(bits(&rows), bits(&expected), "align {align}");
+        assert!(
+            streamed.iter().all(|v| v.is_nan()),
+            "every piece handed out"
+        );
+        let mut next = 0;
+        for piece in &pieces {
+            assert_eq!(piece.start, next, "pieces in order");
+            assert!(piece.start % 6 == 0 && piece.end % 6 == 0, "whole nodes");
+            next = piece.end;
+        }
+        assert_eq!(next, x.len());
+        assert!(pieces.len() > 1, "handed out in pieces");
+    }
+    let mut untouched = x.clone();
+    assert!(!one.install(|| op.apply_streamed(4, &mut untouched, &mut |_, _, _| {})));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut called = false;
+    let done = two.install(|| op.apply_streamed(6, &mut untouched, &mut |_, _, _| called = true));
+    assert!(!done && !called, "declines on two threads");
+    assert_eq!(bits(&untouched), bits(&x));
+}
+
 #[test]
 fn removal_in_place_equals_fresh_assembly() {
     let (lat, intact) = damaged(4, 0.0, 0);

@@ -16,12 +16,21 @@
 //! pass of its own (five of the six such updates of a V-cycle at degree 3; the last one of
 //! the pre-smoothing, whose residual is restricted, keeps its own pass). Measured against
 //! separate passes: 2–3 % of the V-cycle at `L = 16` and `24`.
+//!
+//! When the caller's operator [streams](LinearOperator::apply_streamed) its product (the
+//! lattice operator on one thread), the update and the step are done on each piece of rows
+//! as it comes out of the product, while its vectors are still in cache, and `q` is never
+//! written: every fine-level product and the pass after it become one pass. Same arithmetic
+//! entry by entry, so the same bits. Measured on whole `D = 4` samples on one thread (time
+//! in the V-cycle against the time of CG's own operator applications in the same run, the
+//! host being too noisy for raw times): 17–18 % less time in the V-cycle at `L = 12` and
+//! `16`, 14 % less for the whole sample.
 
 use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
 
-use super::blocks::{Blocks, block_mul};
+use super::blocks::{BlockInverse, Blocks, block_mul};
 use super::grouped::GroupedRows;
 use super::hierarchy::{Hierarchy, Level};
 use super::par::{self, for_block_groups};
@@ -89,6 +98,22 @@ struct Chebyshev {
 }
 
 impl Chebyshev {
+    /// Steps `2 ..= degree` (the first one is the caller's: from zero, or after the residual
+    /// of the current `x`).
+    fn steps(self) -> impl Iterator<Item = Step> {
+        let mut rho_old = 1.0 / self.sigma;
+        (1..self.degree).map(move |_| {
+            let rho = 1.0 / (2.0 * self.sigma - rho_old);
+            let s = Step {
+                c_d: rho * rho_old,
+                c_w: 2.0 * rho / self.delta,
+                overwrite: false,
+            };
+            rho_old = rho;
+            s
+        })
+    }
+
     /// The smoother of level `l` (0 = fine).
     fn new(level: &Level, l: usize, settings: &AmgSettings) -> Self {
         let hi = settings.eigen_safety * level.lambda;
@@ -121,18 +146,20 @@ pub(crate) enum Pending<'a> {
 }
 
 impl Pending<'_> {
-    /// Does the pending update of the entries `range` of `r` (`r` holds just those).
+    /// Does the pending update of the entries `first .. first + r.len()` of `r` (`r` and
+    /// `q` hold just those).
     #[inline(always)]
-    fn apply_to(self, q: &[f64], range: Range<usize>, r: &mut [f64]) {
+    fn apply_to(self, first: usize, q: &[f64], r: &mut [f64]) {
         match self {
             Pending::Nothing => {}
             Pending::Residual(b) => {
-                for ((ri, &bi), &qi) in r.iter_mut().zip(&b[range.clone()]).zip(&q[range]) {
+                let b = &b[first..first + r.len()];
+                for ((ri, &bi), &qi) in r.iter_mut().zip(b).zip(q) {
                     *ri = bi - qi;
                 }
             }
             Pending::Sub => {
-                for (ri, &qi) in r.iter_mut().zip(&q[range]) {
+                for (ri, &qi) in r.iter_mut().zip(q) {
                     *ri -= qi;
                 }
             }
@@ -148,13 +175,23 @@ impl Pending<'_> {
         if let Pending::Residual(b) = self {
             assert_eq!(b.len(), r.len(), "pending residual: length mismatch");
         }
-        par::rows(r, |first, r| self.apply_to(q, first..first + r.len(), r));
+        par::rows(r, |first, r| {
+            self.apply_to(first, &q[first..first + r.len()], r)
+        });
     }
 }
 
+/// The coefficients of one smoother step: `d ← c_d d + c_w D⁻¹ r`, then `x ← d`
+/// (`overwrite`) or `x ← x + d`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step {
+    c_d: f64,
+    c_w: f64,
+    overwrite: bool,
+}
+
 /// One fused smoother step over all blocks: `r` first receives the `pending` update, then
-/// `d ← c_d d + c_w D⁻¹ r`, then `x ← d` (`overwrite`) or `x ← x + d`.
-#[allow(clippy::too_many_arguments)]
+/// the [`Step`].
 fn step(
     level: &Level,
     pending: Pending<'_>,
@@ -162,21 +199,26 @@ fn step(
     r: &mut [f64],
     d: &mut [f64],
     x: &mut [f64],
-    c_d: f64,
-    c_w: f64,
-    overwrite: bool,
+    s: Step,
 ) {
     let blocks: &Blocks = &level.blocks;
     let dinv = &level.dinv;
     if blocks.uniform_size() == Some(6) {
-        match (c_d == 0.0, overwrite) {
-            (true, true) => step6::<true, true>(level, pending, q, r, d, x, c_d, c_w),
-            (true, false) => step6::<true, false>(level, pending, q, r, d, x, c_d, c_w),
-            (false, true) => step6::<false, true>(level, pending, q, r, d, x, c_d, c_w),
-            (false, false) => step6::<false, false>(level, pending, q, r, d, x, c_d, c_w),
-        }
+        let group = |range: Range<usize>, (x, d, r): (&mut [f64], &mut [f64], &mut [f64])| {
+            let q = match pending {
+                Pending::Nothing => &[][..],
+                _ => &q[6 * range.start..6 * range.end],
+            };
+            step6(dinv, range, pending, q, r, d, x, s);
+        };
+        for_block_groups(blocks.ptr(), (x, d, r), &group);
         return;
     }
+    let Step {
+        c_d,
+        c_w,
+        overwrite,
+    } = s;
     pending.settle(q, r);
     let r: &[f64] = r;
     for_block_groups(
@@ -222,13 +264,41 @@ fn step(
     );
 }
 
-/// [`step`] for a level of `6 × 6` blocks (the fine level of a frame lattice), with the
-/// branches resolved at compile time. Same arithmetic as the generic path: `D⁻¹` blocks are
-/// exactly symmetric, so row `a` of a block is read as its column `a`, summed in the same
-/// order.
+/// [`step`] over the `6 × 6` blocks `nodes` (the fine level of a frame lattice); `q`, `r`,
+/// `d` and `x` hold just their entries (`q` may be empty if nothing is `pending`). The branches are resolved at compile time.
 #[allow(clippy::too_many_arguments)]
-fn step6<const ZERO_D: bool, const OVERWRITE: bool>(
-    level: &Level,
+#[inline]
+fn step6(
+    dinv: &BlockInverse,
+    nodes: Range<usize>,
+    pending: Pending<'_>,
+    q: &[f64],
+    r: &mut [f64],
+    d: &mut [f64],
+    x: &mut [f64],
+    s: Step,
+) {
+    let Step {
+        c_d,
+        c_w,
+        overwrite,
+    } = s;
+    match (c_d == 0.0, overwrite) {
+        (true, true) => step6_with::<true, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (true, false) => step6_with::<true, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (false, true) => step6_with::<false, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (false, false) => step6_with::<false, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+    }
+}
+
+/// [`step6`] with its branches as constants. Same arithmetic as the generic path of
+/// [`step`]: `D⁻¹` blocks are exactly symmetric, so row `a` of a block is read as its
+/// column `a`, summed in the same order.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step6_with<const ZERO_D: bool, const OVERWRITE: bool>(
+    dinv: &BlockInverse,
+    nodes: Range<usize>,
     pending: Pending<'_>,
     q: &[f64],
     r: &mut [f64],
@@ -237,36 +307,51 @@ fn step6<const ZERO_D: bool, const OVERWRITE: bool>(
     c_d: f64,
     c_w: f64,
 ) {
-    let dinv = &level.dinv;
-    let group = |range: Range<usize>, lanes: (&mut [f64], &mut [f64], &mut [f64])| {
-        let (x, d, r) = lanes;
-        let first = range.start;
-        for k in range {
-            let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
-            let o = 6 * (k - first);
-            let rk: &mut [f64; 6] = (&mut r[o..o + 6]).try_into().expect("6 entries");
-            pending.apply_to(q, 6 * k..6 * k + 6, rk);
-            let rk: &[f64; 6] = rk;
-            let mut acc = [0.0f64; 6];
-            for b in 0..6 {
-                let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
-                for a in 0..6 {
-                    acc[a] += col[a] * rk[b];
-                }
-            }
-            let dk: &mut [f64; 6] = (&mut d[o..o + 6]).try_into().expect("6 entries");
-            let xk: &mut [f64; 6] = (&mut x[o..o + 6]).try_into().expect("6 entries");
+    let first = nodes.start;
+    for k in nodes {
+        let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
+        let o = 6 * (k - first);
+        let rk: &mut [f64; 6] = (&mut r[o..o + 6]).try_into().expect("6 entries");
+        if !matches!(pending, Pending::Nothing) {
+            pending.apply_to(6 * k, &q[o..o + 6], rk);
+        }
+        let rk: &[f64; 6] = rk;
+        let mut acc = [0.0f64; 6];
+        for b in 0..6 {
+            let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
             for a in 0..6 {
-                dk[a] = if ZERO_D {
-                    c_w * acc[a]
-                } else {
-                    c_d * dk[a] + c_w * acc[a]
-                };
-                xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
+                acc[a] += col[a] * rk[b];
             }
         }
-    };
-    for_block_groups(level.blocks.ptr(), (x, d, r), &group);
+        let dk: &mut [f64; 6] = (&mut d[o..o + 6]).try_into().expect("6 entries");
+        let xk: &mut [f64; 6] = (&mut x[o..o + 6]).try_into().expect("6 entries");
+        for a in 0..6 {
+            dk[a] = if ZERO_D {
+                c_w * acc[a]
+            } else {
+                c_d * dk[a] + c_w * acc[a]
+            };
+            xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
+        }
+    }
+}
+
+/// The vector a smoother's product is of.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Input {
+    /// The approximate solution `x`.
+    X,
+    /// The Chebyshev direction `d`.
+    D,
+}
+
+/// What a smoother's product `q = A v` does to the residual.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Update {
+    /// `r = b − q`.
+    Residual,
+    /// `r ← r − q`.
+    Sub,
 }
 
 /// The operator a smoothed level is applied with: the level's CSR matrix, or (fine level
@@ -278,6 +363,42 @@ pub(crate) trait LevelOperator {
     fn residual<'b>(&self, b: &'b [f64], x: &[f64], r: &mut [f64], q: &mut [f64]) -> Pending<'b>;
     /// `r ← r − A x`.
     fn matvec_sub(&self, x: &[f64], r: &mut [f64], q: &mut [f64]) -> Pending<'static>;
+
+    /// The product of `input` with its `update` of `r`, then the smoother step `s` (if any).
+    fn update_then_step(
+        &self,
+        level: &Level,
+        w: &mut LevelWork,
+        input: Input,
+        update: Update,
+        s: Option<Step>,
+    ) {
+        update_then_step_in_passes(self, level, w, input, update, s);
+    }
+}
+
+/// [`LevelOperator::update_then_step`] as a product followed by a pass of its own.
+fn update_then_step_in_passes<O: LevelOperator + ?Sized>(
+    a: &O,
+    level: &Level,
+    w: &mut LevelWork,
+    input: Input,
+    update: Update,
+    s: Option<Step>,
+) {
+    let LevelWork { b, x, r, d, q } = w;
+    let v = match input {
+        Input::X => &x[..],
+        Input::D => &d[..],
+    };
+    let pending = match update {
+        Update::Residual => a.residual(b, v, r, q),
+        Update::Sub => a.matvec_sub(v, r, q),
+    };
+    match s {
+        Some(s) => step(level, pending, q, r, d, x, s),
+        None => pending.settle(q, r),
+    }
 }
 
 impl LevelOperator for CsrMatrix<f64> {
@@ -309,7 +430,9 @@ impl LevelOperator for GroupedRows {
 }
 
 /// A caller's fine operator ([`LinearOperator`]): one application into `q`, the vector
-/// update left pending (it then costs no pass of its own).
+/// update left pending (it then costs no pass of its own); or, when the operator can
+/// [stream](LinearOperator::apply_streamed) its rows (on one thread), the update and the
+/// smoother step done on each piece of rows as it comes, without `q`.
 pub(crate) struct Fine<'a, A: ?Sized>(pub(crate) &'a A);
 
 impl<A: LinearOperator + ?Sized> LevelOperator for Fine<'_, A> {
@@ -322,24 +445,74 @@ impl<A: LinearOperator + ?Sized> LevelOperator for Fine<'_, A> {
         self.0.apply(x, q);
         Pending::Sub
     }
+
+    fn update_then_step(
+        &self,
+        level: &Level,
+        w: &mut LevelWork,
+        input: Input,
+        update: Update,
+        s: Option<Step>,
+    ) {
+        if level.blocks.uniform_size() != Some(6) || !stream(self.0, level, w, input, update, s) {
+            update_then_step_in_passes(self, level, w, input, update, s);
+        }
+    }
+}
+
+/// [`LevelOperator::update_then_step`] on the pieces of a streamed product (`false` when
+/// the operator does not stream). Each entry gets the arithmetic of the passes.
+fn stream<A: LinearOperator + ?Sized>(
+    a: &A,
+    level: &Level,
+    w: &mut LevelWork,
+    input: Input,
+    update: Update,
+    s: Option<Step>,
+) -> bool {
+    let LevelWork { b, x, r, d, .. } = w;
+    let (v, other) = match input {
+        Input::X => (x, d),
+        Input::D => (d, x),
+    };
+    let pending = match update {
+        Update::Residual => Pending::Residual(b),
+        Update::Sub => Pending::Sub,
+    };
+    let dinv = &level.dinv;
+    a.apply_streamed(6, v, &mut |first, v: &mut [f64], q: &[f64]| {
+        let dofs = first..first + q.len();
+        let r = &mut r[dofs.clone()];
+        match s {
+            None => pending.apply_to(first, q, r),
+            Some(s) => {
+                let other = &mut other[dofs.clone()];
+                let (x, d) = match input {
+                    Input::X => (v, other),
+                    Input::D => (other, v),
+                };
+                step6(dinv, dofs.start / 6..dofs.end / 6, pending, q, r, d, x, s);
+            }
+        }
+    })
 }
 
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.
 fn pre_smooth<O: LevelOperator + ?Sized>(level: &Level, a: &O, cheb: Chebyshev, w: &mut LevelWork) {
-    let LevelWork { b, x, r, d, q } = w;
-    step(
-        level,
-        Pending::Nothing,
-        q,
-        b,
-        d,
-        x,
-        0.0,
-        1.0 / cheb.theta,
-        true,
-    );
-    let pending = a.residual(b, x, r, q);
-    chebyshev_tail(level, a, cheb, x, r, d, q, pending, true);
+    let LevelWork { b, x, d, q, .. } = w;
+    let first = Step {
+        c_d: 0.0,
+        c_w: 1.0 / cheb.theta,
+        overwrite: true,
+    };
+    step(level, Pending::Nothing, q, b, d, x, first);
+    // residual after every step: that of the result is restricted
+    let (mut input, mut update) = (Input::X, Update::Residual);
+    for s in cheb.steps() {
+        a.update_then_step(level, w, input, update, Some(s));
+        (input, update) = (Input::D, Update::Sub);
+    }
+    a.update_then_step(level, w, input, update, None);
 }
 
 /// Post-smoothing from the current `x`: `x ← x + S (b − A x)`.
@@ -349,51 +522,15 @@ fn post_smooth<O: LevelOperator + ?Sized>(
     cheb: Chebyshev,
     w: &mut LevelWork,
 ) {
-    let LevelWork { b, x, r, d, q } = w;
-    let pending = a.residual(b, x, r, q);
-    step(level, pending, q, r, d, x, 0.0, 1.0 / cheb.theta, false);
-    chebyshev_tail(level, a, cheb, x, r, d, q, Pending::Nothing, false);
-}
-
-/// Steps `2 ..= degree`; `r` is the residual of `x` on entry, once `pending` is done.
-/// Pre-smoothing (`residual_after`) keeps `r` up to date after every step, so that it ends as
-/// the residual of the result; post-smoothing updates `r` only before each step.
-#[allow(clippy::too_many_arguments)]
-fn chebyshev_tail<O: LevelOperator + ?Sized>(
-    level: &Level,
-    a: &O,
-    cheb: Chebyshev,
-    x: &mut [f64],
-    r: &mut [f64],
-    d: &mut [f64],
-    q: &mut [f64],
-    mut pending: Pending<'_>,
-    residual_after: bool,
-) {
-    let mut rho_old = 1.0 / cheb.sigma;
-    for _ in 1..cheb.degree {
-        if !residual_after {
-            pending = a.matvec_sub(d, r, q);
-        }
-        let rho = 1.0 / (2.0 * cheb.sigma - rho_old);
-        step(
-            level,
-            pending,
-            q,
-            r,
-            d,
-            x,
-            rho * rho_old,
-            2.0 * rho / cheb.delta,
-            false,
-        );
-        pending = Pending::Nothing;
-        rho_old = rho;
-        if residual_after {
-            pending = a.matvec_sub(d, r, q);
-        }
+    let first = Step {
+        c_d: 0.0,
+        c_w: 1.0 / cheb.theta,
+        overwrite: false,
+    };
+    a.update_then_step(level, w, Input::X, Update::Residual, Some(first));
+    for s in cheb.steps() {
+        a.update_then_step(level, w, Input::D, Update::Sub, Some(s));
     }
-    pending.settle(q, r);
 }
 
 /// Runs one V-cycle for the right-hand side in `ws.levels[0].b`, leaving the result in

@@ -2,7 +2,7 @@
 //! `Amg::with_fine`) is the V-cycle with the hierarchy's own CSR copy, up to rounding.
 
 use nalgebra_sparse::CsrMatrix;
-use solver::{LinearOperator, Masked, Preconditioner};
+use solver::{FinishPiece, LinearOperator, Masked, Preconditioner};
 
 use super::super::common::{random_vector, rel_diff};
 use super::lattice::{Lattice, cg_solve, dot};
@@ -100,6 +100,86 @@ fn vcycle_with_a_caller_operator_matches_the_csr_vcycle() {
         let scale = dot(&x, &mx).abs().max(dot(&y, &my).abs());
         assert!((dot(&x, &my) - dot(&y, &mx)).abs() <= 1e-12 * scale);
         assert!(dot(&x, &mx) > 0.0);
+    }
+}
+
+/// The masked operator `P A P + (I − P)`, which can hand out its product in pieces of
+/// uneven sizes (`STREAMS`): all rows are computed first, so `finish` may overwrite `x`.
+struct Pieces<'a, const STREAMS: bool> {
+    a: &'a CsrMatrix<f64>,
+    free: &'a [bool],
+}
+
+impl<const STREAMS: bool> LinearOperator for Pieces<'_, STREAMS> {
+    fn dim(&self) -> usize {
+        self.a.nrows()
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let (off, cols, vals) = self.a.csr_data();
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = if self.free[i] {
+                (off[i]..off[i + 1])
+                    .filter(|&p| self.free[cols[p]])
+                    .fold(0.0, |s, p| s + vals[p] * x[cols[p]])
+            } else {
+                x[i]
+            };
+        }
+    }
+
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        if !STREAMS {
+            return false;
+        }
+        let mut y = vec![0.0; x.len()];
+        self.apply(x, &mut y);
+        let (mut first, mut size) = (0, 0);
+        while first < x.len() {
+            size = size % 5 + 1;
+            let end = (first + size * align).min(x.len());
+            finish(first, &mut x[first..end], &y[first..end]);
+            first = end;
+        }
+        true
+    }
+
+    fn diagonal(&self, _out: &mut [f64]) {
+        unimplemented!("not needed by the V-cycle")
+    }
+
+    fn diagonal_blocks(&self, _block: usize, _out: &mut [f64]) {
+        unimplemented!("not needed by the V-cycle")
+    }
+}
+
+/// Streaming the fine products (the smoother steps then run on each piece as it comes)
+/// changes no bit of the V-cycle, nor of a CG solve with it.
+#[test]
+fn a_streamed_fine_operator_gives_the_vcycle_bit_for_bit() {
+    for (l, damage, seed) in [(8, 0.2, 5), (12, 0.1, 6)] {
+        let mut lat = Lattice::new(l);
+        lat.damage(damage, seed);
+        let a = lat.assemble();
+        let free = lat.mask();
+        let amg = lat.amg(&a, &free);
+        let n = a.nrows();
+        let passes = Pieces::<false> { a: &a, free: &free };
+        let streamed = Pieces::<true> { a: &a, free: &free };
+        let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+        for s in 0..3 {
+            let r = random_vector(n, 60 + s);
+            let (mut z, mut z_streamed) = (vec![0.0; n], vec![0.0; n]);
+            amg.with_fine(&passes).apply(&r, &mut z);
+            amg.with_fine(&streamed).apply(&r, &mut z_streamed);
+            assert_eq!(bits(&z_streamed), bits(&z), "L = {l}, vector {s}");
+            assert!(z.iter().any(|v| *v != 0.0), "a non-trivial result");
+        }
+        let (b, x0) = lat.tension_rhs(&a, &free);
+        let (x, iterations) = cg_solve(&a, &free, &amg.with_fine(&passes), &b, &x0, 1e-10);
+        let (x_s, iterations_s) = cg_solve(&a, &free, &amg.with_fine(&streamed), &b, &x0, 1e-10);
+        assert_eq!(iterations_s, iterations);
+        assert_eq!(bits(&x_s), bits(&x));
     }
 }
 
