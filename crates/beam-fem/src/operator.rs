@@ -111,8 +111,8 @@ impl LatticeOperator {
     /// Rows (6 entries each) of `K x` (`MASKED = false`) or of the constrained operator, in
     /// one sweep over the `nodes` consecutive nodes from `start`, or a part of it: `y` holds
     /// the rows of the sweep's nodes `from .. from + y.len() / 6` (a sweep in parts continues
-    /// with the same `rings`). Each beam's end
-    /// forces are computed once, at its lower node, and the upper node's share waits in
+    /// with the same `rings`). Each beam's end forces are computed once, at its lower node,
+    /// and the upper node's share waits in
     /// `rings` (per axis `a`, the last `min(strides[a], nodes)` nodes' `+a` beams: at least
     /// `1 + min(l, nodes) + min(l², nodes)` slots) until that node's turn. A node computes
     /// the forces of its `−a` beams itself when their lower node lies before `start`: the

@@ -169,8 +169,14 @@ impl Observer for BudgetObserver {
     }
 }
 
-/// Runs one sample inside a rayon pool of `config.threads` threads (as the CLI does), timing
-/// `Simulation::run`, stopped past `config.budget`.
+/// Threads of one sample in sections 4 and 5: one, as in a campaign (one sample per core)
+/// and in the issue's targets; one sample is also not faster on two threads (the fine level
+/// of the V-cycle streams the operator only on one, and the parallel sections of a CG
+/// iteration are short).
+const SAMPLE_THREADS: usize = 1;
+
+/// Runs one sample inside a rayon pool of [`SAMPLE_THREADS`] threads (as the CLI does),
+/// timing `Simulation::run`, stopped past `config.budget`.
 fn run_sample(
     l: usize,
     d: f64,
@@ -195,7 +201,7 @@ fn run_sample(
         last_report: start,
         iterations: Vec::new(),
     };
-    let result = with_threads(config.threads, || {
+    let result = with_threads(SAMPLE_THREADS, || {
         Simulation::new(&thresholds, settings)?.run(&mut observer)
     })??;
     let seconds = start.elapsed().as_secs_f64();
@@ -251,7 +257,7 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     Ok(format!(
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) and preconditioner, run with \
          `fracture::Simulation` and the default CG settings but for the preconditioner \
-         (rel_tol 1e-8 with the λ decision check, warm start), in a rayon pool of {} threads. \
+         (rel_tol 1e-8 with the λ decision check, warm start), in a rayon pool of {} thread. \
          The iterations of a break are those of its solve, decision-check refinements included \
          (`BreakEvent::iterations`). Columns 0–10 % … 100 % give the median iterations per solve \
          over the breaks whose index `i` of `n` satisfies `i/n ∈ [p − 5 %, p + 5 %]` (first \
@@ -259,7 +265,7 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
          `--max-seconds` budget, {}), `n` is the number of breaks done, so the windows are \
          fractions of the part done, not of the whole run. ms/break = run wall time / breaks.\n\n{}",
         heading("4. CG iterations per solve along a fracture run"),
-        config.threads,
+        SAMPLE_THREADS,
         budget_text(config),
         table.markdown()
     ))
@@ -303,13 +309,13 @@ pub fn throughput_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     }
     Ok(format!(
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) with the default run settings \
-         (preconditioner {}), in a rayon pool of {} threads; wall time of `Simulation::run` \
+         (preconditioner {}), in a rayon pool of {} thread; wall time of `Simulation::run` \
          (runs are shared with section 4 where both ran). A sample that exceeds the budget \
          ({}) is stopped through its observer and reported as partial: breaks/s is then over \
          the part done (early breaks are not representative of the whole run).\n\n{}",
         heading("5. Whole samples"),
         preconditioner_label(kind),
-        config.threads,
+        SAMPLE_THREADS,
         budget_text(config),
         table.markdown()
     ))

@@ -24,7 +24,7 @@
 //! entry by entry, so the same bits. Measured on whole `D = 4` samples on one thread (time
 //! in the V-cycle against the time of CG's own operator applications in the same run, the
 //! host being too noisy for raw times): 17–18 % less time in the V-cycle at `L = 12` and
-//! `16`, 14 % less for the whole sample.
+//! `16`, 14 % less for the whole sample; at `L = 24` 10 % and 9 %.
 
 use std::ops::Range;
 
