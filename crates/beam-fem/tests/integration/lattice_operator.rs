@@ -108,6 +108,26 @@ fn matrix_free_equals_csr_with_constraints() {
     assert!(max_abs_diff(&b1, &b2) < 1e-15);
 }
 
+/// L = 9 with 30 % of the beams removed (`seed`), open-cube constraints and the node
+/// `floating` constrained as if floating: the operator and its free-DOF flags.
+fn open_cube_operator(
+    seed: u64,
+    floating: (usize, usize, usize),
+) -> (Lattice, LatticeOperator, Vec<bool>) {
+    let (lat, intact) = damaged(9, 0.3, seed);
+    let mut op = LatticeOperator::new(&lat, &BeamParams::default(), &intact).unwrap();
+    let mut floats = vec![false; lat.node_count()];
+    floats[lat.node(floating.0, floating.1, floating.2)] = true;
+    let free = BoundaryConditions::open_cube(&lat).free_dofs(&floats);
+    op.set_free_dofs(&free).unwrap();
+    (lat, op, free)
+}
+
+/// The bit patterns of `v`, for exact comparisons.
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|a| a.to_bits()).collect()
+}
+
 /// `apply` passes each beam's upper-end forces on within a sweep and splits the lattice
 /// into sweeps by thread count; every row must still be the bits of that node's own row
 /// (`stiffness_rows`, node by node), masked rows the bits of `P K P x + (I − P) x`.
@@ -115,18 +135,10 @@ fn matrix_free_equals_csr_with_constraints() {
 fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
     // L = 9: with several threads the sweeps start at planes 0, 4 and 8, so some nodes
     // find their −z forces in the sweep and others compute them
-    let (lat, intact) = damaged(9, 0.3, 17);
-    let p = BeamParams::default();
-    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
-    let bc = BoundaryConditions::open_cube(&lat);
-    let mut floating = vec![false; lat.node_count()];
-    floating[lat.node(4, 4, 4)] = true;
-    let free = bc.free_dofs(&floating);
-    op.set_free_dofs(&free).unwrap();
+    let (lat, op, free) = open_cube_operator(17, (4, 4, 4));
     let x = random_vec(&mut rng(8), lat.dof_count());
     let other = random_vec(&mut rng(9), lat.dof_count());
     let nodes: Vec<usize> = (0..lat.node_count()).collect();
-    let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
     let mut rows = vec![0.0; x.len()];
     op.stiffness_rows(&x, &nodes, &mut rows);
     let masked_x: Vec<f64> = x
@@ -168,17 +180,10 @@ fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
 /// later row. On several threads it declines and leaves `x` alone.
 #[test]
 fn streamed_rows_are_the_rows_of_apply_and_never_read_a_handed_out_x() {
-    let (lat, intact) = damaged(9, 0.3, 21);
-    let p = BeamParams::default();
-    let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
-    let bc = BoundaryConditions::open_cube(&lat);
-    let mut floating = vec![false; lat.node_count()];
-    floating[lat.node(2, 6, 3)] = true;
-    op.set_free_dofs(&bc.free_dofs(&floating)).unwrap();
+    let (lat, op, _) = open_cube_operator(21, (2, 6, 3));
     let x = random_vec(&mut rng(31), lat.dof_count());
     let mut expected = vec![0.0; x.len()];
     op.apply(&x, &mut expected);
-    let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -316,7 +321,6 @@ fn entries_on_demand_equal_the_assembled_matrix_which_is_exactly_symmetric() {
     );
     let csr = StiffnessCsr::assemble(&lat, &p, &target).unwrap();
     let a = csr.matrix();
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for i in 0..a.nrows() {
         let row = a.row(i);
         let mut out = vec![f64::NAN; row.nnz()];

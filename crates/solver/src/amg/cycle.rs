@@ -265,7 +265,8 @@ fn step(
 }
 
 /// [`step`] over the `6 × 6` blocks `nodes` (the fine level of a frame lattice); `q`, `r`,
-/// `d` and `x` hold just their entries (`q` may be empty if nothing is `pending`). The branches are resolved at compile time.
+/// `d` and `x` hold just their entries (`q` may be empty if nothing is `pending`). The
+/// branches are resolved at compile time.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn step6(

@@ -103,29 +103,18 @@ fn vcycle_with_a_caller_operator_matches_the_csr_vcycle() {
     }
 }
 
-/// The masked operator `P A P + (I − P)`, which can hand out its product in pieces of
-/// uneven sizes (`STREAMS`): all rows are computed first, so `finish` may overwrite `x`.
-struct Pieces<'a, const STREAMS: bool> {
-    a: &'a CsrMatrix<f64>,
-    free: &'a [bool],
-}
+/// The crate's masked operator `P A P + (I − P)` ([`Masked`]), which can also hand out its
+/// product in pieces of uneven sizes (`STREAMS`): all rows are computed first, so `finish`
+/// may overwrite `x`.
+struct Pieces<'a, const STREAMS: bool>(Masked<'a, &'a CsrMatrix<f64>>);
 
 impl<const STREAMS: bool> LinearOperator for Pieces<'_, STREAMS> {
     fn dim(&self) -> usize {
-        self.a.nrows()
+        self.0.dim()
     }
 
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let (off, cols, vals) = self.a.csr_data();
-        for (i, yi) in y.iter_mut().enumerate() {
-            *yi = if self.free[i] {
-                (off[i]..off[i + 1])
-                    .filter(|&p| self.free[cols[p]])
-                    .fold(0.0, |s, p| s + vals[p] * x[cols[p]])
-            } else {
-                x[i]
-            };
-        }
+        self.0.apply(x, y);
     }
 
     fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
@@ -144,12 +133,12 @@ impl<const STREAMS: bool> LinearOperator for Pieces<'_, STREAMS> {
         true
     }
 
-    fn diagonal(&self, _out: &mut [f64]) {
-        unimplemented!("not needed by the V-cycle")
+    fn diagonal(&self, out: &mut [f64]) {
+        self.0.diagonal(out);
     }
 
-    fn diagonal_blocks(&self, _block: usize, _out: &mut [f64]) {
-        unimplemented!("not needed by the V-cycle")
+    fn diagonal_blocks(&self, block: usize, out: &mut [f64]) {
+        self.0.diagonal_blocks(block, out);
     }
 }
 
@@ -164,8 +153,8 @@ fn a_streamed_fine_operator_gives_the_vcycle_bit_for_bit() {
         let free = lat.mask();
         let amg = lat.amg(&a, &free);
         let n = a.nrows();
-        let passes = Pieces::<false> { a: &a, free: &free };
-        let streamed = Pieces::<true> { a: &a, free: &free };
+        let passes = Pieces::<false>(Masked::new(&a, &free).expect("mask length"));
+        let streamed = Pieces::<true>(Masked::new(&a, &free).expect("mask length"));
         let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
         for s in 0..3 {
             let r = random_vector(n, 60 + s);
