@@ -1,0 +1,634 @@
+//! The sweep four nodes at a time, in 256-bit registers (AVX2; compiled only where the build
+//! targets it, as `.cargo/config.toml` does).
+//!
+//! The same sweep as the node-by-node one ([`LatticeOperator::sweep`]): each beam once, at its
+//! lower node, the upper node's share passed on; but four consecutive nodes go through the
+//! arithmetic of [`end_forces`](crate::end_forces) together, lane `i` holding node `n + i`.
+//! Displacements are turned from node-major to component-major on loading (a 4 × 6
+//! transpose) and back on storing. A beam that is broken is computed all the same and its
+//! forces cleared (a bitwise AND with its link mask), so no lane branches. Every lane does the
+//! same multiplications and additions in the same order as the node-by-node sweep, and a row
+//! adds a cleared `+0.0` where the node-by-node sweep adds nothing — which never changes a
+//! sum that starts at `+0.0` — so the rows are bit-identical (tested).
+//!
+//! The upper ends' shares wait in rings of component-major slots of four nodes: along `x` the
+//! previous slot (a lane shift), along `y` and `z` the last `stride / 4 + 2` slots (combined
+//! from two slots by a lane shift when the stride is not a multiple of 4). The first plane of
+//! a sweep computes its `−y`, `−z` (and its first `−x`) beams afresh when their lower nodes
+//! lie before the sweep, as the node-by-node sweep does; that plane, the last one (whose
+//! upper neighbours lie past the lattice) and a last group of fewer than four nodes take the
+//! careful path (`EDGE`), every other group of four the straight one. A sweep in parts hands
+//! its pieces in order from its first node, each a multiple of 4 nodes but the last.
+//!
+//! Measured (`cargo xtask bench --sections 2`; README, "Speed and memory"): one constrained
+//! product at L = 16 with 30 % of the beams removed ~1.3× faster than node by node, 2× at
+//! L = 32, where the node-by-node arithmetic was the limit.
+
+use safe_arch::{
+    add_m256d, bitand_m256d, bitand_m256i, bitxor_m256d, blend_varying_m256d,
+    cast_to_m256d_from_m256i, cmp_eq_mask_i64_m256i, convert_to_i64_m256i_from_lower4_i8_m128i,
+    load_unaligned_m256d, m256d, mul_m256d, permute2z_m256d, set_i32_m128i_s, set_splat_i64_m256i,
+    set_splat_m256d, shuffle_m256d, store_unaligned_m256d, sub_m256d, unpack_hi_m256d,
+    unpack_lo_m256d, zeroed_m256d,
+};
+
+use lattice::NodeId;
+
+use super::{ALL_FREE, LatticeOperator};
+use crate::{ElementStiffness, element::global_component};
+
+/// Four lanes of `f64`.
+type V = m256d;
+/// One vector per DOF component (`ux, uy, uz, rx, ry, rz`) of four nodes.
+type Nodes4 = [V; 6];
+
+/// The free bytes of four fully free nodes, as one word.
+const ALL_FREE4: i32 = i32::from_le_bytes([ALL_FREE; 4]);
+
+/// The shares a sweep in lanes passes on (see the module documentation).
+#[derive(Debug, Default)]
+pub(super) struct LaneRings {
+    /// Upper-end forces of the previous four nodes' `+x` beams.
+    carry: Nodes4,
+    /// Along `y` and `z`: the [`Ring`] slots.
+    ring: [Vec<Nodes4>; 2],
+    /// Along `y` and `z`: where the next piece of the sweep goes on (`Ring::at`, `Ring::below`).
+    next: [(usize, usize); 2],
+}
+
+impl LaneRings {
+    /// Rings long enough for the strides (`≥ 4`).
+    fn fit(&mut self, strides: [usize; 2]) {
+        for (ring, stride) in self.ring.iter_mut().zip(strides) {
+            let slots = stride / 4 + 2;
+            if ring.len() != slots {
+                *ring = vec![[zeroed_m256d(); 6]; slots];
+            }
+        }
+    }
+}
+
+/// The element coefficients, one per lane.
+struct Coefficients {
+    axial: V,
+    torsion: V,
+    transverse: V,
+    coupling: V,
+    minus_coupling: V,
+    own_moment: V,
+    far_moment: V,
+}
+
+impl Coefficients {
+    fn new(k: &ElementStiffness) -> Self {
+        Self {
+            axial: set_splat_m256d(k.axial),
+            torsion: set_splat_m256d(k.torsion),
+            transverse: set_splat_m256d(k.transverse),
+            coupling: set_splat_m256d(k.coupling),
+            minus_coupling: set_splat_m256d(-k.coupling),
+            own_moment: set_splat_m256d(k.own_moment),
+            far_moment: set_splat_m256d(k.far_moment),
+        }
+    }
+}
+
+#[inline(always)]
+fn load(s: &[f64]) -> V {
+    load_unaligned_m256d(s[..4].try_into().expect("four values"))
+}
+
+/// The displacements of four consecutive nodes from `6 · first`, component-major.
+#[inline(always)]
+fn transpose_in(x: &[f64]) -> Nodes4 {
+    let x = &x[..24];
+    let r: [V; 6] = std::array::from_fn(|j| load(&x[4 * j..]));
+    // r[0] = n0 c0..c3, r[1] = n0 c4 c5 n1 c0 c1, r[2] = n1 c2..c5, r[3..6] the same for n2, n3
+    let t01 = permute2z_m256d::<0x20>(r[0], r[3]);
+    let u01 = permute2z_m256d::<0x31>(r[1], r[4]);
+    let t23 = permute2z_m256d::<0x31>(r[0], r[3]);
+    let u23 = permute2z_m256d::<0x20>(r[2], r[5]);
+    let t45 = permute2z_m256d::<0x20>(r[1], r[4]);
+    let u45 = permute2z_m256d::<0x31>(r[2], r[5]);
+    [
+        unpack_lo_m256d(t01, u01),
+        unpack_hi_m256d(t01, u01),
+        unpack_lo_m256d(t23, u23),
+        unpack_hi_m256d(t23, u23),
+        unpack_lo_m256d(t45, u45),
+        unpack_hi_m256d(t45, u45),
+    ]
+}
+
+/// The inverse of [`transpose_in`]: four nodes' rows, node-major, into `y[..24]`.
+#[inline(always)]
+fn transpose_out(c: &Nodes4, y: &mut [f64]) {
+    let (a, b) = (unpack_lo_m256d(c[0], c[1]), unpack_hi_m256d(c[0], c[1]));
+    let (d, e) = (unpack_lo_m256d(c[2], c[3]), unpack_hi_m256d(c[2], c[3]));
+    let (f, g) = (unpack_lo_m256d(c[4], c[5]), unpack_hi_m256d(c[4], c[5]));
+    let rows = [
+        permute2z_m256d::<0x20>(a, d),
+        permute2z_m256d::<0x20>(f, b),
+        permute2z_m256d::<0x20>(e, g),
+        permute2z_m256d::<0x31>(a, d),
+        permute2z_m256d::<0x31>(f, b),
+        permute2z_m256d::<0x31>(e, g),
+    ];
+    for (j, r) in rows.into_iter().enumerate() {
+        store_unaligned_m256d(
+            (&mut y[4 * j..4 * j + 4]).try_into().expect("four values"),
+            r,
+        );
+    }
+}
+
+/// [`transpose_in`] for four nodes not all in `0 .. total` (zeros for those outside).
+#[cold]
+#[inline(never)]
+fn nodes4_at_the_ends(x: &[f64], first: isize, total: usize) -> Nodes4 {
+    let mut lanes = [[0.0; 4]; 6];
+    for i in 0..4 {
+        if let Ok(m) = usize::try_from(first + i as isize)
+            && m < total
+        {
+            for (c, lane) in lanes.iter_mut().enumerate() {
+                lane[i] = x[6 * m + c];
+            }
+        }
+    }
+    lanes.map(m256d::from_array)
+}
+
+/// [`LatticeOperator::word`] for four nodes not all before `end`.
+#[cold]
+#[inline(never)]
+fn word_at_the_end(bytes: &[u8], first: usize, end: usize) -> i32 {
+    i32::from_le_bytes(std::array::from_fn(|i| {
+        bytes
+            .get(first + i)
+            .filter(|_| first + i < end)
+            .copied()
+            .unwrap_or(0)
+    }))
+}
+
+/// Lane masks (all ones or all zeros) of the lanes whose byte in `word` has `bit` set.
+#[inline(always)]
+fn byte_mask(word: i32, bit: u8) -> V {
+    let bytes = convert_to_i64_m256i_from_lower4_i8_m128i(set_i32_m128i_s(word));
+    let b = set_splat_i64_m256i(i64::from(bit));
+    cast_to_m256d_from_m256i(cmp_eq_mask_i64_m256i(bitand_m256i(bytes, b), b))
+}
+
+/// `v` with the DOFs that are not free (per lane, the free byte in `free`) set to `+0.0`.
+#[inline(always)]
+fn mask_free(v: Nodes4, free: i32) -> Nodes4 {
+    if free == ALL_FREE4 {
+        v
+    } else {
+        std::array::from_fn(|c| bitand_m256d(v[c], byte_mask(free, 1 << c)))
+    }
+}
+
+#[inline(always)]
+fn add_to(acc: &mut Nodes4, v: &Nodes4) {
+    for (a, b) in acc.iter_mut().zip(v) {
+        *a = add_m256d(*a, *b);
+    }
+}
+
+#[inline(always)]
+fn neg(v: V) -> V {
+    bitxor_m256d(v, set_splat_m256d(-0.0))
+}
+
+/// [`nodal_forces`](crate::nodal_forces) of four beams along axis `A` at once (lower ends `ui`,
+/// upper ends `uj`), the lanes outside `links` cleared: `(lower ends, upper ends)`. The same
+/// operations in the same order as [`end_forces`](crate::end_forces).
+#[inline(always)]
+fn forces<const A: usize>(
+    k: &Coefficients,
+    ui: &Nodes4,
+    uj: &Nodes4,
+    links: V,
+) -> (Nodes4, Nodes4) {
+    let (c0, c1, c2) = (
+        global_component(A, 0),
+        global_component(A, 1),
+        global_component(A, 2),
+    );
+    let du0 = sub_m256d(ui[c0], uj[c0]);
+    let dv = sub_m256d(ui[c1], uj[c1]);
+    let dw = sub_m256d(ui[c2], uj[c2]);
+    let twist = sub_m256d(ui[3 + c0], uj[3 + c0]);
+    let (rzi, rzj) = (ui[3 + c2], uj[3 + c2]);
+    let (ryi, ryj) = (ui[3 + c1], uj[3 + c1]);
+    let n1 = mul_m256d(k.axial, du0);
+    let vy1 = add_m256d(
+        mul_m256d(k.transverse, dv),
+        mul_m256d(k.coupling, add_m256d(rzi, rzj)),
+    );
+    let vz1 = sub_m256d(
+        mul_m256d(k.transverse, dw),
+        mul_m256d(k.coupling, add_m256d(ryi, ryj)),
+    );
+    let t1 = mul_m256d(k.torsion, twist);
+    let cw = mul_m256d(k.minus_coupling, dw);
+    let cv = mul_m256d(k.coupling, dv);
+    // `c + a · ra + b · rb`, left to right
+    let moment = |c: V, a: V, ra: V, b: V, rb: V| {
+        add_m256d(add_m256d(c, mul_m256d(a, ra)), mul_m256d(b, rb))
+    };
+    let (own, far) = (k.own_moment, k.far_moment);
+    let (my1, mz1) = (
+        moment(cw, own, ryi, far, ryj),
+        moment(cv, own, rzi, far, rzj),
+    );
+    let (my2, mz2) = (
+        moment(cw, far, ryi, own, ryj),
+        moment(cv, far, rzi, own, rzj),
+    );
+    let m = |v: V| bitand_m256d(v, links);
+    let (n1, vy1, vz1, t1) = (m(n1), m(vy1), m(vz1), m(t1));
+    let mut lo = [zeroed_m256d(); 6];
+    let mut hi = [zeroed_m256d(); 6];
+    (lo[c0], lo[c1], lo[c2]) = (n1, vy1, vz1);
+    (lo[3 + c0], lo[3 + c1], lo[3 + c2]) = (t1, m(my1), m(mz1));
+    (hi[c0], hi[c1], hi[c2]) = (neg(n1), neg(vy1), neg(vz1));
+    (hi[3 + c0], hi[3 + c1], hi[3 + c2]) = (neg(t1), m(my2), m(mz2));
+    (lo, hi)
+}
+
+impl LatticeOperator {
+    /// The bytes of nodes `first .. first + 4` in `bytes` as one word; `0` for the nodes
+    /// outside `.. end`.
+    #[inline(always)]
+    fn word<const EDGE: bool>(bytes: &[u8], first: usize, end: usize) -> i32 {
+        if !EDGE || first + 4 <= end {
+            i32::from_le_bytes(bytes[first..first + 4].try_into().expect("4"))
+        } else {
+            word_at_the_end(bytes, first, end)
+        }
+    }
+
+    /// The displacements of nodes `first .. first + 4` (zeros for nodes past the lattice),
+    /// masked by their free DOFs when `MASKED`.
+    #[inline(always)]
+    fn nodes4<const MASKED: bool, const EDGE: bool>(&self, x: &[f64], first: usize) -> Nodes4 {
+        let total = self.lattice.node_count();
+        let v = if !EDGE || first + 4 <= total {
+            transpose_in(&x[6 * first..])
+        } else {
+            nodes4_at_the_ends(x, first as isize, total)
+        };
+        if MASKED {
+            mask_free(v, Self::word::<EDGE>(&self.free, first, total))
+        } else {
+            v
+        }
+    }
+
+    /// The upper-end forces at nodes `n .. n + 4` of their `−A` beams (lanes without one
+    /// cleared), computed afresh from the lower nodes `n − s ..` (only for lower nodes before
+    /// the sweep: rare, kept out of line).
+    #[inline(never)]
+    fn fresh_down<const A: usize, const MASKED: bool>(
+        &self,
+        k: &Coefficients,
+        x: &[f64],
+        n: NodeId,
+        xn: &Nodes4,
+        links: i32,
+    ) -> Nodes4 {
+        if links & i32::from_le_bytes([2 << (2 * A); 4]) == 0 {
+            return [zeroed_m256d(); 6]; // none of the four has a `−A` beam (a lattice face)
+        }
+        let total = self.lattice.node_count();
+        let first = n as isize - self.strides[A] as isize;
+        let below = nodes4_at_the_ends(x, first, total);
+        let below = if MASKED {
+            let free = i32::from_le_bytes(std::array::from_fn(|i| {
+                usize::try_from(first + i as isize).map_or(0, |m| self.free[m])
+            }));
+            mask_free(below, free)
+        } else {
+            below
+        };
+        forces::<A>(k, &below, xn, byte_mask(links, 2 << (2 * A))).1
+    }
+
+    /// [`sweep`](LatticeOperator::sweep) four nodes at a time (same arguments, but its rings;
+    /// `from` a multiple of 4 and the `y` stride at least 4).
+    pub(super) fn sweep_lanes<const MASKED: bool>(
+        &self,
+        start: NodeId,
+        (from, nodes): (usize, usize),
+        x: &[f64],
+        y: &mut [f64],
+        rings: &mut LaneRings,
+    ) {
+        let [_, sy, sz] = self.strides;
+        debug_assert!(
+            from % 4 == 0 && sy >= 4,
+            "lanes: misaligned piece or tiny lattice"
+        );
+        rings.fit([sy, sz]);
+        let k = Coefficients::new(&self.k);
+        let total = self.lattice.node_count();
+        let end = start + nodes;
+        let LaneRings { carry, ring, next } = rings;
+        let [ring_y, ring_z] = ring;
+        if from == 0 {
+            *next = [Ring::start(ring_y.len(), sy), Ring::start(ring_z.len(), sz)];
+        }
+        let mut sweep = Sweep {
+            k: &k,
+            x,
+            end,
+            carry: *carry,
+            rings: [
+                Ring::new(ring_y, sy, next[0]),
+                Ring::new(ring_z, sz, next[1]),
+            ],
+        };
+        for (j, rows) in y.chunks_mut(24).enumerate() {
+            let kk = from + 4 * j;
+            let n = start + kk;
+            // the first plane of a sweep may need beams from before it, the last ones look
+            // past the lattice's end, the last four nodes may be fewer
+            if kk < sz || n + sz + 4 > total || rows.len() < 24 {
+                self.four_nodes::<MASKED, true>(&mut sweep, (kk, n), rows);
+            } else {
+                self.four_nodes::<MASKED, false>(&mut sweep, (kk, n), rows);
+            }
+        }
+        *carry = sweep.carry;
+        *next = sweep.rings.map(|r| (r.at, r.below));
+    }
+
+    /// The rows of the four nodes from `n`, the `kk`-th of the sweep; `EDGE` for nodes that
+    /// may need beams from before the sweep or nodes past the lattice's or the sweep's end.
+    #[inline(always)]
+    fn four_nodes<const MASKED: bool, const EDGE: bool>(
+        &self,
+        sweep: &mut Sweep<'_, '_>,
+        (kk, n): (usize, NodeId),
+        rows: &mut [f64],
+    ) {
+        let (k, x) = (sweep.k, sweep.x);
+        let total = self.lattice.node_count();
+        let links = Self::word::<EDGE>(&self.links, n, sweep.end);
+        let raw = self.nodes4::<false, EDGE>(x, n);
+        let free = if MASKED {
+            Self::word::<EDGE>(&self.free, n, total)
+        } else {
+            ALL_FREE4
+        };
+        let xn = if MASKED { mask_free(raw, free) } else { raw };
+        let mut acc = [zeroed_m256d(); 6];
+        // x: the upper ends of the previous lanes' beams, shifted by one lane
+        let up = self.nodes4::<MASKED, EDGE>(x, n + 1);
+        let (lo, hi) = forces::<0>(k, &xn, &up, byte_mask(links, 1));
+        add_to(&mut acc, &lo);
+        let down = if EDGE && kk == 0 {
+            self.fresh_down::<0, MASKED>(k, x, n, &xn, links)
+        } else {
+            std::array::from_fn(|c| {
+                // [carry₃, hi₀, hi₁, hi₂]
+                let t = permute2z_m256d::<0x03>(hi[c], sweep.carry[c]);
+                shuffle_m256d::<0b0101>(t, hi[c])
+            })
+        };
+        add_to(&mut acc, &down);
+        sweep.carry = hi;
+        self.ring_axis::<1, MASKED, EDGE>(sweep, (kk, n), &xn, links, &mut acc);
+        self.ring_axis::<2, MASKED, EDGE>(sweep, (kk, n), &xn, links, &mut acc);
+        let out = if free == ALL_FREE4 {
+            acc
+        } else {
+            std::array::from_fn(|c| blend_varying_m256d(raw[c], acc[c], byte_mask(free, 1 << c)))
+        };
+        if EDGE && rows.len() < 24 {
+            let mut all = [0.0; 24];
+            transpose_out(&out, &mut all);
+            rows.copy_from_slice(&all[..rows.len()]);
+        } else {
+            transpose_out(&out, rows);
+        }
+    }
+
+    /// Adds the forces of the `±A` beams (`A` = 1 or 2) at the four nodes from `n` (the
+    /// `kk`-th of the sweep): the `+A` beams computed now, their upper ends' share put in the
+    /// ring, the `−A` beams' share taken from it (or computed afresh for lower nodes before
+    /// the sweep).
+    #[inline(always)]
+    fn ring_axis<const A: usize, const MASKED: bool, const EDGE: bool>(
+        &self,
+        sweep: &mut Sweep<'_, '_>,
+        (kk, n): (usize, NodeId),
+        xn: &Nodes4,
+        links: i32,
+        acc: &mut Nodes4,
+    ) {
+        let s = self.strides[A];
+        let up = self.nodes4::<MASKED, EDGE>(sweep.x, n + s);
+        let (lo, hi) = forces::<A>(sweep.k, xn, &up, byte_mask(links, 1 << (2 * A)));
+        add_to(acc, &lo);
+        let ring = &mut sweep.rings[A - 1];
+        let down = if EDGE && kk < s {
+            self.fresh_down::<A, MASKED>(sweep.k, sweep.x, n, xn, links)
+        } else {
+            ring.below()
+        };
+        add_to(acc, &down);
+        ring.push(&hi);
+    }
+}
+
+/// The state of one sweep in lanes.
+struct Sweep<'a, 'r> {
+    k: &'a Coefficients,
+    x: &'a [f64],
+    /// End of the sweep's nodes.
+    end: NodeId,
+    /// Upper-end forces of the previous four nodes' `+x` beams.
+    carry: Nodes4,
+    /// Along `y` and `z`.
+    rings: [Ring<'r>; 2],
+}
+
+/// One axis's ring of a sweep in lanes: the upper-end forces of the last nodes' `+A` beams,
+/// four nodes a slot, at the current four nodes.
+struct Ring<'a> {
+    slots: &'a mut [Nodes4],
+    /// Slot of the current four nodes.
+    at: usize,
+    /// Slot holding the node one stride below the current first one, and that node's lane.
+    below: usize,
+    lane: usize,
+}
+
+impl<'a> Ring<'a> {
+    /// Where a sweep starts in a ring of `len` slots: `(at, below)` for its first four nodes
+    /// (no division: the ring is read only after it has been written).
+    fn start(len: usize, stride: usize) -> (usize, usize) {
+        (0, (4 * len - stride) / 4)
+    }
+
+    /// The ring at `(at, below)` (from [`start`](Self::start) or the last piece of the sweep).
+    fn new(slots: &'a mut [Nodes4], stride: usize, (at, below): (usize, usize)) -> Self {
+        Self {
+            at,
+            below,
+            lane: (4 - stride % 4) % 4,
+            slots,
+        }
+    }
+
+    /// The upper-end forces waiting for the current four nodes.
+    #[inline(always)]
+    fn below(&self) -> Nodes4 {
+        let a = &self.slots[self.below];
+        if self.lane == 0 {
+            return *a;
+        }
+        let b = &self.slots[if self.below + 1 == self.slots.len() {
+            0
+        } else {
+            self.below + 1
+        }];
+        std::array::from_fn(|c| {
+            let (a, b) = (a[c], b[c]);
+            let mid = permute2z_m256d::<0x21>(a, b); // [a₂, a₃, b₀, b₁]
+            match self.lane {
+                1 => shuffle_m256d::<0b0101>(a, mid), // [a₁, a₂, a₃, b₀]
+                2 => mid,
+                _ => shuffle_m256d::<0b0101>(mid, b), // [a₃, b₀, b₁, b₂]
+            }
+        })
+    }
+
+    /// Leaves `hi` for the nodes one stride above and moves on by four nodes.
+    #[inline(always)]
+    fn push(&mut self, hi: &Nodes4) {
+        self.slots[self.at] = *hi;
+        let len = self.slots.len();
+        self.at = if self.at + 1 == len { 0 } else { self.at + 1 };
+        self.below = if self.below + 1 == len {
+            0
+        } else {
+            self.below + 1
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use lattice::{IntactBeams, Lattice};
+    use rand::{RngExt, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    use super::*;
+    use crate::BeamParams;
+
+    /// A damaged operator with some nodes constrained, wholly or in part, and a displacement
+    /// vector of random numbers.
+    fn case(l: usize, seed: u64) -> (LatticeOperator, Vec<f64>) {
+        let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let lat = Lattice::new(l).unwrap();
+        let mut intact = IntactBeams::all(&lat);
+        for b in lat.beams() {
+            if r.random_bool(0.3) {
+                intact.remove(b).unwrap();
+            }
+        }
+        let mut op = LatticeOperator::new(&lat, &BeamParams::default(), &intact).unwrap();
+        // the loaded planes fixed, some nodes fixed wholly (floating), some in part
+        let mut free = vec![true; lat.dof_count()];
+        for (n, f) in free.chunks_exact_mut(6).enumerate() {
+            let (_, _, z) = lat.coords(n);
+            let fixed: u8 = match r.random_range(0..10) {
+                _ if z == 0 || z == l - 1 => 0x3f,
+                0 => 0x3f,
+                1 => r.random_range(1..0x3f),
+                _ => 0,
+            };
+            for (c, f) in f.iter_mut().enumerate() {
+                *f = fixed & (1 << c) == 0;
+            }
+        }
+        op.set_free_dofs(&free).unwrap();
+        let x = (0..lat.dof_count())
+            .map(|_| r.random_range(-1.0..1.0))
+            .collect();
+        (op, x)
+    }
+
+    /// The first entry where `a` and `b` differ in their bits, if any.
+    fn first_difference(a: &[f64], b: &[f64]) -> Option<(usize, f64, f64)> {
+        assert_eq!(a.len(), b.len());
+        (0..a.len())
+            .find(|&i| a[i].to_bits() != b[i].to_bits())
+            .map(|i| (i, a[i], b[i]))
+    }
+
+    fn node_by_node<const MASKED: bool>(
+        op: &LatticeOperator,
+        x: &[f64],
+        start: usize,
+        nodes: usize,
+    ) -> Vec<f64> {
+        let [_, sy, sz] = op.strides;
+        let mut y = vec![0.0; 6 * nodes];
+        op.sweep::<MASKED>(
+            start,
+            (0, nodes),
+            x,
+            &mut y,
+            &mut vec![[0.0; 6]; 1 + sy + sz],
+        );
+        y
+    }
+
+    fn in_lanes<const MASKED: bool>(
+        op: &LatticeOperator,
+        x: &[f64],
+        start: usize,
+        nodes: usize,
+        piece: usize,
+    ) -> Vec<f64> {
+        let mut y = vec![0.0; 6 * nodes];
+        let mut rings = LaneRings::default();
+        for (i, rows) in y.chunks_mut(6 * piece).enumerate() {
+            op.sweep_lanes::<MASKED>(start, (i * piece, nodes), x, rows, &mut rings);
+        }
+        y
+    }
+
+    /// Every row of the sweep in lanes has the bits of the node-by-node sweep: masked or
+    /// not, whole or in pieces, from any start (as the parallel sweeps begin), for lattice
+    /// sizes that are and are not multiples of 4, with stale rings from another lattice.
+    #[test]
+    fn lanes_give_the_rows_of_the_node_by_node_sweep_bit_for_bit() {
+        let mut stale = LaneRings::default();
+        for (l, seed) in [(4, 1), (5, 2), (6, 3), (7, 4), (9, 5), (12, 6)] {
+            let (op, x) = case(l, seed);
+            let total = l * l * l;
+            for (start, nodes) in [(0, total), (l * l, total - l * l), (2 * l * l, l * l + 3)] {
+                let nodes = nodes.min(total - start);
+                let masked = node_by_node::<true>(&op, &x, start, nodes);
+                let plain = node_by_node::<false>(&op, &x, start, nodes);
+                for piece in [4, 8, 64, nodes.next_multiple_of(4)] {
+                    let what = format!("L = {l}, start {start}, {nodes} nodes, pieces of {piece}");
+                    let lanes = in_lanes::<true>(&op, &x, start, nodes, piece);
+                    assert_eq!(first_difference(&lanes, &masked), None, "{what}, masked");
+                    let lanes = in_lanes::<false>(&op, &x, start, nodes, piece);
+                    assert_eq!(first_difference(&lanes, &plain), None, "{what}");
+                }
+                let mut y = vec![0.0; 6 * nodes];
+                op.sweep_lanes::<true>(start, (0, nodes), &x, &mut y, &mut stale);
+                assert_eq!(first_difference(&y, &masked), None, "L = {l}, stale rings");
+            }
+        }
+    }
+}
