@@ -20,9 +20,9 @@
 //! careful path (`EDGE`), every other group of four the straight one. A sweep in parts hands
 //! its pieces in order from its first node, each a multiple of 4 nodes but the last.
 //!
-//! Measured (`cargo xtask bench --sections 2`; README, "Speed and memory"): one constrained
-//! product at L = 16 with 30 % of the beams removed ~1.3× faster than node by node, 2× at
-//! L = 32, where the node-by-node arithmetic was the limit.
+//! Measured against the node-by-node sweep in one process (`docs/benchmarks.md`, section 2c;
+//! constrained product, 30 % of the beams removed, one thread): 1.02× at L = 8, 1.11× at 12,
+//! 1.42× at 16, 1.98× at 24, 2.09× at 32 — the lanes take 11.5 ns per node at every size.
 
 use safe_arch::{
     add_m256d, bitand_m256d, bitand_m256i, bitxor_m256d, blend_varying_m256d,
@@ -98,7 +98,7 @@ fn load(s: &[f64]) -> V {
     load_unaligned_m256d(s[..4].try_into().expect("four values"))
 }
 
-/// The displacements of four consecutive nodes from `6 · first`, component-major.
+/// The displacements of the four nodes at the start of `x` (node-major), component-major.
 #[inline(always)]
 fn transpose_in(x: &[f64]) -> Nodes4 {
     let x = &x[..24];
