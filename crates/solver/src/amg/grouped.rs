@@ -10,10 +10,20 @@
 //! `f64`). `Pᵀ` built from `P` rounds the same numbers, so it stays the exact transpose of the
 //! stored `P` and the V-cycle stays symmetric.
 //!
+//! The transfers never change between rebuilds ([`GroupedRows::fixed`]), and on a regular
+//! lattice most of their row groups repeat the same values in other columns (a fine node's
+//! prolongator rows depend on its place in its aggregate and on the beams around it): a
+//! fixed matrix keeps one copy of each distinct value block, bit for bit, and its groups
+//! point to it. At `L = 32` this makes a sample's first breaks ~20 % faster (the transfers
+//! are read from memory at that size), with the same bits.
+//!
 //! Each row is summed over its columns in increasing order, as
 //! [`par::matvec`](super::par::matvec) sums a CSR row; the padding entries are zeros, so the
 //! products equal the CSR products of the rounded matrix (up to the sign of zero results).
 
+use std::collections::HashMap;
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
@@ -26,10 +36,11 @@ use super::par::for_block_groups;
 pub(crate) struct GroupedRows {
     /// Row blocks.
     rows: Blocks,
-    /// Per group, its range in `cols` (and, times the group's row count, in `vals`).
+    /// Per group, its range in `cols`.
     col_ptr: Vec<usize>,
-    /// Per group, start of its values.
-    val_ptr: Vec<usize>,
+    /// Per group, the start of its `rows × cols` values in `vals`; groups of a fixed matrix
+    /// whose values are equal bit for bit share one copy.
+    val_start: Vec<usize>,
     cols: Vec<u32>,
     /// Per group, column-major `rows × cols` values, rounded to `f32`.
     vals: Vec<f32>,
@@ -66,14 +77,14 @@ impl GroupedRows {
         assert_eq!(rows.dofs(), a.nrows(), "row groups must cover the rows");
         let (off, a_cols, a_vals) = a.csr_data();
         let mut col_ptr = Vec::with_capacity(rows.len() + 1);
-        let mut val_ptr = Vec::with_capacity(rows.len() + 1);
+        let mut val_start = Vec::with_capacity(rows.len());
+        let mut shared: HashMap<u64, Vec<usize>> = HashMap::new();
         let mut cols: Vec<u32> = Vec::new();
         let mut vals: Vec<f32> = Vec::new();
         let mut pos = vec![0u32; if refreshable { a.nnz() } else { 0 }];
         let mut slot = vec![u32::MAX; a.ncols()];
         let mut union: Vec<usize> = Vec::new();
         col_ptr.push(0);
-        val_ptr.push(0);
         for g in 0..rows.len() {
             let range = rows.range(g);
             union.clear();
@@ -106,12 +117,16 @@ impl GroupedRows {
                 slot[j] = u32::MAX;
             }
             col_ptr.push(cols.len());
-            val_ptr.push(vals.len());
+            val_start.push(if refreshable {
+                base
+            } else {
+                share(&mut vals, &mut shared, base)
+            });
         }
         Self {
             rows: rows.clone(),
             col_ptr,
-            val_ptr,
+            val_start,
             cols,
             vals,
             ncols: a.ncols(),
@@ -170,7 +185,8 @@ impl GroupedRows {
                 let out = &mut y[dofs.start - first..dofs.end - first];
                 let b = if M == RESIDUAL { &b[dofs] } else { &[][..] };
                 let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
-                let vals = &self.vals[self.val_ptr[g]..self.val_ptr[g + 1]];
+                let start = self.val_start[g];
+                let vals = &self.vals[start..start + out.len() * cols.len()];
                 match out.len() {
                     0 => {}
                     6 => group::<6, M>(cols, vals, x, b, out),
@@ -179,6 +195,35 @@ impl GroupedRows {
                 }
             }
         });
+    }
+}
+
+/// The start of a stored block equal, bit for bit, to the block `vals[base..]` just
+/// appended: an earlier copy (and the new one dropped) or `base`.
+fn share(vals: &mut Vec<f32>, shared: &mut HashMap<u64, Vec<usize>>, base: usize) -> usize {
+    let block = &vals[base..];
+    let mut h = DefaultHasher::new();
+    block.len().hash(&mut h);
+    for v in block {
+        v.to_bits().hash(&mut h);
+    }
+    let candidates = shared.entry(h.finish()).or_default();
+    let found = candidates.iter().copied().find(|&start| {
+        let stored = &vals[start..start + block.len()];
+        stored
+            .iter()
+            .zip(block)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    });
+    match found {
+        Some(start) => {
+            vals.truncate(base);
+            start
+        }
+        None => {
+            candidates.push(base);
+            base
+        }
     }
 }
 
@@ -265,6 +310,53 @@ mod tests {
         assert_eq!(y[0], f64::from(0.1f32) + f64::from(1.0f32 / 3.0));
         assert_ne!(y[0], 0.1 + 1.0 / 3.0);
         assert_eq!(y[1], 2.0);
+    }
+
+    /// A fixed matrix keeps one copy of the value blocks its row groups repeat (bit for
+    /// bit), and its products are still the CSR products; a refreshable one keeps them all.
+    #[test]
+    fn fixed_matrices_share_equal_blocks() {
+        // rows 0-1, 4-5 and 6-7 carry the same values (in other columns for 6-7), rows 2-3
+        // differ from them in one bit
+        let block = [[0.5, -0.25, 0.0], [0.125, 0.0, 2.0]];
+        let mut coo = CooMatrix::new(8, 6);
+        for (rows, first_col) in [(0, 0), (4, 0), (6, 3)] {
+            for (r, row) in block.iter().enumerate() {
+                for (c, &v) in row.iter().enumerate() {
+                    if v != 0.0 {
+                        coo.push(rows + r, first_col + c, v);
+                    }
+                }
+            }
+        }
+        for (r, row) in block.iter().enumerate() {
+            for (c, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    let v = if (r, c) == (1, 2) {
+                        f64::from(2.0f32.next_up())
+                    } else {
+                        v
+                    };
+                    coo.push(2 + r, c, v);
+                }
+            }
+        }
+        let a = CsrMatrix::from(&coo);
+        let blocks = Blocks::uniform(4, 2);
+        let fixed = GroupedRows::fixed(&a, &blocks);
+        let refreshable = GroupedRows::new(&a, &blocks);
+        let per_group = refreshable.stored() / 4;
+        assert_eq!(
+            fixed.stored(),
+            2 * per_group,
+            "one copy of the three equal blocks"
+        );
+        assert_eq!(refreshable.stored(), 4 * per_group);
+        let x = [1.0, -2.0, 3.5, 0.25, 4.0, -1.5];
+        let (mut y, mut y_csr) = (vec![0.0; 8], vec![0.0; 8]);
+        fixed.apply::<false>(&x, &mut y);
+        par::matvec(&a, &x, &mut y_csr);
+        assert_eq!(y, y_csr);
     }
 
     #[test]
