@@ -139,8 +139,10 @@ pub struct AmgLevelInfo {
 /// The kernels run well below the arithmetic peak (fused multiply–adds made no
 /// difference) and are limited by moving data through the caches, which is why the
 /// transfers and coarse operators keep their values in `f32` (−37 % on the transfers,
-/// −5 % (−14 %) on the cycle) and why the fine level's residual updates are done inside
-/// the next smoother step rather than in passes of their own.
+/// −5 % (−14 %) on the cycle), why the fixed transfers keep one copy of each distinct
+/// block of values (on a lattice most row groups repeat another's numbers; +20 % breaks
+/// per minute at `L = 32`, same bits) and why the fine level's residual updates are done
+/// inside the next smoother step rather than in passes of their own.
 ///
 /// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
 /// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
