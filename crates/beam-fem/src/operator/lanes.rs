@@ -159,16 +159,15 @@ fn nodes4_at_the_ends(x: &[f64], first: isize, total: usize) -> Nodes4 {
     lanes.map(m256d::from_array)
 }
 
-/// [`LatticeOperator::word`] for four nodes not all before `end`.
+/// [`LatticeOperator::word`] for four nodes not all in `0 .. end` (`0` for those outside).
 #[cold]
 #[inline(never)]
-fn word_at_the_end(bytes: &[u8], first: usize, end: usize) -> i32 {
+fn word_at_the_ends(bytes: &[u8], first: isize, end: usize) -> i32 {
     i32::from_le_bytes(std::array::from_fn(|i| {
-        bytes
-            .get(first + i)
-            .filter(|_| first + i < end)
-            .copied()
-            .unwrap_or(0)
+        usize::try_from(first + i as isize)
+            .ok()
+            .filter(|&m| m < end)
+            .map_or(0, |m| bytes[m])
     }))
 }
 
@@ -267,7 +266,7 @@ impl LatticeOperator {
         if !EDGE || first + 4 <= end {
             i32::from_le_bytes(bytes[first..first + 4].try_into().expect("4"))
         } else {
-            word_at_the_end(bytes, first, end)
+            word_at_the_ends(bytes, first as isize, end)
         }
     }
 
@@ -307,10 +306,7 @@ impl LatticeOperator {
         let first = n as isize - self.strides[A] as isize;
         let below = nodes4_at_the_ends(x, first, total);
         let below = if MASKED {
-            let free = i32::from_le_bytes(std::array::from_fn(|i| {
-                usize::try_from(first + i as isize).map_or(0, |m| self.free[m])
-            }));
-            mask_free(below, free)
+            mask_free(below, word_at_the_ends(&self.free, first, total))
         } else {
             below
         };

@@ -2,14 +2,12 @@
 //! inverses of the diagonal blocks, `D⁻¹`, used by the smoother and by prolongator
 //! smoothing.
 
-use std::collections::HashMap;
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
 use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
 
 use super::par::for_block_groups;
+use super::share::{Shared, intern};
 use crate::error::SolverError;
 
 /// Contiguous DOF ranges: block `k` owns DOFs `ptr[k] .. ptr[k + 1]`. Blocks may be empty.
@@ -116,7 +114,7 @@ pub(crate) struct BlockInverse {
     values: Vec<f64>,
     /// When sharing: hash of a block's bit pattern → starts of the stored blocks with that
     /// hash. Only looked up, never iterated, so results do not depend on its order.
-    shared: Option<HashMap<u64, Vec<usize>>>,
+    shared: Option<Shared>,
 }
 
 impl PartialEq for BlockInverse {
@@ -128,34 +126,6 @@ impl PartialEq for BlockInverse {
                 x.len() == y.len() && x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits())
             })
     }
-}
-
-/// Hash of the bit pattern of a block.
-fn bits_hash(values: &[f64]) -> u64 {
-    let mut h = DefaultHasher::new();
-    for v in values {
-        v.to_bits().hash(&mut h);
-    }
-    h.finish()
-}
-
-/// The start of a stored block equal (bitwise) to `block`, appending it if new.
-fn intern(values: &mut Vec<f64>, shared: &mut HashMap<u64, Vec<usize>>, block: &[f64]) -> usize {
-    let candidates = shared.entry(bits_hash(block)).or_default();
-    for &start in candidates.iter() {
-        let stored = &values[start..start + block.len()];
-        if stored
-            .iter()
-            .zip(block)
-            .all(|(x, y)| x.to_bits() == y.to_bits())
-        {
-            return start;
-        }
-    }
-    let start = values.len();
-    values.extend_from_slice(block);
-    candidates.push(start);
-    start
 }
 
 impl BlockInverse {
@@ -189,7 +159,7 @@ impl BlockInverse {
             });
         }
         // Share equal blocks, in block order.
-        let mut shared = HashMap::new();
+        let mut shared = Shared::new();
         let mut unique = Vec::new();
         let start = (0..n)
             .map(|k| {

@@ -21,15 +21,13 @@
 //! [`par::matvec`](super::par::matvec) sums a CSR row; the padding entries are zeros, so the
 //! products equal the CSR products of the rounded matrix (up to the sign of zero results).
 
-use std::collections::HashMap;
-use std::collections::hash_map::DefaultHasher;
-use std::hash::{Hash, Hasher};
 use std::ops::Range;
 
 use nalgebra_sparse::CsrMatrix;
 
 use super::blocks::Blocks;
 use super::par::for_block_groups;
+use super::share::{Shared, share_tail};
 
 /// A matrix stored by row groups (see the module documentation).
 #[derive(Debug, Clone)]
@@ -78,7 +76,7 @@ impl GroupedRows {
         let (off, a_cols, a_vals) = a.csr_data();
         let mut col_ptr = Vec::with_capacity(rows.len() + 1);
         let mut val_start = Vec::with_capacity(rows.len());
-        let mut shared: HashMap<u64, Vec<usize>> = HashMap::new();
+        let mut shared = Shared::new();
         let mut cols: Vec<u32> = Vec::new();
         let mut vals: Vec<f32> = Vec::new();
         let mut pos = vec![0u32; if refreshable { a.nnz() } else { 0 }];
@@ -120,7 +118,7 @@ impl GroupedRows {
             val_start.push(if refreshable {
                 base
             } else {
-                share(&mut vals, &mut shared, base)
+                share_tail(&mut vals, &mut shared, base)
             });
         }
         Self {
@@ -195,35 +193,6 @@ impl GroupedRows {
                 }
             }
         });
-    }
-}
-
-/// The start of a stored block equal, bit for bit, to the block `vals[base..]` just
-/// appended: an earlier copy (and the new one dropped) or `base`.
-fn share(vals: &mut Vec<f32>, shared: &mut HashMap<u64, Vec<usize>>, base: usize) -> usize {
-    let block = &vals[base..];
-    let mut h = DefaultHasher::new();
-    block.len().hash(&mut h);
-    for v in block {
-        v.to_bits().hash(&mut h);
-    }
-    let candidates = shared.entry(h.finish()).or_default();
-    let found = candidates.iter().copied().find(|&start| {
-        let stored = &vals[start..start + block.len()];
-        stored
-            .iter()
-            .zip(block)
-            .all(|(a, b)| a.to_bits() == b.to_bits())
-    });
-    match found {
-        Some(start) => {
-            vals.truncate(base);
-            start
-        }
-        None => {
-            candidates.push(base);
-            base
-        }
     }
 }
 

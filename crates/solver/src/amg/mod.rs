@@ -23,6 +23,7 @@ mod par;
 mod policy;
 mod prolongator;
 mod settings;
+mod share;
 mod tentative;
 
 use std::sync::Mutex;
