@@ -15,8 +15,10 @@ pub enum FractureError {
     /// An operator could not be built or updated.
     #[error(transparent)]
     Fem(#[from] beam_fem::FemError),
-    /// The linear solve failed (no convergence, NaN, breakdown, not positive definite).
-    #[error("equilibrium solve failed at break {step}: {source}")]
+    /// The linear solve failed (no convergence, NaN, breakdown, not positive definite). The
+    /// message names the break; the solver's error is its [`source`](std::error::Error::source)
+    /// (printed after it by error reports that follow the chain, such as `anyhow`'s `{:#}`).
+    #[error("equilibrium solve failed at break {step}")]
     Solver {
         /// Break number about to be decided (from 1).
         step: usize,
@@ -35,4 +37,32 @@ pub enum FractureError {
     /// Invalid run settings.
     #[error("invalid settings: {0}")]
     BadSettings(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use std::error::Error;
+
+    use super::FractureError;
+
+    /// A report that follows the error chain (as `anyhow`'s `{:#}` does) names the solver's
+    /// error once, after the break.
+    #[test]
+    fn a_failed_solve_names_its_cause_once_along_the_chain() {
+        let cause = solver::SolverError::NoHierarchy;
+        let e = FractureError::Solver {
+            step: 7,
+            source: cause.clone(),
+        };
+        let mut report = e.to_string();
+        let mut next = e.source();
+        while let Some(s) = next {
+            report = format!("{report}: {s}");
+            next = s.source();
+        }
+        assert_eq!(
+            report,
+            format!("equilibrium solve failed at break 7: {cause}")
+        );
+    }
 }
