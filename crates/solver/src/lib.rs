@@ -81,6 +81,7 @@ mod jacobi;
 mod masked;
 mod operator;
 mod preconditioner;
+mod single;
 mod solve;
 pub mod vector;
 
@@ -97,4 +98,5 @@ pub use jacobi::Jacobi;
 pub use masked::{Masked, copy_constrained};
 pub use operator::{FinishPiece, LinearOperator};
 pub use preconditioner::{IdentityPreconditioner, Preconditioner};
+pub use single::{SINGLE_LANES, SingleOperator, SinglePiece, single_stride};
 pub use solve::{CgSolver, SolveReport, SolveSpd};

@@ -6,6 +6,8 @@
 //! preconditioning needs. Implementations must be deterministic: the same `x` gives the same
 //! `y` bit for bit, whatever the number of rayon threads.
 
+use crate::single::SingleOperator;
+
 /// What [`LinearOperator::apply_streamed`] hands each finished piece of `A x` to:
 /// `(first row, x entries of the piece, A x entries of the piece)`.
 pub type FinishPiece<'a> = dyn FnMut(usize, &mut [f64], &[f64]) + 'a;
@@ -102,6 +104,13 @@ pub trait LinearOperator: Sync {
         let _ = (align, x, finish);
         false
     }
+
+    /// The same operator's product in single precision on component-major vectors, if it
+    /// has one (see [`SingleOperator`]); used by the [`Amg`](crate::Amg) V-cycle's fine
+    /// level. Operators with blocks of six DOFs may offer it; the default has none.
+    fn single(&self) -> Option<&dyn SingleOperator> {
+        None
+    }
 }
 
 impl<T: LinearOperator + ?Sized> LinearOperator for &T {
@@ -132,6 +141,10 @@ impl<T: LinearOperator + ?Sized> LinearOperator for &T {
     fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
         (**self).apply_streamed(align, x, finish)
     }
+
+    fn single(&self) -> Option<&dyn SingleOperator> {
+        (**self).single()
+    }
 }
 
 impl<T: LinearOperator + ?Sized> LinearOperator for Box<T> {
@@ -161,5 +174,9 @@ impl<T: LinearOperator + ?Sized> LinearOperator for Box<T> {
 
     fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
         (**self).apply_streamed(align, x, finish)
+    }
+
+    fn single(&self) -> Option<&dyn SingleOperator> {
+        (**self).single()
     }
 }

@@ -6,7 +6,7 @@ use anyhow::Result;
 use beam_fem::{BlockLayout, Stiffness, StiffnessCsr};
 use nalgebra_sparse::na::{DMatrixView, DMatrixViewMut};
 use nalgebra_sparse::ops::{Op, serial::spmm_csr_dense};
-use solver::LinearOperator;
+use solver::{LinearOperator, single_stride};
 
 use super::Config;
 use super::fixtures::{Damage, Problem};
@@ -41,15 +41,19 @@ enum Kernel {
     Constrained,
     /// `Stiffness::apply_stiffness` of `LatticeOperator`: plain `K`.
     Unconstrained,
+    /// The constrained product in `f32` on component-major vectors
+    /// (`LinearOperator::single`): the multigrid V-cycle's fine level.
+    ConstrainedSingle,
 }
 
 impl Kernel {
-    const ALL: [Kernel; 5] = [
+    const ALL: [Kernel; 6] = [
         Kernel::CsrParallel,
         Kernel::CsrFullNalgebra,
         Kernel::CsrNalgebra,
         Kernel::Constrained,
         Kernel::Unconstrained,
+        Kernel::ConstrainedSingle,
     ];
 
     fn label(self) -> &'static str {
@@ -59,6 +63,7 @@ impl Kernel {
             Kernel::CsrFullNalgebra => "CSR, full 6×6 blocks (nalgebra-sparse serial)",
             Kernel::Constrained => "matrix-free, constrained",
             Kernel::Unconstrained => "matrix-free, unconstrained K",
+            Kernel::ConstrainedSingle => "matrix-free, constrained, f32 (V-cycle fine level)",
         }
     }
 
@@ -97,10 +102,14 @@ fn work(kernel: Kernel, p: &Problem, m: &Matrices) -> Work {
             bytes: (nnz * (size_of::<f64>() + size_of::<usize>()) + vectors) as f64,
             flops: (2 * nnz) as f64,
         },
-        Kernel::Constrained | Kernel::Unconstrained => Work {
-            bytes: (vectors + OPERATOR_BYTES_PER_NODE * p.lattice.node_count()) as f64,
+        Kernel::Constrained | Kernel::Unconstrained | Kernel::ConstrainedSingle => Work {
+            bytes: (if kernel == Kernel::ConstrainedSingle {
+                2 * 6 * single_stride(p.lattice.node_count()) * size_of::<f32>()
+            } else {
+                vectors
+            } + OPERATOR_BYTES_PER_NODE * p.lattice.node_count()) as f64,
             flops: (FLOPS_PER_BEAM * p.intact.count()
-                + FLOPS_PER_BEAM_END * beam_ends(p, kernel == Kernel::Constrained))
+                + FLOPS_PER_BEAM_END * beam_ends(p, kernel != Kernel::Unconstrained))
                 as f64,
         },
     }
@@ -134,7 +143,18 @@ fn apply(kernel: Kernel, p: &Problem, m: &Matrices, x: &[f64], y: &mut [f64]) {
         Kernel::CsrFullNalgebra => nalgebra(&m.full, y),
         Kernel::Constrained => LinearOperator::apply(&p.op, x, y),
         Kernel::Unconstrained => p.op.apply_stiffness(x, y),
+        Kernel::ConstrainedSingle => unreachable!("the f32 product is timed on f32 vectors"),
     }
+}
+
+/// `v` in the single-precision layout (`solver::single_stride`).
+fn to_single(v: &[f64]) -> Vec<f32> {
+    let stride = single_stride(v.len() / 6);
+    let mut out = vec![0.0; 6 * stride];
+    for (i, &a) in v.iter().enumerate() {
+        out[(i % 6) * stride + i / 6] = a as f32;
+    }
+    out
 }
 
 /// Time per product of every kernel that runs on a pool of `threads`.
@@ -146,16 +166,27 @@ fn time_kernels(
 ) -> Result<Vec<(Kernel, Timing)>> {
     let x = p.test_vector();
     let mut y = vec![0.0; p.dim()];
+    let single = p.op.single();
+    let xs = to_single(&x);
+    let mut ys = vec![0.0f32; xs.len()];
     with_threads(threads, || {
         Kernel::ALL
             .into_iter()
             .filter(|k| k.runs_on(threads))
-            .map(|k| {
-                let t = config.timer.measure(|| {
-                    apply(k, p, m, black_box(&x), &mut y);
-                    black_box(&mut y);
-                });
-                (k, t)
+            .filter_map(|k| {
+                let t = if k == Kernel::ConstrainedSingle {
+                    let single = single?;
+                    config.timer.measure(|| {
+                        single.apply_single(black_box(&xs), &mut ys);
+                        black_box(&mut ys);
+                    })
+                } else {
+                    config.timer.measure(|| {
+                        apply(k, p, m, black_box(&x), &mut y);
+                        black_box(&mut y);
+                    })
+                };
+                Some((k, t))
             })
             .collect()
     })
@@ -201,6 +232,7 @@ pub fn section(config: &Config) -> Result<String> {
         ("same, fastest samples", Align::Right),
         ("speed-up unconstrained/CSR", Align::Right),
         ("speed-up fast/full-block nalgebra", Align::Right),
+        ("f32 constrained µs", Align::Right),
     ]);
     let mut notes = Vec::new();
     for &l in &config.kernel_sizes {
@@ -269,6 +301,7 @@ pub fn section(config: &Config) -> Result<String> {
                     ratio(best(Kernel::CsrParallel) / best(Kernel::Constrained)),
                     ratio(csr_time / plain),
                     of(Kernel::CsrFullNalgebra).map_or("—".into(), |t| ratio(t / fast)),
+                    of(Kernel::ConstrainedSingle).map_or("—".into(), |t| num(t * 1e6)),
                 ]);
             }
         }
@@ -282,12 +315,15 @@ pub fn section(config: &Config) -> Result<String> {
          2026-12-15, nalgebra's serial product on the same matrix stored as full 6×6 blocks \
          (252 entries per node; last column, one thread). Matrix-free: `LatticeOperator` as the \
          constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
-         constrained) and its plain `Stiffness::apply_stiffness`. \"speed-up fast/CSR\" = CSR \
+         constrained) and its plain `Stiffness::apply_stiffness`; \"f32\": the same constrained \
+         product in single precision on component-major vectors (`LinearOperator::single`, \
+         the multigrid V-cycle's fine level; AVX2 builds, L ≥ 8). \"speed-up fast/CSR\" = CSR \
          (solver spmv) time / constrained matrix-free time at the same thread count. Times, \
          ratios, GB/s and GFLOP/s use medians; \"fastest µs\" is the fastest sample (less \
          affected by other processes on a shared machine).\n\n\
          Bytes counted: CSR {} B per stored entry (value + column index) + `x` + `y`; \
-         matrix-free `x` once + `y` + {OPERATOR_BYTES_PER_NODE} B per node. Flops: CSR 2 per \
+         matrix-free `x` once + `y` (`f32` for the f32 kernel) + {OPERATOR_BYTES_PER_NODE} B \
+         per node. Flops: CSR 2 per \
          stored entry; matrix-free {FLOPS_PER_BEAM} per intact beam (from \
          `end_forces`/`nodal_forces`: each beam is computed once, at its lower node) and \
          {FLOPS_PER_BEAM_END} per beam end added to a row (the constrained operator adds none \

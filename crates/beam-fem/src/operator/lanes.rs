@@ -25,17 +25,16 @@
 //! 1.42× at 16, 1.98× at 24, 2.09× at 32 — the lanes take 11.5 ns per node at every size.
 
 use safe_arch::{
-    add_m256d, bitand_m256d, bitand_m256i, bitxor_m256d, blend_varying_m256d,
-    cast_to_m256d_from_m256i, cmp_eq_mask_i64_m256i, convert_to_i64_m256i_from_lower4_i8_m128i,
-    load_unaligned_m256d, m256d, mul_m256d, permute2z_m256d, set_i32_m128i_s, set_splat_i64_m256i,
-    set_splat_m256d, shuffle_m256d, store_unaligned_m256d, sub_m256d, unpack_hi_m256d,
-    unpack_lo_m256d, zeroed_m256d,
+    bitand_m256d, bitand_m256i, blend_varying_m256d, cast_to_m256d_from_m256i,
+    cmp_eq_mask_i64_m256i, convert_to_i64_m256i_from_lower4_i8_m128i, load_unaligned_m256d, m256d,
+    permute2z_m256d, set_i32_m128i_s, set_splat_i64_m256i, shuffle_m256d, store_unaligned_m256d,
+    unpack_hi_m256d, unpack_lo_m256d, zeroed_m256d,
 };
 
 use lattice::NodeId;
 
+use super::beam_lanes::{Coefficients, add_to, forces};
 use super::{ALL_FREE, LatticeOperator};
-use crate::{ElementStiffness, element::global_component};
 
 /// Four lanes of `f64`.
 type V = m256d;
@@ -64,31 +63,6 @@ impl LaneRings {
             if ring.len() != slots {
                 *ring = vec![[zeroed_m256d(); 6]; slots];
             }
-        }
-    }
-}
-
-/// The element coefficients, one per lane.
-struct Coefficients {
-    axial: V,
-    torsion: V,
-    transverse: V,
-    coupling: V,
-    minus_coupling: V,
-    own_moment: V,
-    far_moment: V,
-}
-
-impl Coefficients {
-    fn new(k: &ElementStiffness) -> Self {
-        Self {
-            axial: set_splat_m256d(k.axial),
-            torsion: set_splat_m256d(k.torsion),
-            transverse: set_splat_m256d(k.transverse),
-            coupling: set_splat_m256d(k.coupling),
-            minus_coupling: set_splat_m256d(-k.coupling),
-            own_moment: set_splat_m256d(k.own_moment),
-            far_moment: set_splat_m256d(k.far_moment),
         }
     }
 }
@@ -189,75 +163,6 @@ fn mask_free(v: Nodes4, free: i32) -> Nodes4 {
     }
 }
 
-#[inline(always)]
-fn add_to(acc: &mut Nodes4, v: &Nodes4) {
-    for (a, b) in acc.iter_mut().zip(v) {
-        *a = add_m256d(*a, *b);
-    }
-}
-
-#[inline(always)]
-fn neg(v: V) -> V {
-    bitxor_m256d(v, set_splat_m256d(-0.0))
-}
-
-/// [`nodal_forces`](crate::nodal_forces) of four beams along axis `A` at once (lower ends `ui`,
-/// upper ends `uj`), the lanes outside `links` cleared: `(lower ends, upper ends)`. The same
-/// operations in the same order as [`end_forces`](crate::end_forces).
-#[inline(always)]
-fn forces<const A: usize>(
-    k: &Coefficients,
-    ui: &Nodes4,
-    uj: &Nodes4,
-    links: V,
-) -> (Nodes4, Nodes4) {
-    let (c0, c1, c2) = (
-        global_component(A, 0),
-        global_component(A, 1),
-        global_component(A, 2),
-    );
-    let du0 = sub_m256d(ui[c0], uj[c0]);
-    let dv = sub_m256d(ui[c1], uj[c1]);
-    let dw = sub_m256d(ui[c2], uj[c2]);
-    let twist = sub_m256d(ui[3 + c0], uj[3 + c0]);
-    let (rzi, rzj) = (ui[3 + c2], uj[3 + c2]);
-    let (ryi, ryj) = (ui[3 + c1], uj[3 + c1]);
-    let n1 = mul_m256d(k.axial, du0);
-    let vy1 = add_m256d(
-        mul_m256d(k.transverse, dv),
-        mul_m256d(k.coupling, add_m256d(rzi, rzj)),
-    );
-    let vz1 = sub_m256d(
-        mul_m256d(k.transverse, dw),
-        mul_m256d(k.coupling, add_m256d(ryi, ryj)),
-    );
-    let t1 = mul_m256d(k.torsion, twist);
-    let cw = mul_m256d(k.minus_coupling, dw);
-    let cv = mul_m256d(k.coupling, dv);
-    // `c + a · ra + b · rb`, left to right
-    let moment = |c: V, a: V, ra: V, b: V, rb: V| {
-        add_m256d(add_m256d(c, mul_m256d(a, ra)), mul_m256d(b, rb))
-    };
-    let (own, far) = (k.own_moment, k.far_moment);
-    let (my1, mz1) = (
-        moment(cw, own, ryi, far, ryj),
-        moment(cv, own, rzi, far, rzj),
-    );
-    let (my2, mz2) = (
-        moment(cw, far, ryi, own, ryj),
-        moment(cv, far, rzi, own, rzj),
-    );
-    let m = |v: V| bitand_m256d(v, links);
-    let (n1, vy1, vz1, t1) = (m(n1), m(vy1), m(vz1), m(t1));
-    let mut lo = [zeroed_m256d(); 6];
-    let mut hi = [zeroed_m256d(); 6];
-    (lo[c0], lo[c1], lo[c2]) = (n1, vy1, vz1);
-    (lo[3 + c0], lo[3 + c1], lo[3 + c2]) = (t1, m(my1), m(mz1));
-    (hi[c0], hi[c1], hi[c2]) = (neg(n1), neg(vy1), neg(vz1));
-    (hi[3 + c0], hi[3 + c1], hi[3 + c2]) = (neg(t1), m(my2), m(mz2));
-    (lo, hi)
-}
-
 impl LatticeOperator {
     /// The bytes of nodes `first .. first + 4` in `bytes` as one word; `0` for the nodes
     /// outside `.. end`.
@@ -293,7 +198,7 @@ impl LatticeOperator {
     #[inline(never)]
     fn fresh_down<const A: usize, const MASKED: bool>(
         &self,
-        k: &Coefficients,
+        k: &Coefficients<V>,
         x: &[f64],
         n: NodeId,
         xn: &Nodes4,
@@ -310,7 +215,7 @@ impl LatticeOperator {
         } else {
             below
         };
-        forces::<A>(k, &below, xn, byte_mask(links, 2 << (2 * A))).1
+        forces::<A, _>(k, &below, xn, byte_mask(links, 2 << (2 * A))).1
     }
 
     /// [`sweep`](LatticeOperator::sweep) four nodes at a time (same arguments, but its rings;
@@ -384,7 +289,7 @@ impl LatticeOperator {
         let mut acc = [zeroed_m256d(); 6];
         // x: the upper ends of the previous lanes' beams, shifted by one lane
         let up = self.nodes4::<MASKED, EDGE>(x, n + 1);
-        let (lo, hi) = forces::<0>(k, &xn, &up, byte_mask(links, 1));
+        let (lo, hi) = forces::<0, _>(k, &xn, &up, byte_mask(links, 1));
         add_to(&mut acc, &lo);
         let down = if EDGE && kk == 0 {
             self.fresh_down::<0, MASKED>(k, x, n, &xn, links)
@@ -428,11 +333,22 @@ impl LatticeOperator {
     ) {
         let s = self.strides[A];
         let up = self.nodes4::<MASKED, EDGE>(sweep.x, n + s);
-        let (lo, hi) = forces::<A>(sweep.k, xn, &up, byte_mask(links, 1 << (2 * A)));
+        let (lo, hi) = forces::<A, _>(sweep.k, xn, &up, byte_mask(links, 1 << (2 * A)));
         add_to(acc, &lo);
         let ring = &mut sweep.rings[A - 1];
         let down = if EDGE && kk < s {
-            self.fresh_down::<A, MASKED>(sweep.k, sweep.x, n, xn, links)
+            let fresh = self.fresh_down::<A, MASKED>(sweep.k, sweep.x, n, xn, links);
+            if kk + 4 <= s {
+                fresh
+            } else {
+                // lanes whose lower node was swept take its forces from the ring: a streamed
+                // sweep may have handed that node's displacements out already
+                let before = m256d::from_array(std::array::from_fn(|i| {
+                    f64::from_bits(if kk + i < s { u64::MAX } else { 0 })
+                }));
+                let below = ring.below();
+                std::array::from_fn(|c| blend_varying_m256d(below[c], fresh[c], before))
+            }
         } else {
             ring.below()
         };
@@ -443,7 +359,7 @@ impl LatticeOperator {
 
 /// The state of one sweep in lanes.
 struct Sweep<'a, 'r> {
-    k: &'a Coefficients,
+    k: &'a Coefficients<V>,
     x: &'a [f64],
     /// End of the sweep's nodes.
     end: NodeId,
@@ -519,7 +435,7 @@ impl<'a> Ring<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use lattice::{IntactBeams, Lattice};
     use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
@@ -529,7 +445,7 @@ mod tests {
 
     /// A damaged operator with some nodes constrained, wholly or in part, and a displacement
     /// vector of random numbers.
-    fn case(l: usize, seed: u64) -> (LatticeOperator, Vec<f64>) {
+    pub(in crate::operator) fn case(l: usize, seed: u64) -> (LatticeOperator, Vec<f64>) {
         let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
         let lat = Lattice::new(l).unwrap();
         let mut intact = IntactBeams::all(&lat);

@@ -13,7 +13,10 @@
 //! faster from L = 16 on (about as fast below). Breaking a beam clears two bits. On one
 //! thread the product can also be
 //! [streamed](LinearOperator::apply_streamed): handed out 64 nodes at a time as the sweep
-//! goes, for the V-cycle's smoother to consume while the vectors are in cache.
+//! goes, for the V-cycle's smoother to consume while the vectors are in cache. Where the build
+//! targets AVX2 and `L ≥ 8` it also has a [single-precision](LinearOperator::single) product on
+//! component-major vectors (`single`: the same sweep in `f32`, eight nodes at a time, no
+//! transposes), for the V-cycle's fine level; deterministic too, but not the rounded `f64` rows.
 //!
 //! As a [`LinearOperator`] it is the *constrained* operator: rows and columns of DOFs that are
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
@@ -22,7 +25,7 @@
 
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
 use rayon::prelude::*;
-use solver::{FinishPiece, LinearOperator};
+use solver::{FinishPiece, LinearOperator, SingleOperator};
 
 use crate::{
     BeamParams, ElementStiffness, FemError, Stiffness,
@@ -38,7 +41,11 @@ const MIN_SWEEP_NODES: usize = 256;
 const ALL_FREE: u8 = 0x3f;
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod beam_lanes;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod lanes;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod single;
 
 /// The forces a sweep passes on from lower to upper nodes: node by node
 /// ([`LatticeOperator::sweep`]) or in lanes.
@@ -47,6 +54,8 @@ struct Rings {
     nodes: Vec<[f64; 6]>,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     lanes: lanes::LaneRings,
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    single: single::SingleRings,
 }
 
 thread_local! {
@@ -340,6 +349,16 @@ impl LinearOperator for LatticeOperator {
             }
         });
         true
+    }
+
+    /// Where the build targets AVX2 and `L ≥ 8`: the product in `f32`, eight nodes at a time
+    /// (`single`).
+    fn single(&self) -> Option<&dyn SingleOperator> {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        if self.has_single() {
+            return Some(self);
+        }
+        None
     }
 
     fn diagonal(&self, out: &mut [f64]) {

@@ -177,10 +177,20 @@ fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
 
 /// `apply_streamed` hands out the rows of `apply`, bit for bit, in order and in whole nodes,
 /// and never reads an entry of `x` it has handed out: overwriting every piece changes no
-/// later row. On several threads it declines and leaves `x` alone.
+/// later row (also with every DOF free, where the bottom plane's entries are read: at L = 9
+/// the strides are not multiples of the four lanes). On several threads it declines and
+/// leaves `x` alone.
 #[test]
 fn streamed_rows_are_the_rows_of_apply_and_never_read_a_handed_out_x() {
     let (lat, op, _) = open_cube_operator(21, (2, 6, 3));
+    let (_, intact) = damaged(9, 0.3, 22);
+    let all_free = LatticeOperator::new(&lat, &BeamParams::default(), &intact).unwrap();
+    for op in [&op, &all_free] {
+        streams_without_reading_handed_out_entries(&lat, op);
+    }
+}
+
+fn streams_without_reading_handed_out_entries(lat: &Lattice, op: &LatticeOperator) {
     let x = random_vec(&mut rng(31), lat.dof_count());
     let mut expected = vec![0.0; x.len()];
     op.apply(&x, &mut expected);
@@ -225,6 +235,71 @@ fn streamed_rows_are_the_rows_of_apply_and_never_read_a_handed_out_x() {
     let done = two.install(|| op.apply_streamed(6, &mut untouched, &mut |_, _, _| called = true));
     assert!(!done && !called, "declines on two threads");
     assert_eq!(bits(&untouched), bits(&x));
+}
+
+/// The single-precision product (where the build has it: AVX2, L ≥ 8) is the constrained
+/// `f64` product to `f32` accuracy on component-major vectors, constrained DOFs exactly their
+/// `x`, padding zero; streamed, it gives the same bits.
+#[test]
+fn single_precision_product_is_the_constrained_product_in_f32() {
+    let (lat, op, free) = open_cube_operator(5, (3, 5, 4));
+    assert_eq!(
+        op.single().is_some(),
+        cfg!(all(target_arch = "x86_64", target_feature = "avx2")),
+        "an AVX2 build has the single-precision product, others none"
+    );
+    let Some(single) = op.single() else {
+        return;
+    };
+    let nodes = lat.node_count();
+    assert_eq!(single.blocks(), nodes);
+    let stride = solver::single_stride(nodes);
+    let x = random_vec(&mut rng(41), lat.dof_count());
+    let mut y = vec![0.0; x.len()];
+    op.apply(&x, &mut y);
+    let mut xs = vec![0.0f32; 6 * stride];
+    for d in 0..x.len() {
+        xs[(d % 6) * stride + d / 6] = x[d] as f32;
+    }
+    let mut ys = vec![f32::NAN; xs.len()];
+    single.apply_single(&xs, &mut ys);
+    let scale = max_abs(&y);
+    for d in 0..x.len() {
+        let got = ys[(d % 6) * stride + d / 6];
+        if free[d] {
+            assert!(
+                (f64::from(got) - y[d]).abs() < 1e-5 * scale,
+                "DOF {d}: {got} against {}",
+                y[d]
+            );
+        } else {
+            assert_eq!(got, xs[(d % 6) * stride + d / 6], "constrained DOF {d}");
+        }
+    }
+    for c in 0..6 {
+        assert!(
+            ys[c * stride + nodes..(c + 1) * stride]
+                .iter()
+                .all(|&v| v == 0.0)
+        );
+    }
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut streamed = vec![0.0f32; xs.len()];
+    let done = one.install(|| {
+        single.apply_single_streamed(&mut xs.clone(), &mut |blocks, _, rows| {
+            let len = blocks.len();
+            for c in 0..6 {
+                streamed[c * stride + blocks.start..][..len]
+                    .copy_from_slice(&rows[c * len..][..len]);
+            }
+        })
+    });
+    assert!(done, "one thread streams");
+    let bits = |v: &[f32]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&streamed), bits(&ys));
 }
 
 #[test]

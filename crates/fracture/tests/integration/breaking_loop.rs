@@ -89,9 +89,17 @@ fn jacobi_gives_the_same_sequence() {
     assert_same_sequence(&a, &b, 1e-6, "jacobi vs block-jacobi");
 }
 
+/// Also at L = 9, where the multigrid's fine level runs in single precision (AVX2 builds,
+/// L ≥ 8): streamed on one thread, in parallel sweeps on two.
 #[test]
 fn same_seed_same_events_bit_for_bit_on_1_and_2_threads() {
-    let t = thresholds(7, 2.0, 11);
+    for (l, seed) in [(7, 11), (9, 12)] {
+        same_events_on_1_and_2_threads(l, seed);
+    }
+}
+
+fn same_events_on_1_and_2_threads(l: usize, seed: u64) {
+    let t = thresholds(l, 2.0, seed);
     let events = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

@@ -25,6 +25,9 @@
 //! in the V-cycle against the time of CG's own operator applications in the same run, the
 //! host being too noisy for raw times): 17–18 % less time in the V-cycle at `L = 12` and
 //! `16`, 14 % less for the whole sample; at `L = 24` 10 % and 9 %.
+//!
+//! When the caller's operator has a single-precision product, the fine level runs in `f32`
+//! instead, with the same structure ([`vcycle_single`], [`super::single`]).
 
 use std::ops::Range;
 
@@ -35,7 +38,9 @@ use super::grouped::GroupedRows;
 use super::hierarchy::{Hierarchy, Level};
 use super::par::{self, for_block_groups};
 use super::settings::AmgSettings;
+use super::single::{SingleWork, fine_level};
 use crate::operator::LinearOperator;
+use crate::single::SingleOperator;
 
 /// Work vectors of one level.
 #[derive(Debug, Clone)]
@@ -56,6 +61,8 @@ pub(crate) struct LevelWork {
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     levels: Vec<LevelWork>,
+    /// The fine level's in single precision (when the hierarchy has its single copy).
+    single: Option<SingleWork>,
 }
 
 impl Workspace {
@@ -74,7 +81,10 @@ impl Workspace {
                 }
             })
             .collect();
-        Self { levels }
+        Self {
+            levels,
+            single: h.single.as_ref().map(SingleWork::new),
+        }
     }
 
     /// Whether the buffers still fit the hierarchy.
@@ -85,12 +95,17 @@ impl Workspace {
                 .iter()
                 .enumerate()
                 .all(|(l, w)| w.b.len() == h.operator(l).nrows())
+            && match (&self.single, &h.single) {
+                (Some(w), Some(s)) => w.len() == 6 * s.stride(),
+                (None, None) => true,
+                _ => false,
+            }
     }
 }
 
 /// Chebyshev coefficients of one level.
 #[derive(Debug, Clone, Copy)]
-struct Chebyshev {
+pub(crate) struct Chebyshev {
     theta: f64,
     delta: f64,
     sigma: f64,
@@ -100,7 +115,7 @@ struct Chebyshev {
 impl Chebyshev {
     /// Steps `2 ..= degree` (the first one is the caller's: from zero, or after the residual
     /// of the current `x`).
-    fn steps(self) -> impl Iterator<Item = Step> {
+    pub(crate) fn steps(self) -> impl Iterator<Item = Step> {
         let mut rho_old = 1.0 / self.sigma;
         (1..self.degree).map(move |_| {
             let rho = 1.0 / (2.0 * self.sigma - rho_old);
@@ -114,8 +129,18 @@ impl Chebyshev {
         })
     }
 
+    /// The first step: `d = D⁻¹ r / θ`, then `x = d` (`overwrite`, from the zero guess) or
+    /// `x ← x + d`.
+    pub(crate) fn first(self, overwrite: bool) -> Step {
+        Step {
+            c_d: 0.0,
+            c_w: 1.0 / self.theta,
+            overwrite,
+        }
+    }
+
     /// The smoother of level `l` (0 = fine).
-    fn new(level: &Level, l: usize, settings: &AmgSettings) -> Self {
+    pub(crate) fn new(level: &Level, l: usize, settings: &AmgSettings) -> Self {
         let hi = settings.eigen_safety * level.lambda;
         let lo = hi / settings.chebyshev_ratio;
         let theta = 0.5 * (hi + lo);
@@ -185,9 +210,9 @@ impl Pending<'_> {
 /// (`overwrite`) or `x ← x + d`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Step {
-    c_d: f64,
-    c_w: f64,
-    overwrite: bool,
+    pub(crate) c_d: f64,
+    pub(crate) c_w: f64,
+    pub(crate) overwrite: bool,
 }
 
 /// One fused smoother step over all blocks: `r` first receives the `pending` update, then
@@ -501,12 +526,7 @@ fn stream<A: LinearOperator + ?Sized>(
 /// Pre-smoothing from the zero guess: `x = S b`, leaving `r = b − A x`.
 fn pre_smooth<O: LevelOperator + ?Sized>(level: &Level, a: &O, cheb: Chebyshev, w: &mut LevelWork) {
     let LevelWork { b, x, d, q, .. } = w;
-    let first = Step {
-        c_d: 0.0,
-        c_w: 1.0 / cheb.theta,
-        overwrite: true,
-    };
-    step(level, Pending::Nothing, q, b, d, x, first);
+    step(level, Pending::Nothing, q, b, d, x, cheb.first(true));
     // residual after every step: that of the result is restricted
     let (mut input, mut update) = (Input::X, Update::Residual);
     for s in cheb.steps() {
@@ -523,12 +543,13 @@ fn post_smooth<O: LevelOperator + ?Sized>(
     cheb: Chebyshev,
     w: &mut LevelWork,
 ) {
-    let first = Step {
-        c_d: 0.0,
-        c_w: 1.0 / cheb.theta,
-        overwrite: false,
-    };
-    a.update_then_step(level, w, Input::X, Update::Residual, Some(first));
+    a.update_then_step(
+        level,
+        w,
+        Input::X,
+        Update::Residual,
+        Some(cheb.first(false)),
+    );
     for s in cheb.steps() {
         a.update_then_step(level, w, Input::D, Update::Sub, Some(s));
     }
@@ -549,7 +570,26 @@ pub(crate) fn vcycle<A: LinearOperator + ?Sized>(
     }
 }
 
-fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize) {
+/// Runs one V-cycle with the fine level in single precision ([`super::single`]) for the
+/// residual `r` (node-major `f64`), leaving `z = M r` (constrained entries `r`).
+pub(crate) fn vcycle_single(
+    h: &Hierarchy,
+    settings: &AmgSettings,
+    ws: &mut Workspace,
+    op: &dyn SingleOperator,
+    r: &[f64],
+    z: &mut [f64],
+) {
+    let (Some(fine), Some(w)) = (&h.single, &mut ws.single) else {
+        unreachable!("single-precision V-cycle without its fine copy");
+    };
+    let stride = fine.stride();
+    w.set_rhs(r, &h.free, stride);
+    fine_level(h, fine, settings, op, w, &mut ws.levels[1..]);
+    w.solution(r, &h.free, stride, z);
+}
+
+pub(crate) fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize) {
     if l == h.levels.len() {
         let w = &mut ws[0];
         w.x.copy_from_slice(&w.b);
@@ -579,6 +619,18 @@ fn descend_with<O: LevelOperator + ?Sized>(
     descend(h, settings, below, l + 1);
     level.p_rows.apply::<true>(&below[0].x, &mut w.x);
     post_smooth(level, a, cheb, w);
+}
+
+impl LevelWork {
+    /// The right-hand side.
+    pub(crate) fn b_mut(&mut self) -> &mut [f64] {
+        &mut self.b
+    }
+
+    /// The approximate solution.
+    pub(crate) fn x(&self) -> &[f64] {
+        &self.x
+    }
 }
 
 /// Access to the fine-level vectors for [`Amg::apply`](crate::Amg).

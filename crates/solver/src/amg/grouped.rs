@@ -150,28 +150,76 @@ impl GroupedRows {
         self.vals.len()
     }
 
-    /// `y = A x` (`ADD = false`) or `y ← y + A x` (`ADD = true`).
-    pub(crate) fn apply<const PLUS: bool>(&self, x: &[f64], y: &mut [f64]) {
+    /// The same matrix with every column index `j` replaced by `map(j)`, `ncols` columns:
+    /// the restriction `Pᵀ` reading a fine vector in another layout.
+    pub(crate) fn with_columns(&self, ncols: usize, map: impl Fn(usize) -> usize) -> Self {
+        let cols = self
+            .cols
+            .iter()
+            .map(|&j| {
+                let m = map(j as usize);
+                assert!(m < ncols, "mapped column out of range");
+                u32::try_from(m).expect("column index fits in u32")
+            })
+            .collect();
+        Self {
+            cols,
+            ncols,
+            ..self.clone()
+        }
+    }
+
+    /// `y ← y + A x` for row groups of 6 (the fine nodes of `P`), `y` in the single-precision
+    /// layout with `stride` ([`single_stride`](crate::single_stride)): row `a` of group `g`
+    /// at `a · stride + g`, each row summed in `f64` as [`apply`](Self::apply) does and
+    /// added in `f32`.
+    pub(crate) fn add_to_single(&self, x: &[f64], y: &mut [f32], stride: usize) {
+        assert!(
+            self.rows.uniform_size() == Some(6)
+                && x.len() == self.ncols
+                && y.len() == 6 * stride
+                && stride >= self.rows.len(),
+            "grouped single product: length mismatch"
+        );
+        for g in 0..self.rows.len() {
+            let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
+            let start = self.val_start[g];
+            let vals = &self.vals[start..start + 6 * cols.len()];
+            let mut acc = [0.0f64; 6];
+            for (&j, v) in cols.iter().zip(vals.chunks_exact(6)) {
+                let xj = x[j as usize];
+                for a in 0..6 {
+                    acc[a] += f64::from(v[a]) * xj;
+                }
+            }
+            for (a, &v) in acc.iter().enumerate() {
+                y[a * stride + g] += v as f32;
+            }
+        }
+    }
+
+    /// `y = A x` (`ADD = false`) or `y ← y + A x` (`ADD = true`), `x` in `f64` or `f32`.
+    pub(crate) fn apply<const PLUS: bool>(&self, x: &[impl Entry], y: &mut [f64]) {
         if PLUS {
-            self.product::<ADD>(x, &[], y);
+            self.product::<ADD, _>(x, &[], y);
         } else {
-            self.product::<SET>(x, &[], y);
+            self.product::<SET, _>(x, &[], y);
         }
     }
 
     /// `r = b − A x`.
     pub(crate) fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
         assert_eq!(b.len(), r.len(), "grouped residual: length mismatch");
-        self.product::<RESIDUAL>(x, b, r);
+        self.product::<RESIDUAL, _>(x, b, r);
     }
 
     /// `r ← r − A x`.
     pub(crate) fn apply_sub(&self, x: &[f64], r: &mut [f64]) {
-        self.product::<SUB>(x, &[], r);
+        self.product::<SUB, _>(x, &[], r);
     }
 
     /// The product, its rows combined with `y` (and `b`) as the constant `M` says.
-    fn product<const M: u8>(&self, x: &[f64], b: &[f64], y: &mut [f64]) {
+    fn product<const M: u8, T: Entry>(&self, x: &[T], b: &[f64], y: &mut [f64]) {
         assert!(
             x.len() == self.ncols && y.len() == self.rows.dofs(),
             "grouped product: length mismatch"
@@ -187,14 +235,21 @@ impl GroupedRows {
                 let vals = &self.vals[start..start + out.len() * cols.len()];
                 match out.len() {
                     0 => {}
-                    6 => group::<6, M>(cols, vals, x, b, out),
-                    3 => group::<3, M>(cols, vals, x, b, out),
-                    s => group_any::<M>(s, cols, vals, x, b, out),
+                    6 => group::<6, M, T>(cols, vals, x, b, out),
+                    3 => group::<3, M, T>(cols, vals, x, b, out),
+                    s => group_any::<M, T>(s, cols, vals, x, b, out),
                 }
             }
         });
     }
 }
+
+/// The vector entries a product reads (`f64`, or `f32` on a single-precision fine level).
+pub(crate) trait Entry: Copy + Into<f64> + Sync {}
+
+impl Entry for f64 {}
+
+impl Entry for f32 {}
 
 /// The new value of output entry `r`.
 #[inline(always)]
@@ -209,16 +264,16 @@ fn combine<const M: u8>(old: f64, acc: f64, b: &[f64], r: usize) -> f64 {
 
 /// One group of `S` rows.
 #[inline(always)]
-fn group<const S: usize, const M: u8>(
+fn group<const S: usize, const M: u8, T: Entry>(
     cols: &[u32],
     vals: &[f32],
-    x: &[f64],
+    x: &[T],
     b: &[f64],
     out: &mut [f64],
 ) {
     let mut acc = [0.0f64; S];
     for (&j, v) in cols.iter().zip(vals.chunks_exact(S)) {
-        let xj = x[j as usize];
+        let xj: f64 = x[j as usize].into();
         for a in 0..S {
             acc[a] += f64::from(v[a]) * xj;
         }
@@ -229,18 +284,18 @@ fn group<const S: usize, const M: u8>(
 }
 
 /// One group of `s` rows, any `s`.
-fn group_any<const M: u8>(
+fn group_any<const M: u8, T: Entry>(
     s: usize,
     cols: &[u32],
     vals: &[f32],
-    x: &[f64],
+    x: &[T],
     b: &[f64],
     out: &mut [f64],
 ) {
     let mut acc = [0.0f64; 64];
     if s <= acc.len() {
         for (c, &j) in cols.iter().enumerate() {
-            let xj = x[j as usize];
+            let xj: f64 = x[j as usize].into();
             for (a, &v) in acc[..s].iter_mut().zip(&vals[c * s..(c + 1) * s]) {
                 *a += f64::from(v) * xj;
             }
@@ -252,7 +307,7 @@ fn group_any<const M: u8>(
         for (r, o) in out.iter_mut().enumerate() {
             let mut a = 0.0;
             for (c, &j) in cols.iter().enumerate() {
-                a += f64::from(vals[c * s + r]) * x[j as usize];
+                a += f64::from(vals[c * s + r]) * x[j as usize].into();
             }
             *o = combine::<M>(*o, a, b, r);
         }

@@ -9,6 +9,7 @@ use super::coarse::DenseCholesky;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
 use super::settings::AmgSettings;
+use super::single::SingleFine;
 use super::tentative::tentative;
 use super::{MatrixRows, eigen, par, prolongator};
 use crate::error::SolverError;
@@ -59,6 +60,8 @@ pub(crate) struct Hierarchy {
     pub(crate) free: Vec<bool>,
     /// DOFs per fine block.
     pub(crate) block: usize,
+    /// The fine level in single precision (`6 × 6` blocks, [`AmgSettings::single_precision`]).
+    pub(crate) single: Option<SingleFine>,
 }
 
 /// Where [`Hierarchy::update`] reads the new values of the changed fine rows.
@@ -115,6 +118,7 @@ impl Hierarchy {
             },
             free: vec![false; dim],
             block,
+            single: None,
         }
     }
 
@@ -222,6 +226,9 @@ impl Hierarchy {
         }
         let coarse_free = if levels.is_empty() { Some(free) } else { None };
         let chol = DenseCholesky::new(&cur_a, coarse_free)?;
+        let single = (block == 6 && settings.single_precision)
+            .then(|| levels.first().map(SingleFine::new))
+            .flatten();
         Ok(Self {
             levels,
             coarsest: Coarsest {
@@ -231,6 +238,7 @@ impl Hierarchy {
             },
             free: free.to_vec(),
             block,
+            single,
         })
     }
 
@@ -279,6 +287,11 @@ impl Hierarchy {
             let lev = &self.levels[l];
             let dinv = BlockInverse::new(&lev.a, &lev.blocks, free)?;
             self.levels[l].dinv = dinv;
+            if l == 0
+                && let Some(single) = &mut self.single
+            {
+                *single = SingleFine::new(&self.levels[0]);
+            }
             *self.operator_mut(l + 1) = next;
             if let Some(lev) = self.levels.get_mut(l + 1) {
                 lev.a_rows = Some(GroupedRows::new(&lev.a, &lev.blocks));
@@ -326,6 +339,9 @@ impl Hierarchy {
         for &k in &list {
             let lev = &mut self.levels[0];
             lev.dinv.update(&lev.a, &lev.blocks, Some(&self.free), k)?;
+            if let Some(single) = &mut self.single {
+                single.refresh(&lev.dinv, k);
+            }
         }
         // Propagate the change down the levels.
         let depth = self.depth();

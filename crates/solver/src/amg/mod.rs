@@ -24,6 +24,7 @@ mod policy;
 mod prolongator;
 mod settings;
 mod share;
+mod single;
 mod tentative;
 
 use std::sync::Mutex;
@@ -149,6 +150,25 @@ pub struct AmgLevelInfo {
 /// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
 /// the iterations for 45 % more cost. On the coarse levels degree 1 keeps the iteration
 /// counts within 3 % but did not make whole fracture runs measurably faster.
+///
+/// # Single precision on the fine level
+///
+/// When the caller's fine operator also has a single-precision product
+/// ([`LinearOperator::single`]; `beam_fem::LatticeOperator` has one on AVX2 builds for
+/// `L ≥ 8`) and [`AmgSettings::single_precision`] is set (the default), the V-cycle runs its
+/// fine level in `f32`: the vectors (component-major, [`single_stride`](crate::single_stride)),
+/// the `D⁻¹` blocks (the 21 entries of each symmetric block, eight nodes side by side) and
+/// the arithmetic, twice the numbers per register and per byte of cache. The coarse levels,
+/// CG and its own product stay `f64`, and CG checks its true residual before it reports
+/// convergence, so the precision of the V-cycle can only change how fast CG converges,
+/// never what it converges to. The map is then symmetric up to `f32` rounding only (~1e-7
+/// relative), which CG does not notice: measured on whole fracture samples (`D = 4`, one
+/// thread, the fracture loop's settings), the CG iteration counts are the same as with the
+/// `f64` fine level to the last digit (14.12 per break at `L = 12`, 14.41 at `L = 16`), the
+/// same beams break and `λ_c` moves by at most 4e-11 relative; the sample takes 0.85 times
+/// the time at `L = 16` and 0.83 at `L = 24` (same-time pairs; the single-precision product
+/// is about 1.8 times as fast as the `f64` one, the fine smoother step about 1.6 times).
+/// Operators without a single product (and [`Amg::apply`]) use the `f64` fine level.
 ///
 /// # Updates after a break, and rebuilds
 ///
@@ -685,6 +705,16 @@ impl Amg {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         debug_assert!(ws.fits(&self.hierarchy));
+        let single = fine.and_then(LinearOperator::single).filter(|op| {
+            self.hierarchy
+                .single
+                .as_ref()
+                .is_some_and(|s| s.fits(op.blocks()))
+        });
+        if let Some(op) = single {
+            cycle::vcycle_single(&self.hierarchy, &self.settings, &mut ws, op, r, z);
+            return;
+        }
         for ((b, &ri), &f) in ws.fine_rhs().iter_mut().zip(r).zip(free) {
             *b = if f { ri } else { 0.0 };
         }

@@ -54,6 +54,11 @@ pub struct AmgSettings {
     /// Coarsening also stops when a coarse level would keep more than this fraction of the
     /// DOFs of the level above (default 0.8).
     pub max_coarsening_ratio: f64,
+    /// Run the V-cycle's fine level in single precision when the caller's fine operator
+    /// offers a product for it ([`LinearOperator::single`](crate::LinearOperator::single);
+    /// blocks of 6 DOFs only; default `true`). CG stays `f64`; see the
+    /// [`Amg`](crate::Amg) documentation for what it costs in iterations and gains in time.
+    pub single_precision: bool,
 }
 
 impl Default for AmgSettings {
@@ -71,6 +76,7 @@ impl Default for AmgSettings {
             drop_tolerance: 1e-8,
             split_disconnected: true,
             max_coarsening_ratio: 0.8,
+            single_precision: true,
         }
     }
 }

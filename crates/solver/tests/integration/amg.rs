@@ -13,5 +13,7 @@ mod errors;
 mod fine;
 #[path = "amg_iterations.rs"]
 mod iterations;
+#[path = "amg_single.rs"]
+mod single;
 #[path = "amg_update.rs"]
 mod update;

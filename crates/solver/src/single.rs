@@ -1,0 +1,56 @@
+//! Single-precision products on component-major vectors, for the [`Amg`](crate::Amg)
+//! V-cycle's fine level.
+//!
+//! The V-cycle only has to be a fixed linear map close to the exact inverse, not the exact
+//! one: its fine level (six of the seven operator applications of a CG iteration and every
+//! smoother step) can run in `f32`, twice as many numbers per register and per byte of
+//! cache as in `f64`, while CG itself (its product, residual and the solution) stays `f64`.
+//! An operator offers such a product through [`LinearOperator::single`]; the V-cycle then
+//! converts the residual to `f32` on entry and its correction back to `f64` on exit.
+//!
+//! # Layout
+//!
+//! A vector of `blocks` blocks of six DOFs is stored component-major: DOF `c` of block `k`
+//! at `c · stride + k`, with `stride = `[`single_stride`]`(blocks)` (a multiple of 8, so that
+//! eight consecutive blocks of one component fill a 256-bit register). The padding entries
+//! `blocks .. stride` of every component are zero in every vector the V-cycle hands over and
+//! must be zero in every product.
+//!
+//! # Contract
+//!
+//! The product is the operator's own (the *constrained* one: identity on the DOFs that are
+//! not free), computed in `f32` arithmetic; it need not equal the rounded `f64` product but
+//! must be deterministic: the same `x` gives the same bits whatever the number of threads.
+
+use std::ops::Range;
+
+/// Blocks of a single-precision vector per register-wide group.
+pub const SINGLE_LANES: usize = 8;
+
+/// The stride of one component in the single-precision layout of `blocks` blocks.
+pub fn single_stride(blocks: usize) -> usize {
+    blocks.next_multiple_of(SINGLE_LANES)
+}
+
+/// What [`SingleOperator::apply_single_streamed`] hands each finished piece of `A x` to:
+/// `(blocks of the piece, the whole of x, A x of the piece)`. `A x` of the piece is
+/// component-major with the piece's length as stride: entry `c · len + i` is DOF `c` of block
+/// `blocks.start + i`. The closure may overwrite the piece's entries of `x` (those of
+/// `blocks`, in every component), which the operator never reads again, and no others.
+pub type SinglePiece<'a> = dyn FnMut(Range<usize>, &mut [f32], &[f32]) + 'a;
+
+/// A `6 × 6`-block operator's product in single precision (see the module documentation).
+pub trait SingleOperator: Sync {
+    /// Number of blocks (the operator's dimension over 6).
+    fn blocks(&self) -> usize;
+
+    /// `y = A x` on single-precision vectors (length `6 · single_stride(blocks)`).
+    fn apply_single(&self, x: &[f32], y: &mut [f32]);
+
+    /// `y = A x` in pieces of whole groups of [`SINGLE_LANES`] blocks (the last one maybe
+    /// shorter), in increasing order, each handed to `finish` as soon as it is computed
+    /// (see [`SinglePiece`]); the same bits as [`apply_single`](Self::apply_single). Returns
+    /// `false`, without calling `finish`, when it does not compute the rows in order (a
+    /// parallel product).
+    fn apply_single_streamed(&self, x: &mut [f32], finish: &mut SinglePiece<'_>) -> bool;
+}

@@ -1,0 +1,247 @@
+//! The V-cycle with its fine level in single precision (`LinearOperator::single`): close to
+//! the `f64` V-cycle, the same whether the product is streamed or not, refreshed by
+//! `update_rows`, and CG converges as with the `f64` one.
+
+use nalgebra_sparse::CsrMatrix;
+use solver::{
+    AmgSettings, FinishPiece, LinearOperator, Masked, SingleOperator, SinglePiece, single_stride,
+};
+
+use super::super::common::{bits, random_vector, rel_diff};
+use super::lattice::{Lattice, cg_solve};
+
+/// The crate's masked operator, with a single-precision product: the `f64` product of the
+/// widened input, rounded (the contract allows any deterministic `f32` product). With
+/// `STREAMS` it hands the product out in pieces of 8, 16, 24, … nodes.
+struct Rounded<'a, const STREAMS: bool>(Masked<'a, &'a CsrMatrix<f64>>);
+
+impl<const STREAMS: bool> Rounded<'_, STREAMS> {
+    fn nodes(&self) -> usize {
+        self.0.dim() / 6
+    }
+
+    /// `A x` of a single-precision vector, in the same layout.
+    fn product(&self, x: &[f32]) -> Vec<f32> {
+        let (n, stride) = (self.0.dim(), single_stride(self.nodes()));
+        assert_eq!(x.len(), 6 * stride, "single layout length");
+        let wide: Vec<f64> = (0..n)
+            .map(|i| f64::from(x[(i % 6) * stride + i / 6]))
+            .collect();
+        let mut y = vec![0.0; n];
+        self.0.apply(&wide, &mut y);
+        let mut out = vec![0.0f32; 6 * stride];
+        for (i, v) in y.into_iter().enumerate() {
+            out[(i % 6) * stride + i / 6] = v as f32;
+        }
+        out
+    }
+}
+
+impl<const STREAMS: bool> LinearOperator for Rounded<'_, STREAMS> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.0.apply(x, y);
+    }
+
+    fn apply_streamed(&self, align: usize, x: &mut [f64], finish: &mut FinishPiece<'_>) -> bool {
+        self.0.apply_streamed(align, x, finish)
+    }
+
+    fn diagonal(&self, out: &mut [f64]) {
+        self.0.diagonal(out);
+    }
+
+    fn diagonal_blocks(&self, block: usize, out: &mut [f64]) {
+        self.0.diagonal_blocks(block, out);
+    }
+
+    fn single(&self) -> Option<&dyn SingleOperator> {
+        Some(self)
+    }
+}
+
+impl<const STREAMS: bool> SingleOperator for Rounded<'_, STREAMS> {
+    fn blocks(&self) -> usize {
+        self.nodes()
+    }
+
+    fn apply_single(&self, x: &[f32], y: &mut [f32]) {
+        y.copy_from_slice(&self.product(x));
+    }
+
+    fn apply_single_streamed(&self, x: &mut [f32], finish: &mut SinglePiece<'_>) -> bool {
+        if !STREAMS {
+            return false;
+        }
+        let (nodes, stride) = (self.nodes(), single_stride(self.nodes()));
+        let y = self.product(x);
+        let (mut first, mut size) = (0, 0);
+        while first < nodes {
+            size = size % 3 + 1;
+            let end = (first + 8 * size).min(nodes);
+            let len = end - first;
+            let mut piece = vec![0.0f32; 6 * len];
+            for c in 0..6 {
+                piece[c * len..(c + 1) * len]
+                    .copy_from_slice(&y[c * stride + first..c * stride + end]);
+            }
+            finish(first..end, x, &piece);
+            first = end;
+        }
+        true
+    }
+}
+
+/// Lattices of `L = 8` (two levels) and `13` (three; not a multiple of 8 nodes, large enough
+/// for the parallel kernels), damaged.
+fn cases() -> Vec<(Lattice, CsrMatrix<f64>, Vec<bool>)> {
+    [(8, 0.2, 5), (13, 0.1, 6)]
+        .into_iter()
+        .map(|(l, damage, seed)| {
+            let mut lat = Lattice::new(l);
+            lat.damage(damage, seed);
+            let a = lat.assemble();
+            let free = lat.mask();
+            (lat, a, free)
+        })
+        .collect()
+}
+
+#[test]
+fn the_single_precision_vcycle_is_close_to_the_double_one() {
+    for (lat, a, free) in cases() {
+        let amg = lat.amg(&a, &free);
+        let n = a.nrows();
+        let double = Masked::new(&a, &free).expect("mask length");
+        let single = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
+        for s in 0..3 {
+            let r = random_vector(n, 70 + s);
+            let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+            amg.apply_with(&double, &r, &mut z);
+            amg.apply_with(&single, &r, &mut z_single);
+            let diff = rel_diff(&z_single, &z);
+            println!("L = {}, vector {s}: rel. diff {diff:e}", lat.l);
+            assert!(diff <= 1e-5, "{diff:e}");
+            assert!(diff > 0.0, "the single path was not taken");
+            for i in (0..n).filter(|&i| !free[i]) {
+                assert_eq!(z_single[i], r[i], "constrained entries pass through");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_streamed_single_product_gives_the_vcycle_bit_for_bit() {
+    for (lat, a, free) in cases() {
+        let amg = lat.amg(&a, &free);
+        let n = a.nrows();
+        let passes = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
+        let streamed = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+        for s in 0..2 {
+            let r = random_vector(n, 80 + s);
+            let (mut z, mut z_streamed) = (vec![0.0; n], vec![0.0; n]);
+            amg.apply_with(&passes, &r, &mut z);
+            amg.apply_with(&streamed, &r, &mut z_streamed);
+            assert_eq!(bits(&z_streamed), bits(&z), "L = {}, vector {s}", lat.l);
+        }
+    }
+}
+
+#[test]
+fn cg_with_the_single_precision_vcycle_converges_like_the_double_one() {
+    for (lat, a, free) in cases() {
+        let amg = lat.amg(&a, &free);
+        let double = Masked::new(&a, &free).expect("mask length");
+        let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+        let (b, x0) = lat.tension_rhs(&a, &free);
+        let (x, iterations) = cg_solve(&a, &free, &amg.with_fine(&double), &b, &x0, 1e-10);
+        let (x_s, iterations_s) = cg_solve(&a, &free, &amg.with_fine(&single), &b, &x0, 1e-10);
+        println!(
+            "L = {}: {iterations} iterations in f64, {iterations_s} in f32",
+            lat.l
+        );
+        assert!(
+            iterations_s <= iterations + 1,
+            "{iterations_s} against {iterations}"
+        );
+        assert!(rel_diff(&x_s, &x) <= 1e-8);
+    }
+}
+
+#[test]
+fn without_single_precision_the_double_vcycle_runs() {
+    let (lat, a, free) = cases().swap_remove(0);
+    let settings = AmgSettings {
+        single_precision: false,
+        ..AmgSettings::default()
+    };
+    let amg = lat.amg_with(&a, &free, settings);
+    let n = a.nrows();
+    let double = Masked::new(&a, &free).expect("mask length");
+    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    let r = random_vector(n, 90);
+    let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+    amg.apply_with(&double, &r, &mut z);
+    amg.apply_with(&single, &r, &mut z_single);
+    assert_eq!(bits(&z_single), bits(&z));
+}
+
+/// After beams break (`update_rows`) the single-precision level follows: still close to the
+/// updated `f64` V-cycle.
+#[test]
+fn the_single_precision_level_follows_updates() {
+    let (mut lat, _, _) = cases().swap_remove(1);
+    let a0 = lat.assemble();
+    let free0 = lat.mask();
+    let mut amg = lat.amg(&a0, &free0);
+    let broken: Vec<usize> = (0..lat.beams.len())
+        .filter(|&b| lat.intact[b])
+        .step_by(41)
+        .take(12)
+        .collect();
+    let (mut a, mut free) = (a0, free0);
+    for &b in &broken {
+        lat.intact[b] = false;
+        a = lat.assemble();
+        free = lat.mask();
+        let (lo, hi, _) = lat.beams[b];
+        amg.update_rows(&a, &free, &[lo, hi]).expect("update");
+    }
+    let n = a.nrows();
+    let double = Masked::new(&a, &free).expect("mask length");
+    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    let r = random_vector(n, 95);
+    let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+    amg.apply_with(&double, &r, &mut z);
+    amg.apply_with(&single, &r, &mut z_single);
+    let diff = rel_diff(&z_single, &z);
+    println!("after {} breaks: rel. diff {diff:e}", broken.len());
+    assert!(diff <= 1e-5, "{diff:e}");
+}
+
+/// The single-precision V-cycle has the same bits on any number of threads.
+#[test]
+fn the_single_precision_vcycle_does_not_depend_on_the_thread_count() {
+    for (lat, a, free) in cases() {
+        let amg = lat.amg(&a, &free);
+        let n = a.nrows();
+        let single = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
+        let r = random_vector(n, 99);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            let mut z = vec![0.0; n];
+            pool.install(|| amg.apply_with(&single, &r, &mut z));
+            bits(&z)
+        };
+        let one = run(1);
+        for threads in [2, 3] {
+            assert_eq!(run(threads), one, "L = {}, {threads} threads", lat.l);
+        }
+    }
+}
