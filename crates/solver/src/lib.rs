@@ -98,5 +98,7 @@ pub use jacobi::Jacobi;
 pub use masked::{Masked, copy_constrained};
 pub use operator::{FinishPiece, LinearOperator};
 pub use preconditioner::{IdentityPreconditioner, Preconditioner};
-pub use single::{SINGLE_LANES, SingleOperator, SinglePiece, single_stride};
+pub use single::{
+    SINGLE_LANES, SingleOperator, SinglePiece, single_index, single_stride, to_single,
+};
 pub use solve::{CgSolver, SolveReport, SolveSpd};

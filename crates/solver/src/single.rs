@@ -32,6 +32,22 @@ pub fn single_stride(blocks: usize) -> usize {
     blocks.next_multiple_of(SINGLE_LANES)
 }
 
+/// Where DOF `dof` (node-major: `6 k + c`) lies in the single-precision layout of component
+/// stride `stride`.
+pub fn single_index(dof: usize, stride: usize) -> usize {
+    (dof % 6) * stride + dof / 6
+}
+
+/// The node-major `v` (`6 k + c`), rounded, in the single-precision layout (padding zero).
+pub fn to_single(v: &[f64]) -> Vec<f32> {
+    let stride = single_stride(v.len() / 6);
+    let mut out = vec![0.0; 6 * stride];
+    for (dof, &a) in v.iter().enumerate() {
+        out[single_index(dof, stride)] = a as f32;
+    }
+    out
+}
+
 /// What [`SingleOperator::apply_single_streamed`] hands each finished piece of `A x` to:
 /// `(blocks of the piece, the whole of x, A x of the piece)`. `A x` of the piece is
 /// component-major with the piece's length as stride: entry `c · len + i` is DOF `c` of block

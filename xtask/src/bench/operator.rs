@@ -6,7 +6,7 @@ use anyhow::Result;
 use beam_fem::{BlockLayout, Stiffness, StiffnessCsr};
 use nalgebra_sparse::na::{DMatrixView, DMatrixViewMut};
 use nalgebra_sparse::ops::{Op, serial::spmm_csr_dense};
-use solver::{LinearOperator, single_stride};
+use solver::{LinearOperator, single_stride, to_single};
 
 use super::Config;
 use super::fixtures::{Damage, Problem};
@@ -145,16 +145,6 @@ fn apply(kernel: Kernel, p: &Problem, m: &Matrices, x: &[f64], y: &mut [f64]) {
         Kernel::Unconstrained => p.op.apply_stiffness(x, y),
         Kernel::ConstrainedSingle => unreachable!("the f32 product is timed on f32 vectors"),
     }
-}
-
-/// `v` in the single-precision layout (`solver::single_stride`).
-fn to_single(v: &[f64]) -> Vec<f32> {
-    let stride = single_stride(v.len() / 6);
-    let mut out = vec![0.0; 6 * stride];
-    for (i, &a) in v.iter().enumerate() {
-        out[(i % 6) * stride + i / 6] = a as f32;
-    }
-    out
 }
 
 /// Time per product of every kernel that runs on a pool of `threads`.

@@ -640,20 +640,7 @@ mod tests {
     use crate::operator::lanes::tests::case;
     use crate::{ElementStiffness, element::global_component};
     use lattice::{IntactBeams, Lattice};
-    use solver::LinearOperator;
-
-    /// `v` (node-major `f64`) in the single-precision layout, padding zero.
-    fn to_single(v: &[f64]) -> Vec<f32> {
-        let nodes = v.len() / 6;
-        let stride = single_stride(nodes);
-        let mut out = vec![0.0; 6 * stride];
-        for (n, vn) in v.chunks_exact(6).enumerate() {
-            for (c, &a) in vn.iter().enumerate() {
-                out[c * stride + n] = a as f32;
-            }
-        }
-        out
-    }
+    use solver::{LinearOperator, to_single};
 
     fn bits(v: &[f32]) -> Vec<u32> {
         v.iter().map(|a| a.to_bits()).collect()

@@ -257,15 +257,12 @@ fn single_precision_product_is_the_constrained_product_in_f32() {
     let x = random_vec(&mut rng(41), lat.dof_count());
     let mut y = vec![0.0; x.len()];
     op.apply(&x, &mut y);
-    let mut xs = vec![0.0f32; 6 * stride];
-    for d in 0..x.len() {
-        xs[(d % 6) * stride + d / 6] = x[d] as f32;
-    }
+    let xs = solver::to_single(&x);
     let mut ys = vec![f32::NAN; xs.len()];
     single.apply_single(&xs, &mut ys);
     let scale = max_abs(&y);
     for d in 0..x.len() {
-        let got = ys[(d % 6) * stride + d / 6];
+        let got = ys[solver::single_index(d, stride)];
         if free[d] {
             assert!(
                 (f64::from(got) - y[d]).abs() < 1e-5 * scale,
@@ -273,7 +270,11 @@ fn single_precision_product_is_the_constrained_product_in_f32() {
                 y[d]
             );
         } else {
-            assert_eq!(got, xs[(d % 6) * stride + d / 6], "constrained DOF {d}");
+            assert_eq!(
+                got,
+                xs[solver::single_index(d, stride)],
+                "constrained DOF {d}"
+            );
         }
     }
     for c in 0..6 {

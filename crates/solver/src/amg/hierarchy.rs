@@ -290,7 +290,7 @@ impl Hierarchy {
             if l == 0
                 && let Some(single) = &mut self.single
             {
-                *single = SingleFine::new(&self.levels[0]);
+                single.refresh_all(&self.levels[0].dinv);
             }
             *self.operator_mut(l + 1) = next;
             if let Some(lev) = self.levels.get_mut(l + 1) {

@@ -19,7 +19,7 @@ use super::cycle::{Chebyshev, Input, Step, Update, descend};
 use super::grouped::GroupedRows;
 use super::hierarchy::{Hierarchy, Level};
 use super::settings::AmgSettings;
-use crate::single::{SINGLE_LANES, SingleOperator, single_stride};
+use crate::single::{SINGLE_LANES, SingleOperator, single_index, single_stride};
 
 /// Entry of row `a`, column `b` of a symmetric `6 × 6` block among its 21 stored ones.
 const SYM: [[usize; 6]; 6] = {
@@ -63,17 +63,23 @@ impl SingleFine {
         let stride = single_stride(nodes);
         let pt = level
             .pt_rows
-            .with_columns(6 * stride, |j| (j % 6) * stride + j / 6);
+            .with_columns(6 * stride, |j| single_index(j, stride));
         let mut s = Self {
             nodes,
             stride,
             dinv: vec![0.0; 21 * stride],
             pt,
         };
-        for k in 0..nodes {
-            s.refresh(&level.dinv, k);
-        }
+        s.refresh_all(&level.dinv);
         s
+    }
+
+    /// Copies every node's block from `dinv` (after the fine level's block inverses were
+    /// recomputed; the restriction stays, as the prolongators do).
+    pub(crate) fn refresh_all(&mut self, dinv: &BlockInverse) {
+        for k in 0..self.nodes {
+            self.refresh(dinv, k);
+        }
     }
 
     /// Copies node `k`'s block from `dinv` (after its update).

@@ -4,7 +4,8 @@
 
 use nalgebra_sparse::CsrMatrix;
 use solver::{
-    AmgSettings, FinishPiece, LinearOperator, Masked, SingleOperator, SinglePiece, single_stride,
+    AmgSettings, FinishPiece, LinearOperator, Masked, SingleOperator, SinglePiece, single_index,
+    single_stride, to_single,
 };
 
 use super::super::common::{bits, random_vector, rel_diff};
@@ -25,15 +26,11 @@ impl<const STREAMS: bool> Rounded<'_, STREAMS> {
         let (n, stride) = (self.0.dim(), single_stride(self.nodes()));
         assert_eq!(x.len(), 6 * stride, "single layout length");
         let wide: Vec<f64> = (0..n)
-            .map(|i| f64::from(x[(i % 6) * stride + i / 6]))
+            .map(|i| f64::from(x[single_index(i, stride)]))
             .collect();
         let mut y = vec![0.0; n];
         self.0.apply(&wide, &mut y);
-        let mut out = vec![0.0f32; 6 * stride];
-        for (i, v) in y.into_iter().enumerate() {
-            out[(i % 6) * stride + i / 6] = v as f32;
-        }
-        out
+        to_single(&y)
     }
 }
 
@@ -189,8 +186,8 @@ fn without_single_precision_the_double_vcycle_runs() {
     assert_eq!(bits(&z_single), bits(&z));
 }
 
-/// After beams break (`update_rows`) the single-precision level follows: still close to the
-/// updated `f64` V-cycle.
+/// After beams break (`update_rows`) and after `recompute_operators` the single-precision
+/// level follows: still close to the `f64` V-cycle.
 #[test]
 fn the_single_precision_level_follows_updates() {
     let (mut lat, _, _) = cases().swap_remove(1);
@@ -219,6 +216,25 @@ fn the_single_precision_level_follows_updates() {
     amg.apply_with(&single, &r, &mut z_single);
     let diff = rel_diff(&z_single, &z);
     println!("after {} breaks: rel. diff {diff:e}", broken.len());
+    assert!(diff <= 1e-5, "{diff:e}");
+    // and after more breaks, with the operators recomputed from scratch instead (same
+    // prolongators)
+    for b in (0..lat.beams.len())
+        .filter(|&b| lat.intact[b])
+        .step_by(37)
+        .take(12)
+        .collect::<Vec<_>>()
+    {
+        lat.intact[b] = false;
+    }
+    let (a, free) = (lat.assemble(), lat.mask());
+    amg.recompute_operators(&a, &free).expect("recompute");
+    let double = Masked::new(&a, &free).expect("mask length");
+    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    amg.apply_with(&double, &r, &mut z);
+    amg.apply_with(&single, &r, &mut z_single);
+    let diff = rel_diff(&z_single, &z);
+    println!("recomputed: rel. diff {diff:e}");
     assert!(diff <= 1e-5, "{diff:e}");
 }
 
