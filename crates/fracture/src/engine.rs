@@ -142,10 +142,17 @@ pub fn lattice_multigrid_with(
 /// 141.8 / 132.2 s against 143.4 / 125.8 s). Degree 4 took 12.5 iterations per break at
 /// `L = 12` and no less time; ratios 20–45 differ by less than 4 % in iterations, 12 and 90
 /// are worse.
+///
+/// The coarsest level, solved by a dense Cholesky factorization refactored after every
+/// break, has at most 300 DOFs (not 600): at `L = 12` it had up to 580 after a rebuild, and
+/// its refactoring (`n³/3` flops per break) then cost more than the solve it replaced.
+/// Measured on the `L = 12`, `D = 4` sample, one thread: 11.5–11.9 s → 10.9 s (14.12 → 14.28
+/// iterations per break); `L = 8`, 16 and 24 keep their hierarchies (fewer coarse DOFs).
 pub fn loop_amg_settings() -> AmgSettings {
     AmgSettings {
         smoother_degree: 3,
         chebyshev_ratio: 30.0,
+        max_coarse_dofs: 300,
         ..AmgSettings::default()
     }
 }
@@ -270,6 +277,13 @@ impl Engine {
         }
     }
 
+    /// Whether the loop takes pieces hanging by one beam out of this engine's solve (they
+    /// carry no force, so it is exact; the iterative solver gains from it, and the direct
+    /// solver, the exact reference, keeps the whole lattice).
+    pub fn takes_out_hanging(&self) -> bool {
+        matches!(self, Engine::Iterative { .. })
+    }
+
     /// Tells the engine how many iterations a break's solves took; the multigrid hierarchy
     /// is rebuilt when they grew past [`REBUILD_FACTOR`] times the count after the last build.
     pub fn observe_iterations(
@@ -312,28 +326,60 @@ impl Engine {
         free: &[bool],
         step: usize,
     ) -> Result<(), FractureError> {
+        self.remove_beams(lattice, &[b], floating, free, step)
+    }
+
+    /// Takes the `bridges` out of the solve and constrains the `nodes` of the pieces they
+    /// held (`free` already updated): one refresh of the preconditioner for all of them.
+    pub fn take_out(
+        &mut self,
+        lattice: &Lattice,
+        bridges: &[BeamId],
+        nodes: &[NodeId],
+        free: &[bool],
+        step: usize,
+    ) -> Result<(), FractureError> {
+        debug_assert!(
+            nodes.is_empty() || !bridges.is_empty(),
+            "a piece hangs by a bridge"
+        );
+        self.remove_beams(lattice, bridges, nodes, free, step)
+    }
+
+    /// Removes `beams` from the solve and constrains `nodes` (`free` already updated).
+    fn remove_beams(
+        &mut self,
+        lattice: &Lattice,
+        beams: &[BeamId],
+        nodes: &[NodeId],
+        free: &[bool],
+        step: usize,
+    ) -> Result<(), FractureError> {
         let wrap = |source| FractureError::Solver { step, source };
-        let (lo, hi) = lattice.beam_ends(b);
+        let mut changed = Vec::with_capacity(2 * beams.len() + nodes.len());
+        for &b in beams {
+            let (lo, hi) = lattice.beam_ends(b);
+            changed.extend([lo, hi]);
+        }
+        changed.extend_from_slice(nodes);
         match self {
             Engine::Iterative { op, pre, .. } => {
-                op.remove_beam(b)?;
-                op.constrain_nodes(floating);
+                for &b in beams {
+                    op.remove_beam(b)?;
+                }
+                op.constrain_nodes(nodes);
                 match pre {
-                    Preconditioner::Block(p) => {
-                        p.update_blocks(op, &[lo, hi]).map_err(wrap)?;
-                        p.update_blocks(op, floating).map_err(wrap)?;
-                    }
+                    Preconditioner::Block(p) => p.update_blocks(op, &changed).map_err(wrap)?,
                     Preconditioner::Jacobi(p) => {
-                        for n in [lo, hi].iter().chain(floating) {
+                        for n in &changed {
                             let dofs: [usize; 6] = std::array::from_fn(|c| 6 * n + c);
                             p.update_entries(op, &dofs).map_err(wrap)?;
                         }
                     }
                     Preconditioner::Multigrid(m) => {
-                        m.entries.remove_beam(b)?;
-                        let mut changed = Vec::with_capacity(2 + floating.len());
-                        changed.extend([lo, hi]);
-                        changed.extend_from_slice(floating);
+                        for &b in beams {
+                            m.entries.remove_beam(b)?;
+                        }
                         let entries = &m.entries;
                         let rows =
                             |i: usize, cols: &[usize], out: &mut [f64]| entries.row(i, cols, out);
@@ -344,7 +390,11 @@ impl Engine {
                     }
                 }
             }
-            Engine::Direct { csr, .. } => csr.remove_beam(b)?,
+            Engine::Direct { csr, .. } => {
+                for &b in beams {
+                    csr.remove_beam(b)?;
+                }
+            }
         }
         Ok(())
     }

@@ -43,6 +43,7 @@ pub use error::FractureError;
 pub use event::{BreakEvent, Control, Observer, Progress, Silent};
 pub use settings::{PreconditionerKind, SolverSettings};
 pub use simulation::{
-    Ending, RunResult, RunSettings, Simulation, TIE_TOLERANCE, crack_surface, pick_weakest,
+    Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
+    crack_surface, pick_weakest,
 };
 pub use summary::SampleSummary;

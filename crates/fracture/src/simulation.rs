@@ -31,6 +31,20 @@
 //! tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per break,
 //! against 18.2 for the default rule).
 //!
+//! # Pieces that carry no force
+//! A piece joined to the loaded body by a single beam carries no force: in equilibrium that
+//! beam's end forces are the only loads on it ([`lattice::HangingPieces`]). Such pieces
+//! never break, but they add very soft modes that the multigrid's coarse space does not
+//! represent, and late in a run they cost CG iterations. With CG the loop therefore takes
+//! them out of the solve as it does floating clusters: it searches for them after every
+//! [`HANGING_SEARCH_INTERVAL`]-th break, removes the beams that hold them from the operator
+//! (they stay intact in the lattice and in the crack surface) and constrains their nodes;
+//! their beams get λ_c = ∞, as the exact solution gives them. The displacements of the body,
+//! and so every λ_c that can win, are unchanged; the direct solver keeps the whole lattice,
+//! and the break sequences agree (tests, `cargo xtask compare`). Measured on whole `D = 4`
+//! samples (seed 1): CG iterations per break 14.28 → 13.79 at `L = 12` (last 10 % of the
+//! breaks 30.4 → 25.3), 14.41 → 13.87 at `L = 16` (28.4 → 24.4).
+//!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the
 //! next beam) and Eq. 25 for the roughness.
@@ -39,7 +53,7 @@ use beam_fem::{
     BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, end_forces, load_vector,
     reaction_force, total_displacement,
 };
-use lattice::{BreakOutcome, Connectivity, IntactBeams, Lattice, lower_part};
+use lattice::{BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, lower_part};
 use rayon::prelude::*;
 use roughness::{HeightMap, Roughness};
 use solver::Checkpoint;
@@ -51,6 +65,13 @@ use crate::{
 
 /// Relative window within which two critical loads count as a tie (SPEC "Breaking").
 pub const TIE_TOLERANCE: f64 = 1e-9;
+
+/// With an iterative solver, pieces hanging by one beam are searched for after every this
+/// many breaks (module docs, "Pieces that carry no force"). The search visits the whole
+/// lattice (~2 % of a break's time at `L = 12`–16 when run at every break); a piece found a
+/// few breaks late only costs the iterations it adds meanwhile (`L = 12`, `D = 4`: 13.72
+/// iterations per break searching at every break, 13.79 at every 4th, 13.92 at every 16th).
+pub const HANGING_SEARCH_INTERVAL: usize = 4;
 
 /// Everything that defines a run besides the thresholds.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -137,7 +158,10 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let bc = BoundaryConditions::open_cube(&lat);
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
+        let mut hanging = HangingPieces::new(&lat);
         let mut free = bc.free_dofs(conn.floating());
+        // nodes out of the solve: floating, or (iterative solver) hanging by one beam
+        let mut unloaded = conn.floating().to_vec();
         let mut engine = Engine::new(
             &lat,
             &self.settings.params,
@@ -169,7 +193,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
             let stats = engine
                 .solve_checked(&free, &b, &mut x, tol, |x| {
                     total_displacement(x, &bc, &free, &mut u);
-                    self.critical_loads(&k, &intact, conn.floating(), &u, &mut lambda_c);
+                    self.critical_loads(&k, &intact, &unloaded, &u, &mut lambda_c);
                     let Some(beam) = pick_weakest(&lambda_c) else {
                         decision = Err(if lambda_c.iter().any(|l| l.is_nan()) {
                             FractureError::NonFinite(step)
@@ -232,7 +256,19 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
             if !split {
                 BoundaryConditions::constrain_nodes(newly_floating, &mut free);
                 engine.break_beam(&lat, beam, newly_floating, &free, step)?;
+                if engine.takes_out_hanging() && step % HANGING_SEARCH_INTERVAL == 0 {
+                    let new = hanging.update(&lat, &intact);
+                    if !new.nodes.is_empty() {
+                        BoundaryConditions::constrain_nodes(&new.nodes, &mut free);
+                        engine.take_out(&lat, &new.bridges, &new.nodes, &free, step)?;
+                    }
+                    for &n in &new.nodes {
+                        unloaded[n] = true;
+                        x[6 * n..6 * n + 6].fill(0.0);
+                    }
+                }
                 for &n in newly_floating {
+                    unloaded[n] = true;
                     x[6 * n..6 * n + 6].fill(0.0);
                 }
                 engine.observe_iterations(iterations, &free, step)?;
@@ -273,7 +309,8 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
 }
 
 impl<C: FailureCriterion> Simulation<'_, C> {
-    /// λ_c of every beam slot (∞ for missing, broken, unloaded and floating beams), in
+    /// λ_c of every beam slot (∞ for missing, broken and unloaded beams: in a held plane or
+    /// with an `unloaded` end, floating or hanging), in
     /// parallel over rows of nodes along x; each entry depends only on its own beam, so the
     /// result is thread-independent. The sweep walks the nodes in index order with their
     /// coordinates known, so it needs no index arithmetic per beam, and gives each axis its
@@ -282,7 +319,7 @@ impl<C: FailureCriterion> Simulation<'_, C> {
         &self,
         k: &ElementStiffness,
         intact: &IntactBeams,
-        floating: &[bool],
+        unloaded: &[bool],
         u: &[f64],
         lambda_c: &mut [f64],
     ) {
@@ -308,8 +345,8 @@ impl<C: FailureCriterion> Simulation<'_, C> {
                         *lc = if !exists
                             || !intact.is_intact(b)
                             || (a != 2 && in_fixed_plane)
-                            || floating[lo]
-                            || floating[lo + stride[a]]
+                            || unloaded[lo]
+                            || unloaded[lo + stride[a]]
                         {
                             f64::INFINITY
                         } else {

@@ -4,8 +4,9 @@
 //! agree with the conventions of `SPEC.md`; [`IntactBeams`] to record which beams are still
 //! there; [`Connectivity`] to learn, after each break, whether a cluster came loose
 //! (floating) or the cube split in two; [`floating_nodes`] for the same answer by a full
-//! search of any set of intact beams; [`lower_part`] for the nodes still joined to the
-//! bottom plane at the end of a run, from which the crack surface is read.
+//! search of any set of intact beams; [`HangingPieces`] for the pieces joined to the loaded
+//! body by a single beam, which carry no force; [`lower_part`] for the nodes still joined to
+//! the bottom plane at the end of a run, from which the crack surface is read.
 //!
 //! # Conventions
 //! - Node `n = x + L*(y + L*z)`, `0 ≤ x, y, z < L`.
@@ -39,9 +40,11 @@
 mod connectivity;
 mod error;
 mod geometry;
+mod hanging;
 mod intact;
 
 pub use connectivity::{BreakOutcome, Connectivity, floating_nodes, lower_part};
 pub use error::LatticeError;
 pub use geometry::{Axis, BeamId, Lattice, NodeId};
+pub use hanging::{HangingPieces, NewlyHanging};
 pub use intact::IntactBeams;

@@ -1,7 +1,10 @@
 //! Integration tests of the lattice crate: indexing per SPEC and connectivity against a
 //! brute-force search.
 
-use lattice::{Axis, BreakOutcome, Connectivity, IntactBeams, Lattice, floating_nodes, lower_part};
+use lattice::{
+    Axis, BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, floating_nodes,
+    lower_part,
+};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -144,23 +147,28 @@ fn brute_classes(lat: &Lattice, intact: &IntactBeams) -> (Vec<bool>, bool) {
     (floating, bottom != top)
 }
 
+/// The beams off the held planes in a random order (Fisher-Yates).
+fn shuffled_beams(lat: &Lattice, seed: u64) -> Vec<usize> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut order: Vec<_> = lat
+        .beams()
+        .filter(|&b| !lat.in_fixed_plane_beam(b))
+        .collect();
+    for i in (1..order.len()).rev() {
+        let j = rng.random_range(0..=i);
+        order.swap(i, j);
+    }
+    order
+}
+
 #[test]
 fn incremental_connectivity_matches_brute_force() {
     for seed in 0..12u64 {
         let l = 3 + (seed as usize % 3);
         let lat = Lattice::new(l).unwrap();
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
-        let mut order: Vec<_> = lat
-            .beams()
-            .filter(|&b| !lat.in_fixed_plane_beam(b))
-            .collect();
-        // Fisher-Yates
-        for i in (1..order.len()).rev() {
-            let j = rng.random_range(0..=i);
-            order.swap(i, j);
-        }
+        let order = shuffled_beams(&lat, seed);
         for &b in &order {
             let (lo, hi) = lat.beam_ends(b);
             if conn.is_floating(lo) || conn.is_floating(hi) {
@@ -181,4 +189,131 @@ fn incremental_connectivity_matches_brute_force() {
             assert_eq!(floating_nodes(&lat, &intact), floating, "full search");
         }
     }
+}
+
+/// Nodes reached from the held planes over the intact beams that `usable` accepts.
+fn reached_over(lat: &Lattice, intact: &IntactBeams, usable: impl Fn(usize) -> bool) -> Vec<bool> {
+    let mut seen = vec![false; lat.node_count()];
+    let mut queue: Vec<usize> = (0..lat.node_count())
+        .filter(|&n| lat.in_fixed_plane(n))
+        .collect();
+    for &n in &queue {
+        seen[n] = true;
+    }
+    while let Some(v) = queue.pop() {
+        for (b, w) in lat.incident_beams(v) {
+            if intact.is_intact(b) && usable(b) && !seen[w] {
+                seen[w] = true;
+                queue.push(w);
+            }
+        }
+    }
+    seen
+}
+
+/// Brute force: a beam is a bridge when taking it away leaves a node unreached that was
+/// reached; a node hangs when every path to the held planes crosses a bridge.
+fn brute_hanging(lat: &Lattice, intact: &IntactBeams) -> (Vec<bool>, Vec<usize>) {
+    let reached = reached_over(lat, intact, |_| true);
+    let bridges: Vec<usize> = intact
+        .iter()
+        .filter(|&b| {
+            let (lo, hi) = lat.beam_ends(b);
+            reached[lo]
+                && !(lat.in_fixed_plane(lo) && lat.in_fixed_plane(hi))
+                && reached_over(lat, intact, |e| e != b) != reached
+        })
+        .collect();
+    let body = reached_over(lat, intact, |e| !bridges.contains(&e));
+    let hanging = (0..lat.node_count())
+        .map(|n| reached[n] && !body[n])
+        .collect();
+    (hanging, bridges)
+}
+
+#[test]
+fn hanging_pieces_match_brute_force() {
+    let mut seen_pieces = 0;
+    for seed in 0..12u64 {
+        let l = 3 + (seed as usize % 3);
+        let lat = Lattice::new(l).unwrap();
+        let mut intact = IntactBeams::all(&lat);
+        let mut conn = Connectivity::new(&lat);
+        let mut pieces = HangingPieces::new(&lat);
+        let order = shuffled_beams(&lat, 100 + seed);
+        let mut was = vec![false; lat.node_count()];
+        for &b in &order {
+            let (lo, hi) = lat.beam_ends(b);
+            if conn.is_floating(lo) || conn.is_floating(hi) || pieces.is_hanging(lo) {
+                continue; // the loop breaks loaded beams only
+            }
+            intact.remove(b).unwrap();
+            if conn.after_break(&lat, &intact, b) == BreakOutcome::Split {
+                break;
+            }
+            let new = pieces.update(&lat, &intact);
+            let (hanging, bridges) = brute_hanging(&lat, &intact);
+            for n in 0..lat.node_count() {
+                // once hanging, always flagged (even if the piece later floats)
+                assert_eq!(
+                    pieces.is_hanging(n),
+                    hanging[n] || was[n],
+                    "seed {seed}, node {n}"
+                );
+            }
+            let expect_new: Vec<usize> = (0..lat.node_count())
+                .filter(|&n| hanging[n] && !was[n])
+                .collect();
+            assert_eq!(new.nodes, expect_new, "seed {seed}");
+            // the reported bridges: those between a new piece and a node that does not hang
+            let expect_bridges: Vec<usize> = bridges
+                .iter()
+                .copied()
+                .filter(|&e| {
+                    let (p, q) = lat.beam_ends(e);
+                    (hanging[p] && !was[p] && !hanging[q]) || (hanging[q] && !was[q] && !hanging[p])
+                })
+                .collect();
+            assert_eq!(new.bridges, expect_bridges, "seed {seed}");
+            seen_pieces += new.bridges.len();
+            for n in new.nodes {
+                was[n] = true;
+            }
+            assert_eq!(pieces.count(), was.iter().filter(|&&w| w).count());
+        }
+    }
+    assert!(
+        seen_pieces > 20,
+        "the damage made too few pieces: {seen_pieces}"
+    );
+}
+
+#[test]
+fn a_piece_held_by_two_beams_does_not_hang() {
+    let lat = Lattice::new(5).unwrap();
+    let mut intact = IntactBeams::all(&lat);
+    // a 2-node piece (1,1,2)-(2,1,2) joined to the rest by the two +y beams only
+    let (a, b) = (lat.node(1, 1, 2), lat.node(2, 1, 2));
+    let inner = lat.beam(a, Axis::X).unwrap();
+    let keep = [
+        inner,
+        lat.beam(a, Axis::Y).unwrap(),
+        lat.beam(b, Axis::Y).unwrap(),
+    ];
+    for n in [a, b] {
+        for (e, _) in lat.incident_beams(n).collect::<Vec<_>>() {
+            if !keep.contains(&e) && intact.is_intact(e) {
+                intact.remove(e).unwrap();
+            }
+        }
+    }
+    let mut pieces = HangingPieces::new(&lat);
+    assert_eq!(pieces.update(&lat, &intact), Default::default());
+    // one of the two gone: the piece hangs by the other
+    intact.remove(lat.beam(b, Axis::Y).unwrap()).unwrap();
+    let new = pieces.update(&lat, &intact);
+    assert_eq!(new.nodes, vec![a, b]);
+    assert_eq!(new.bridges, vec![lat.beam(a, Axis::Y).unwrap()]);
+    // nothing new the next time
+    assert_eq!(pieces.update(&lat, &intact), Default::default());
 }

@@ -1,9 +1,13 @@
 //! The breaking loop: first break, CG against direct, determinism, replay.
 
+use beam_fem::{
+    BeamParams, BoundaryConditions, StiffnessCsr, beam_end_forces, load_vector, total_displacement,
+};
 use fracture::{
     Control, Ending, PreconditionerKind, RunSettings, Simulation, SolverSettings, ThresholdSet,
 };
-use lattice::Axis;
+use lattice::{Axis, HangingPieces, IntactBeams, Lattice};
+use solver::DirectSolver;
 
 use super::common::*;
 
@@ -68,6 +72,92 @@ fn iterative_equals_direct_break_for_break() {
                 assert!(iterative.events.iter().all(|e| e.iterations.is_some()));
             }
         }
+    }
+}
+
+/// Hanging nodes met along the break sequence of `r` (replayed on the lattice of `t`).
+fn hanging_nodes_met(t: &ThresholdSet, r: &fracture::RunResult) -> usize {
+    let lat = *t.lattice();
+    let mut intact = IntactBeams::all(&lat);
+    let mut pieces = HangingPieces::new(&lat);
+    for e in &r.events[..r.events.len() - 1] {
+        intact.remove(e.beam).unwrap();
+        pieces.update(&lat, &intact);
+    }
+    pieces.count()
+}
+
+#[test]
+fn iterative_equals_direct_where_pieces_hang() {
+    // The iterative solver takes pieces hanging by one beam out of the solve, the direct
+    // one keeps the whole lattice: the same breaks show that the pieces carried no force.
+    let mut hanging = 0;
+    for (l, d, seed) in [(6, 4.0, 4), (7, 2.0, 5), (7, -4.0, 6)] {
+        let t = thresholds(l, d, seed);
+        let direct = run(&t, SolverSettings::Direct);
+        let amg = run(&t, cg(PreconditionerKind::Amg));
+        assert_same_sequence(&direct, &amg, 1e-6, &format!("L={l} D={d} seed={seed}"));
+        hanging += hanging_nodes_met(&t, &direct);
+    }
+    assert!(
+        hanging >= 10,
+        "the samples met only {hanging} hanging nodes"
+    );
+}
+
+#[test]
+fn a_piece_hanging_by_one_beam_carries_no_force() {
+    // Three nodes joined by two beams, held by the +z beam of the first only; the direct
+    // solve of the whole lattice.
+    let lat = Lattice::new(6).unwrap();
+    let piece = [lat.node(2, 2, 2), lat.node(3, 2, 2), lat.node(3, 3, 2)];
+    let inner = [
+        lat.beam(piece[0], Axis::X).unwrap(),
+        lat.beam(piece[1], Axis::Y).unwrap(),
+    ];
+    let bridge = lat.beam(piece[0], Axis::Z).unwrap();
+    let mut intact = IntactBeams::all(&lat);
+    for &n in &piece {
+        for (b, _) in lat.incident_beams(n).collect::<Vec<_>>() {
+            if b != bridge && !inner.contains(&b) && intact.is_intact(b) {
+                intact.remove(b).unwrap();
+            }
+        }
+    }
+    let new = HangingPieces::new(&lat).update(&lat, &intact);
+    assert_eq!(new.nodes, piece.to_vec());
+    assert_eq!(new.bridges, vec![bridge]);
+
+    let params = BeamParams::default();
+    let bc = BoundaryConditions::open_cube(&lat);
+    let free = bc.free_dofs(&vec![false; lat.node_count()]);
+    let csr = StiffnessCsr::assemble(&lat, &params, &intact).unwrap();
+    let dofs = lat.dof_count();
+    let (mut b, mut scratch, mut x, mut u) = (
+        vec![0.0; dofs],
+        vec![0.0; dofs],
+        vec![0.0; dofs],
+        vec![0.0; dofs],
+    );
+    load_vector(&csr, &bc, &free, &mut b, &mut scratch);
+    DirectSolver::factorize(csr.matrix(), Some(&free))
+        .unwrap()
+        .solve(&b, &mut x)
+        .unwrap();
+    total_displacement(&x, &bc, &free, &mut u);
+    let k = params.stiffness();
+    let size = |beam| {
+        let f = beam_end_forces(&lat, &k, &u, beam);
+        f.axial().abs() + f.max_bending()
+    };
+    let body = size(lat.beam(lat.node(1, 1, 2), Axis::Z).unwrap());
+    assert!(body > 0.01, "a body beam is loaded: {body}");
+    for beam in inner.into_iter().chain([bridge]) {
+        assert!(
+            size(beam) < 1e-12 * body,
+            "beam {beam}: {} against {body}",
+            size(beam)
+        );
     }
 }
 
@@ -204,7 +294,12 @@ fn shipped_regression_sample_replays() {
             .lines()
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
-    for solver in [SolverSettings::Direct, SolverSettings::default()] {
+    // λ and force to 1e-8 (direct) or 1e-7 (CG with its default tolerances, which give λ to
+    // a few 1e-8 here)
+    for (solver, rel) in [
+        (SolverSettings::Direct, 1e-8),
+        (SolverSettings::default(), 1e-7),
+    ] {
         let r = run(&t, solver);
         assert_eq!(r.events.len(), expected.len());
         for (e, x) in r.events.iter().zip(&expected) {
@@ -214,15 +309,18 @@ fn shipped_regression_sample_replays() {
                 "break {}",
                 e.step
             );
-            // λ and force to 1e-8; unit-load A and |M| to 1e-6 relative above an absolute floor
-            // of 1e-10 (CG's tolerance is relative to the whole load vector)
+            // unit-load A and |M| to 1e-6 relative above an absolute floor of 1e-10 (CG's
+            // tolerance is relative to the whole load vector)
             assert!(
-                (e.lambda - x.lambda).abs() <= 1e-8 * x.lambda,
-                "λ at break {}",
-                e.step
+                (e.lambda - x.lambda).abs() <= rel * x.lambda,
+                "λ at break {}: {} vs {} ({:.1e})",
+                e.step,
+                e.lambda,
+                x.lambda,
+                (e.lambda - x.lambda).abs() / x.lambda
             );
             assert!(
-                (e.force - x.force).abs() <= 1e-8 * x.force,
+                (e.force - x.force).abs() <= rel * x.force,
                 "force at break {}",
                 e.step
             );
