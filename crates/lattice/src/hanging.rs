@@ -11,7 +11,7 @@
 //! iterations on the very soft modes such a piece adds.
 //!
 //! [`HangingPieces::update`] finds them by one depth-first search (Tarjan's bridge rule,
-//! `O(nodes + beams)`, no allocation after the first call). Beams only ever break, so a piece
+//! `O(nodes + beams)`, its buffers reused from call to call). Beams only ever break, so a piece
 //! that hangs keeps hanging: the set only grows, and each update reports what is new.
 //! Floating clusters (joined to neither plane, see [`Connectivity`](crate::Connectivity))
 //! are not reached by the search and are not reported.
