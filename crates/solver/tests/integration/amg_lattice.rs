@@ -202,6 +202,31 @@ impl Lattice {
         box_aggregates([self.l; 3], [3; 3])
     }
 
+    /// Breaks every `step`-th intact beam, `count` of them, one at a time, updating `amg`
+    /// after each break (`Amg::update_rows`); returns the final matrix, mask and the beams
+    /// broken.
+    pub fn break_every(
+        &mut self,
+        step: usize,
+        count: usize,
+        amg: &mut Amg,
+    ) -> (CsrMatrix<f64>, Vec<bool>, Vec<usize>) {
+        let broken: Vec<usize> = (0..self.beams.len())
+            .filter(|&b| self.intact[b])
+            .step_by(step)
+            .take(count)
+            .collect();
+        let (mut a, mut free) = (self.assemble(), self.mask());
+        for &b in &broken {
+            self.intact[b] = false;
+            a = self.assemble();
+            free = self.mask();
+            let (lo, hi, _) = self.beams[b];
+            amg.update_rows(&a, &free, &[lo, hi]).expect("update");
+        }
+        (a, free, broken)
+    }
+
     /// A hierarchy with the default settings.
     pub fn amg(&self, a: &CsrMatrix<f64>, free: &[bool]) -> Amg {
         self.amg_with(a, free, AmgSettings::default())

@@ -194,19 +194,7 @@ fn the_single_precision_level_follows_updates() {
     let a0 = lat.assemble();
     let free0 = lat.mask();
     let mut amg = lat.amg(&a0, &free0);
-    let broken: Vec<usize> = (0..lat.beams.len())
-        .filter(|&b| lat.intact[b])
-        .step_by(41)
-        .take(12)
-        .collect();
-    let (mut a, mut free) = (a0, free0);
-    for &b in &broken {
-        lat.intact[b] = false;
-        a = lat.assemble();
-        free = lat.mask();
-        let (lo, hi, _) = lat.beams[b];
-        amg.update_rows(&a, &free, &[lo, hi]).expect("update");
-    }
+    let (a, free, broken) = lat.break_every(41, 12, &mut amg);
     let n = a.nrows();
     let double = Masked::new(&a, &free).expect("mask length");
     let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));

@@ -37,20 +37,7 @@ fn incremental_update_equals_recomputation_with_the_same_prolongators() {
     assert!(amg.num_levels() >= 2);
     let coarse_before = amg.level_operator(1).expect("coarse").clone();
     // Break beams one at a time, updating after each.
-    let broken: Vec<usize> = (0..lat.beams.len())
-        .filter(|&b| lat.intact[b])
-        .step_by(53)
-        .take(8)
-        .collect();
-    let mut a = a0.clone();
-    let mut free = free0.clone();
-    for &b in &broken {
-        lat.intact[b] = false;
-        a = lat.assemble();
-        free = lat.mask();
-        let (lo, hi, _) = lat.beams[b];
-        amg.update_rows(&a, &free, &[lo, hi]).expect("update");
-    }
+    let (a, free, _) = lat.break_every(53, 8, &mut amg);
     let changed = matrix_rel_diff(amg.level_operator(1).expect("coarse"), &coarse_before);
     assert!(
         changed > 1e-6,
@@ -87,20 +74,7 @@ fn incremental_update_of_smoothed_coarse_levels_reaches_the_vcycle() {
     let free0 = lat.mask();
     let mut amg = lat.amg_with(&a0, &free0, settings);
     assert!(amg.num_levels() >= 3, "{} levels", amg.num_levels());
-    let broken: Vec<usize> = (0..lat.beams.len())
-        .filter(|&b| lat.intact[b])
-        .step_by(37)
-        .take(12)
-        .collect();
-    let mut a = a0.clone();
-    let mut free = free0.clone();
-    for &b in &broken {
-        lat.intact[b] = false;
-        a = lat.assemble();
-        free = lat.mask();
-        let (lo, hi, _) = lat.beams[b];
-        amg.update_rows(&a, &free, &[lo, hi]).expect("update");
-    }
+    let (a, free, _) = lat.break_every(37, 12, &mut amg);
     let mut reference = lat.amg_with(&a0, &free0, settings);
     reference.recompute_operators(&a, &free).expect("recompute");
     assert_same_hierarchy(&amg, &reference, a.nrows(), 1e-12);
