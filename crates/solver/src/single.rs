@@ -16,6 +16,16 @@
 //! `blocks .. stride` of every component are zero in every vector the V-cycle hands over and
 //! must be zero in every product.
 //!
+//! The stride is not the smallest multiple of 8: it is chosen so that the six components of
+//! a block lie 672 bytes apart modulo 4 KiB, never at the same place in a 4 KiB page. With a
+//! stride of a multiple of 4 KiB (`L = 16`: 4096 nodes) a store to one component and the
+//! next load of another at the same block share their address bits 0–11: the CPU's
+//! store-to-load check takes them for dependent ("4K aliasing") and the six components fall
+//! into one set of the L1 cache. Measured on whole `L = 16`, `D = 4` samples (one thread, the
+//! same bits): 68 → 58–60 s, the smoother step having taken as long as the product; at
+//! `L = 32` 17–25 % more breaks in the first two minutes; `L = 12` (6912-byte components,
+//! already apart) unchanged. It costs at most 1023 padding entries per component.
+//!
 //! # Contract
 //!
 //! The product is the operator's own (the *constrained* one: identity on the DOFs that are
@@ -27,10 +37,20 @@ use std::ops::Range;
 /// Blocks of a single-precision vector per register-wide group.
 pub const SINGLE_LANES: usize = 8;
 
-/// The stride of one component in the single-precision layout of `blocks` blocks.
+/// The stride of one component in the single-precision layout of `blocks` blocks: the
+/// smallest multiple of [`SINGLE_LANES`] that holds them and lies 168 entries past a multiple
+/// of 1024 (4 KiB of `f32`; module documentation, "Layout").
 pub fn single_stride(blocks: usize) -> usize {
-    blocks.next_multiple_of(SINGLE_LANES)
+    let least = blocks.next_multiple_of(SINGLE_LANES);
+    least + (COMPONENT_SKEW + PAGE_ENTRIES - least % PAGE_ENTRIES) % PAGE_ENTRIES
 }
+
+/// `f32` entries in 4 KiB.
+const PAGE_ENTRIES: usize = 1024;
+
+/// Where a component starts past the previous one, modulo 4 KiB, in `f32` entries (672 bytes:
+/// the six components of a block spread over the page, a multiple of 32 bytes apart).
+const COMPONENT_SKEW: usize = 168;
 
 /// Where DOF `dof` (node-major: `6 k + c`) lies in the single-precision layout of component
 /// stride `stride`.

@@ -592,7 +592,12 @@ impl SingleOperator for LatticeOperator {
             l.div_ceil(4).max(MIN_SWEEP_NODES.div_ceil(sz))
         };
         let chunk = (planes * sz).next_multiple_of(LANES);
-        let [y0, y1, y2, y3, y4, y5] = components(y, stride);
+        // the sweeps write the groups of the lattice's nodes; the padding past them is zero
+        let [y0, y1, y2, y3, y4, y5] = components(y, stride).map(|c| {
+            let (rows, padding) = c.split_at_mut(total.next_multiple_of(LANES));
+            padding.fill(0.0);
+            rows
+        });
         (
             y0.par_chunks_mut(chunk),
             y1.par_chunks_mut(chunk),

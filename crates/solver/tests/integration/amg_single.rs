@@ -249,3 +249,30 @@ fn the_single_precision_vcycle_does_not_depend_on_the_thread_count() {
         }
     }
 }
+
+/// The layout's stride holds the blocks in whole groups of eight, wastes less than a page per
+/// component, and puts the six components of a block at six different places of a 4 KiB page
+/// (at least 640 bytes apart: no 4K aliasing between them), at every size.
+#[test]
+fn the_components_of_a_block_never_share_their_place_in_a_page() {
+    let sizes = (1..5000).chain([4096 * 2, 13_824, 32_768, 110_592, 262_144, 1 << 21]);
+    for blocks in sizes {
+        let stride = single_stride(blocks);
+        assert!(
+            stride.is_multiple_of(8) && stride >= blocks && stride < blocks + 1024 + 8,
+            "{blocks} blocks: stride {stride}"
+        );
+        for apart in 1..6 {
+            let bytes = (apart * 4 * stride) % 4096;
+            assert!(
+                bytes.min(4096 - bytes) >= 640,
+                "{blocks} blocks: components {apart} apart are {bytes} bytes apart in a page"
+            );
+        }
+        // the padding of `to_single` is zero, whatever its length
+        let v = to_single(&vec![1.0; 6 * blocks]);
+        assert_eq!(v.len(), 6 * stride);
+        assert_eq!(v.iter().filter(|&&a| a == 1.0).count(), 6 * blocks);
+        assert_eq!(v[single_index(6 * blocks - 1, stride)], 1.0);
+    }
+}
