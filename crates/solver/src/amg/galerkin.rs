@@ -194,13 +194,27 @@ pub(crate) fn restrict_delta(
         pos[c] = k as u32;
     }
     let m = idx.len();
-    let mut d = vec![0.0; m * m];
+    // `T = Δ P` on the rows of `Δ` (dense over the coarse DOFs), then `Pᵀ T`: `rows · m`
+    // multiply–adds per entry of `P` in those rows, instead of one per pair of entries of
+    // two rows for every entry of `Δ` (at `L = 32` the second level's update cost ~5 % of a
+    // sample that way)
+    let mut rows: Vec<usize> = entries.iter().map(|&(i, _, _)| i).collect();
+    rows.sort_unstable();
+    rows.dedup();
+    let row = |i: usize| rows.binary_search(&i).expect("a row of the change");
+    let mut t = vec![0.0; rows.len() * m];
     for &(i, j, delta) in entries {
+        let t = &mut t[row(i) * m..][..m];
         for q in off[j]..off[j + 1] {
-            let (l, b) = (pos[cols[q]] as usize, vals[q]);
-            for p_ in off[i]..off[i + 1] {
-                let (k, a) = (pos[cols[p_]] as usize, vals[p_]);
-                d[k * m + l] += delta * (a * b);
+            t[pos[cols[q]] as usize] += delta * vals[q];
+        }
+    }
+    let mut d = vec![0.0; m * m];
+    for (&i, t) in rows.iter().zip(t.chunks_exact(m)) {
+        for q in off[i]..off[i + 1] {
+            let (k, a) = (pos[cols[q]] as usize, vals[q]);
+            for (dk, &tl) in d[k * m..][..m].iter_mut().zip(t) {
+                *dk += a * tl;
             }
         }
     }
