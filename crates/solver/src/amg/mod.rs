@@ -175,10 +175,12 @@ pub struct AmgLevelInfo {
 /// [`Amg::update_rows`] takes the new matrix (same pattern) and the blocks whose rows
 /// changed (the two end nodes of a broken beam; newly constrained blocks are detected from
 /// the mask). The prolongators stay fixed; the fine copy, the Galerkin operators
-/// (`A_c += Pᵀ ΔA P`, level by level: exact up to rounding, ≤ 1e-12 relative from a fresh
-/// product with the same `P`), the affected block inverses and the coarsest factorization
-/// (`n_c³/3` flops: a few milliseconds at most for the default 600 DOFs) are refreshed.
-/// Measured: 0.1–2 ms per broken beam for `L = 8 … 32`, against 0.01–3 s for the setup.
+/// (`A_c += Pᵀ ΔA P`, level by level, as `Pᵀ (ΔA P)` with `ΔA P` dense on the changed
+/// rows: exact up to rounding, ≤ 1e-12 relative from a fresh product with the same `P`), the
+/// affected block inverses and the coarsest factorization (`n_c³/3` flops: a few
+/// milliseconds at most for the default 600 DOFs) are refreshed. Measured before the
+/// `Pᵀ (ΔA P)` form: 0.1–2 ms per broken beam for `L = 8 … 32`, against 0.01–3 s for the
+/// setup; that form made whole `L = 12` fracture samples 13 % faster.
 /// Newly constrained DOFs are handled as a change that zeroes their rows and columns: the
 /// preconditioner stays symmetric positive definite on the free DOFs.
 ///
