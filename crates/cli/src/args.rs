@@ -63,9 +63,11 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = PreconditionerChoice::Amg)]
     pub preconditioner: PreconditionerChoice,
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
-    /// The accuracy of λ_c rests mainly on it: measured at L = 12, D = 4, the largest λ_c
-    /// error was 3.6e-7 with 1e-8 and 1.4e-5 with 1e-6; at L = 16 1.6e-6 with 1e-8 (one
-    /// late break of 5144) and 4.6e-7 with 3e-9.
+    /// The accuracy of λ_c rests mainly on it, and the error grows with L. Measured at D = 4
+    /// against a solve to 1e-12, the largest λ_c error was: at L = 12 3.6e-7 with 1e-8 and
+    /// 1.4e-5 with 1e-6; at L = 16 7.8e-7 with 1e-8; at L = 24 3.1e-6 with 1e-8 and 7.9e-7
+    /// with 3e-9. For λ_c good to 1e-6, use about 8e-6·L^-2.5 (3e-9 at L = 24, 1.5e-9 at
+    /// L = 32).
     #[arg(long, default_value_t = 1e-8)]
     pub tol: f64,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest

@@ -17,15 +17,18 @@
 //! solve 100 times tighter, and the break sequence equals the direct solver's
 //! (`cargo xtask compare`).
 //!
-//! An iterate that already meets the tightened residual is checked again at once, so the two
-//! checkpoints compared are often the same iterate: the accuracy of λ_c rests on `rel_tol`
-//! more than on the comparison. Measured on the same run against a solve to 1e-12: largest
-//! λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. The system gets harder with L
-//! and damage: at L = 16 (D = 4, seed 1, 5144 breaks, against a solve to 1e-12 without the
-//! check) the largest error with the defaults is 1.6e-6, at break 5110 of 5144, and four λ_c
-//! are off by more than 5e-7 (same break sequence); `rel_tol` 3e-9 keeps them all within
-//! 4.6e-7 for 10 % more iterations, 1e-9 within 1.1e-7 for 21 % more. Where λ_c must be
-//! good to 1e-6 at L ≥ 16, tighten `rel_tol`. Rules comparing distinct
+//! An iterate that already meets the tightened residual is checked again at once. With the
+//! multigrid preconditioner that no longer happens (L = 12: none of 2118 solves; the two
+//! checkpoints lie 2.3 iterations apart on average), but the accuracy of λ_c still rests on
+//! `rel_tol` more than on the comparison. Measured on the same run against a solve to 1e-12:
+//! largest λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. The error grows with L
+//! (D = 4, seed 1, against a solve to 1e-12 without the check, same break sequences): at
+//! L = 16 (5144 breaks) 7.8e-7 with the defaults (1.6e-6 with earlier builds, for which
+//! `rel_tol` 3e-9 gave 4.6e-7 for 10 % more iterations and 1e-9 1.1e-7 for 21 % more); at
+//! L = 24 (19 013 breaks) 3.1e-6, eight λ_c off by more than 1e-6, while `rel_tol` 3e-9
+//! keeps them all within 7.9e-7 for 8 % more iterations (1e-9: 8.1e-7, 17 % more). The
+//! errors scale roughly as `0.1 · rel_tol · L^2.5`: where λ_c must be good to 1e-6 at
+//! L ≥ 24, take `rel_tol` ≈ `8e-6 · L^-2.5`. Rules comparing distinct
 //! iterates did not do better for the same work: λ_c can stall for several iterations and
 //! then move again (stopping once λ_c moved by ≤ 1e-7 over 3 iterations, from a first
 //! tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per break,
