@@ -28,11 +28,12 @@
 //! L = 24 (19 013 breaks) 3.1e-6, eight λ_c off by more than 1e-6, while `rel_tol` 3e-9
 //! keeps them all within 7.9e-7 for 8 % more iterations (1e-9: 8.1e-7, 17 % more). The
 //! errors scale roughly as `0.1 · rel_tol · L^2.5`: where λ_c must be good to 1e-6 at
-//! L ≥ 24, take `rel_tol` ≈ `8e-6 · L^-2.5`. Rules comparing distinct
-//! iterates did not do better for the same work: λ_c can stall for several iterations and
-//! then move again (stopping once λ_c moved by ≤ 1e-7 over 3 iterations, from a first
-//! tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per break,
-//! against 18.2 for the default rule).
+//! L ≥ 24, take `rel_tol` ≈ `8e-6 · L^-2.5` (at L = 32, over the first 4334 breaks:
+//! 2.3e-6 with the defaults, 3.7e-7 with 1.5e-9 for 14 % more iterations). Rules comparing
+//! distinct iterates did not do better for the same work: λ_c can stall for several
+//! iterations and then move again (stopping once λ_c moved by ≤ 1e-7 over 3 iterations,
+//! from a first tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per
+//! break, against 18.2 for the default rule).
 //!
 //! # Pieces that carry no force
 //! A piece joined to the loaded body by a single beam carries no force: in equilibrium that
