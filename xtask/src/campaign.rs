@@ -81,6 +81,19 @@ enum Message {
     },
 }
 
+/// Warns (stderr) when the campaign's solver settings may leave λ_c off by more than 1e-6 at
+/// some of its sizes ([`Campaign::loosely_solved_sizes`]).
+pub fn warn_loose_tolerance(campaign: &Campaign) {
+    let loose = campaign.loosely_solved_sizes();
+    if let Some(&largest) = loose.last() {
+        eprintln!(
+            "warning: the [solver] rel_tol may leave λ_c off by more than 1e-6 at L = {loose:?}; \
+             set rel_tol = {:.2e} (fracture::default_rel_tol({largest})) or lambda_tol = 1e-8",
+            fracture::default_rel_tol(largest)
+        );
+    }
+}
+
 pub fn run(args: CampaignArgs) -> Result<()> {
     let campaign = Campaign::load(&args.file)?;
     let dir = args
@@ -90,6 +103,9 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     let shard = args.shard.unwrap_or(Shard::ALL);
     if args.threads == Some(0) {
         bail!("--threads must be at least 1");
+    }
+    if !args.quiet {
+        warn_loose_tolerance(&campaign);
     }
     let hash = campaign.hash();
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;

@@ -19,14 +19,15 @@ pub struct CompareArgs {
     /// Seeds per (size, disorder), from 1.
     #[arg(long, default_value_t = 3)]
     pub seeds: u64,
-    /// CG relative tolerance of the first pass (default: that of `SolverSettings::default()`).
+    /// CG relative tolerance of the first pass (default: that of
+    /// `SolverSettings::for_size(L)`, i.e. `fracture::default_rel_tol(L)`).
     #[arg(long)]
     pub tol: Option<f64>,
     /// λ stability of the decision check, 0 = off (default: that of
-    /// `SolverSettings::default()`).
+    /// `SolverSettings::for_size(L)`).
     #[arg(long)]
     pub lambda_tol: Option<f64>,
-    /// CG preconditioner (default: that of `SolverSettings::default()`).
+    /// CG preconditioner (default: that of `SolverSettings::for_size(L)`).
     #[arg(long, value_enum)]
     pub preconditioner: Option<Precond>,
 }
@@ -64,7 +65,7 @@ fn first_difference(a: &RunResult, b: &RunResult) -> Option<usize> {
 }
 
 pub fn run(args: CompareArgs) -> Result<()> {
-    let cg = match SolverSettings::default() {
+    let cg = |l: usize| match SolverSettings::for_size(l) {
         SolverSettings::Cg {
             preconditioner,
             rel_tol,
@@ -80,7 +81,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
         },
         other => other,
     };
-    println!("CG: {cg:?}");
+    for &l in &args.sizes {
+        println!("CG at L = {l}: {:?}", cg(l));
+    }
     let cases: Vec<(usize, f64, u64)> = args
         .sizes
         .iter()
@@ -97,14 +100,14 @@ pub fn run(args: CompareArgs) -> Result<()> {
             // No timings: a worker waiting in `install` runs other cases meanwhile, so wall
             // times here would mix samples (`cargo xtask bench` measures speed).
             let run = |solver| -> Result<RunResult> {
-                let settings = RunSettings { solver, ..RunSettings::default() };
+                let settings = RunSettings { solver, ..RunSettings::for_size(l) };
                 Ok(rayon::ThreadPoolBuilder::new()
                     .num_threads(1)
                     .build()?
                     .install(|| Simulation::new(&t, settings)?.run(&mut Silent))?)
             };
             let direct = run(SolverSettings::Direct)?;
-            let iterative = run(cg)?;
+            let iterative = run(cg(l))?;
             let iters: usize = iterative.events.iter().filter_map(|e| e.iterations).sum();
             let timing = format!(
                 "[cg {:.0} iterations/break]",

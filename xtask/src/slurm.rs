@@ -214,6 +214,7 @@ pub fn run(args: SlurmArgs) -> Result<()> {
         "--cpus-per-task must be at least 1"
     );
     let campaign = Campaign::load(&args.file)?;
+    crate::campaign::warn_loose_tolerance(&campaign);
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .context("xtask lives in the workspace")?

@@ -63,13 +63,17 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = PreconditionerChoice::Amg)]
     pub preconditioner: PreconditionerChoice,
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
-    /// The accuracy of λ_c rests mainly on it, and the error grows with L. Measured at D = 4
-    /// against a solve to 1e-12, the largest λ_c error was: at L = 12 3.6e-7 with 1e-8 and
-    /// 1.4e-5 with 1e-6; at L = 16 7.8e-7 with 1e-8; at L = 24 3.1e-6 with 1e-8 and 7.9e-7
-    /// with 3e-9; at L = 32 (first 4334 breaks) 2.3e-6 with 1e-8 and 3.7e-7 with 1.5e-9. For
-    /// λ_c good to 1e-6, use about 8e-6·L^-2.5 (3e-9 at L = 24, 1.5e-9 at L = 32).
-    #[arg(long, default_value_t = 1e-8)]
-    pub tol: f64,
+    ///
+    /// The accuracy of λ_c rests mainly on it, and at a fixed tolerance the error grows
+    /// with L (about 0.1·tol·L^2.5); the default follows L to keep it near 1e-6. Measured
+    /// at D = 4 against a solve to 1e-12, the largest λ_c error was: at L = 12 3.6e-7 with
+    /// 1e-8 and 1.4e-5 with 1e-6; at L = 16 7.8e-7 with 1e-8; at L = 24 3.1e-6 with 1e-8,
+    /// 6.6e-7 with 3.6e-9; at L = 32 (first 6516 breaks) 2.3e-6 with 1e-8, 6.9e-7 with
+    /// 1.8e-9.
+    ///
+    /// [default: 1e-8 up to L = 16, 1e-8·(16/L)^2.5 above: 3.6e-9 at L = 24, 1.8e-9 at 32]
+    #[arg(long)]
+    pub tol: Option<f64>,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest
     /// beam's λ_c is stable to this relative amount (0 turns the check off).
     #[arg(long, default_value_t = 1e-6)]

@@ -5,7 +5,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use fracture::{
     Ending, FailureCriterion, PreconditionerKind, RunSettings, SampleSummary, Simulation,
-    SolverSettings, ThresholdSet,
+    SolverSettings, ThresholdSet, default_rel_tol,
 };
 use lattice::Lattice;
 
@@ -63,7 +63,7 @@ fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
     )?)
 }
 
-fn solver_settings(args: &RunArgs) -> SolverSettings {
+fn solver_settings(args: &RunArgs, l: usize) -> SolverSettings {
     match args.solver {
         SolverChoice::Direct => SolverSettings::Direct,
         SolverChoice::Cg => SolverSettings::Cg {
@@ -72,7 +72,7 @@ fn solver_settings(args: &RunArgs) -> SolverSettings {
                 PreconditionerChoice::BlockJacobi => PreconditionerKind::BlockJacobi,
                 PreconditionerChoice::Amg => PreconditionerKind::Amg,
             },
-            rel_tol: args.tol,
+            rel_tol: args.tol.unwrap_or_else(|| default_rel_tol(l)),
             lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
             max_iter: args.max_iter,
         },
@@ -90,7 +90,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         .context("cannot start worker threads")?;
     let thresholds = thresholds(&args)?;
     let settings = RunSettings {
-        solver: solver_settings(&args),
+        solver: solver_settings(&args, thresholds.lattice().size()),
         ..RunSettings::default()
     };
     let simulation = Simulation::new(&thresholds, settings)?;
@@ -146,4 +146,36 @@ pub fn run(args: RunArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+    use crate::args::{Cli, Command};
+
+    fn settings_of(words: &[&str], l: usize) -> SolverSettings {
+        let cli = Cli::try_parse_from(["beamfrac", "run", "-o", "x"].iter().chain(words)).unwrap();
+        let Command::Run(args) = cli.command else {
+            panic!("not a run")
+        };
+        solver_settings(&args, l)
+    }
+
+    #[test]
+    fn tolerance_follows_the_size_unless_given() {
+        assert_eq!(settings_of(&[], 12), SolverSettings::for_size(12));
+        assert_eq!(settings_of(&[], 32), SolverSettings::for_size(32));
+        assert_eq!(
+            settings_of(&[], 32).initial_tolerance(),
+            default_rel_tol(32)
+        );
+        assert!(default_rel_tol(32) < default_rel_tol(16));
+        assert_eq!(
+            settings_of(&["--tol", "3e-9"], 32).initial_tolerance(),
+            3e-9
+        );
+        assert_eq!(settings_of(&["--lambda-tol", "0"], 8).refinement(), None);
+    }
 }

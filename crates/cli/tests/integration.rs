@@ -71,6 +71,8 @@ fn run_writes_consistent_files_and_replays() {
     assert_eq!(summary["broken"].as_u64().unwrap() as usize, evs.len());
     assert_eq!(summary["L"], 4);
     assert_eq!(summary["seed"], 3);
+    // the default first-pass tolerance of this size is recorded
+    assert_eq!(summary["solver"]["rel_tol"], fracture::default_rel_tol(4));
     let peak = evs
         .iter()
         .map(|e| e["force"].as_f64().unwrap())

@@ -15,7 +15,9 @@
 //!
 //! let lat = Lattice::new(4).unwrap();
 //! let thresholds = ThresholdSet::generate(&lat, 2.0, 7).unwrap();
-//! let result = Simulation::new(&thresholds, RunSettings::default()).unwrap().run(&mut Silent).unwrap();
+//! // The default settings for this size (the CG tolerance tightens above L = 16).
+//! let settings = RunSettings::for_size(lat.size());
+//! let result = Simulation::new(&thresholds, settings).unwrap().run(&mut Silent).unwrap();
 //! assert_eq!(result.ending, Ending::Split);
 //! let first = &result.events[0];
 //! assert_eq!(first.axis, 2); // the first break is always a vertical beam
@@ -41,7 +43,7 @@ pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_unifo
 pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 pub use error::FractureError;
 pub use event::{BreakEvent, Control, Observer, Progress, Silent};
-pub use settings::{PreconditionerKind, SolverSettings};
+pub use settings::{LARGEST_L_AT_BASE_TOL, PreconditionerKind, SolverSettings, default_rel_tol};
 pub use simulation::{
     Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
     crack_surface, pick_weakest,

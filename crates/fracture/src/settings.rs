@@ -29,7 +29,8 @@ pub enum SolverSettings {
     /// iteration continues to a 10-fold tighter residual and the weakest beam is picked
     /// again, until the same beam comes out with a λ_c that moved by at most `lambda_tol`
     /// (relative) and by much less than its distance to the runner-up (or the residual
-    /// reaches 1e-15). Defaults: AMG, `rel_tol` 1e-8, `lambda_tol` 1e-6.
+    /// reaches 1e-15). Defaults ([`SolverSettings::for_size`]): AMG,
+    /// `rel_tol` [`default_rel_tol`]`(L)` (1e-8 up to L = 16), `lambda_tol` 1e-6.
     Cg {
         /// Preconditioner.
         preconditioner: PreconditionerKind,
@@ -46,18 +47,59 @@ pub enum SolverSettings {
     Direct,
 }
 
+/// Largest lattice size at which the first-pass tolerance 1e-8 kept every λ_c within 1e-6
+/// of the exact one (L = 16, D = 4: 7.8e-7; see [`default_rel_tol`]).
+pub const LARGEST_L_AT_BASE_TOL: usize = 16;
+
+/// The default first-pass residual tolerance for an `l`×`l`×`l` lattice: 1e-8 up to
+/// [`LARGEST_L_AT_BASE_TOL`] (16), `1e-8 · (16 / l)^2.5` above (3.6e-9 at L = 24, 1.8e-9 at
+/// L = 32, 3.1e-10 at L = 64).
+///
+/// The λ_c error left by a solve grows with L at a fixed relative residual, roughly as
+/// `0.1 · rel_tol · L^2.5` (D = 4, against solves to 1e-12: largest error over a whole
+/// sample 7.8e-7 at L = 16 with 1e-8, but 3.1e-6 at L = 24). Scaling the tolerance so
+/// keeps λ_c to about 1e-6, the accuracy the decision check is set to: 6.6e-7 at L = 24
+/// (whole sample, 7 % more CG iterations than 1e-8) and 6.9e-7 at L = 32 (first 6516
+/// breaks, 13 % more). Measured at D = 4, seed 1 (`fracture::simulation` module docs, "How
+/// accurate each solve is"; `docs/benchmarks.md` 5j).
+///
+/// ```
+/// use fracture::default_rel_tol;
+/// assert_eq!(default_rel_tol(12), 1e-8);
+/// assert_eq!(default_rel_tol(16), 1e-8);
+/// assert!((default_rel_tol(32) / 1e-8 - 0.5f64.powf(2.5)).abs() < 1e-12);
+/// ```
+pub fn default_rel_tol(l: usize) -> f64 {
+    const BASE: f64 = 1e-8;
+    if l <= LARGEST_L_AT_BASE_TOL {
+        BASE
+    } else {
+        BASE * (LARGEST_L_AT_BASE_TOL as f64 / l as f64).powf(2.5)
+    }
+}
+
+/// The defaults for lattices up to L = 16, i.e. [`SolverSettings::for_size`]`(16)`. For a
+/// larger lattice take [`SolverSettings::for_size`]: these settings would leave λ_c errors
+/// above 1e-6 there.
 impl Default for SolverSettings {
     fn default() -> Self {
-        SolverSettings::Cg {
-            preconditioner: PreconditionerKind::Amg,
-            rel_tol: 1e-8,
-            lambda_tol: Some(1e-6),
-            max_iter: 50_000,
-        }
+        Self::for_size(LARGEST_L_AT_BASE_TOL)
     }
 }
 
 impl SolverSettings {
+    /// The default settings for an `l`×`l`×`l` lattice: AMG-CG, first-pass tolerance
+    /// [`default_rel_tol`]`(l)`, decision check to `lambda_tol` 1e-6, at most 50 000
+    /// iterations per solve.
+    pub fn for_size(l: usize) -> Self {
+        SolverSettings::Cg {
+            preconditioner: PreconditionerKind::Amg,
+            rel_tol: default_rel_tol(l),
+            lambda_tol: Some(1e-6),
+            max_iter: 50_000,
+        }
+    }
+
     /// Tolerance of the first pass of each solve (unused by the direct solver).
     pub fn initial_tolerance(&self) -> f64 {
         match *self {

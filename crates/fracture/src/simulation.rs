@@ -8,7 +8,8 @@
 //!
 //! # How accurate each solve is (the decision check)
 //! The solve only has to pick the right beam and its λ_c. With CG, every iterate that meets
-//! the current residual tolerance (first `rel_tol`, default 1e-8) is evaluated: λ_c of all
+//! the current residual tolerance (first `rel_tol`, by default 1e-8 up to L = 16,
+//! [`default_rel_tol`](crate::default_rel_tol) above) is evaluated: λ_c of all
 //! beams, the weakest, and the relative gap to the runner-up. The same CG iteration then
 //! continues to a 10-fold smaller residual, and stops when two successive checkpoints pick the
 //! same beam with λ_c changed by at most `lambda_tol` (default 1e-6) and by at most 1 % of
@@ -21,19 +22,19 @@
 //! multigrid preconditioner that no longer happens (L = 12: none of 2118 solves; the two
 //! checkpoints lie 2.3 iterations apart on average), but the accuracy of λ_c still rests on
 //! `rel_tol` more than on the comparison. Measured on the same run against a solve to 1e-12:
-//! largest λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. The error grows with L
-//! (D = 4, seed 1, against a solve to 1e-12 without the check, same break sequences): at
-//! L = 16 (5144 breaks) 7.8e-7 with the defaults (1.6e-6 with earlier builds, for which
-//! `rel_tol` 3e-9 gave 4.6e-7 for 10 % more iterations and 1e-9 1.1e-7 for 21 % more); at
-//! L = 24 (19 013 breaks) 3.1e-6, eight λ_c off by more than 1e-6, while `rel_tol` 3e-9
-//! keeps them all within 7.9e-7 for 8 % more iterations (1e-9: 8.1e-7, 17 % more). The
-//! errors scale roughly as `0.1 · rel_tol · L^2.5`: where λ_c must be good to 1e-6 at
-//! L ≥ 24, take `rel_tol` ≈ `8e-6 · L^-2.5` (at L = 32, over the first 4334 breaks:
-//! 2.3e-6 with the defaults, 3.7e-7 with 1.5e-9 for 14 % more iterations). Rules comparing
-//! distinct iterates did not do better for the same work: λ_c can stall for several
-//! iterations and then move again (stopping once λ_c moved by ≤ 1e-7 over 3 iterations,
-//! from a first tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3 iterations per
-//! break, against 18.2 for the default rule).
+//! largest λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. At a fixed `rel_tol` the
+//! error grows with L, roughly as `0.1 · rel_tol · L^2.5` (D = 4, seed 1, against a solve
+//! to 1e-12 without the check, same break sequences): with 1e-8, 7.8e-7 at L = 16 (5144
+//! breaks), 3.1e-6 at L = 24 (19 013 breaks, eight λ_c off by more than 1e-6) and 2.3e-6
+//! at L = 32 over the first 4334 breaks. The default `rel_tol` therefore falls as `L^-2.5`
+//! above L = 16 ([`default_rel_tol`](crate::default_rel_tol)): 3.6e-9 at L = 24 keeps every
+//! λ_c within 6.6e-7 for 7 % more iterations, 1.8e-9 at L = 32 within 6.9e-7 (first 6516
+//! breaks) for 13 % more. A stricter check does it too, at a higher price (`lambda_tol`
+//! 1e-8, as in the shipped campaign files: 2.4e-7 at L = 24 for 20 % more iterations).
+//! Rules comparing distinct iterates did not do better for the same work: λ_c can stall for
+//! several iterations and then move again (stopping once λ_c moved by ≤ 1e-7 over 3
+//! iterations, from a first tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3
+//! iterations per break, against 18.2 for the default rule).
 //!
 //! # Pieces that carry no force
 //! A piece joined to the loaded body by a single beam carries no force: in equilibrium that
@@ -79,12 +80,25 @@ pub const TIE_TOLERANCE: f64 = 1e-9;
 pub const HANGING_SEARCH_INTERVAL: usize = 4;
 
 /// Everything that defines a run besides the thresholds.
+///
+/// `Default` suits lattices up to L = 16; for any size, [`RunSettings::for_size`] gives the
+/// defaults that keep λ_c to about 1e-6 ([`default_rel_tol`](crate::default_rel_tol)).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunSettings {
     /// Beam constants.
     pub params: BeamParams,
     /// Equilibrium solver.
     pub solver: SolverSettings,
+}
+
+impl RunSettings {
+    /// The paper's beam constants and [`SolverSettings::for_size`]`(l)`.
+    pub fn for_size(l: usize) -> Self {
+        RunSettings {
+            params: BeamParams::default(),
+            solver: SolverSettings::for_size(l),
+        }
+    }
 }
 
 /// How a run ended.

@@ -79,9 +79,9 @@ fn enum_variant_names<T: serde::de::DeserializeOwned>() -> &'static [&'static st
     probe.variants.unwrap_or(&[])
 }
 
-/// The default solver settings of the breaking loop with another preconditioner.
-pub fn cg_settings_with(kind: PreconditionerKind) -> SolverSettings {
-    match SolverSettings::default() {
+/// The default solver settings of the breaking loop at size `l` with another preconditioner.
+pub fn cg_settings_with(kind: PreconditionerKind, l: usize) -> SolverSettings {
+    match SolverSettings::for_size(l) {
         SolverSettings::Cg {
             rel_tol,
             lambda_tol,
@@ -95,7 +95,7 @@ pub fn cg_settings_with(kind: PreconditionerKind) -> SolverSettings {
         },
         SolverSettings::Direct => SolverSettings::Cg {
             preconditioner: kind,
-            rel_tol: 1e-8,
+            rel_tol: fracture::default_rel_tol(l),
             lambda_tol: Some(1e-8),
             max_iter: 50_000,
         },

@@ -133,7 +133,7 @@ impl RunCache {
         if let Some(r) = self.runs.get(&key) {
             return Ok(r.clone());
         }
-        let solver = cg_settings_with(kind);
+        let solver = cg_settings_with(kind, l);
         let r = run_sample(l, d, seed, solver, config, &preconditioner_label(kind))?;
         self.runs.insert(key, r.clone());
         Ok(r)
@@ -189,7 +189,7 @@ fn run_sample(
     let thresholds = ThresholdSet::generate(&lattice, d, seed)?;
     let settings = RunSettings {
         solver,
-        ..RunSettings::default()
+        ..RunSettings::for_size(l)
     };
     let label = format!("L={l} D={d} seed={seed} {solver_label}");
     eprintln!("[bench]   sample {label} …");
@@ -257,7 +257,8 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
     Ok(format!(
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) and preconditioner, run with \
          `fracture::Simulation` and the default CG settings but for the preconditioner \
-         (rel_tol 1e-8 with the λ decision check, warm start), in a rayon pool of {} thread. \
+         (`fracture::default_rel_tol(L)` with the λ decision check, warm start; 1e-8 up to L = 16, \
+         `1e-8·(16/L)^2.5` above since session 14: earlier tables used 1e-8 at every L), in a rayon pool of {} thread. \
          The iterations of a break are those of its solve, decision-check refinements included \
          (`BreakEvent::iterations`). Columns 0–10 % … 100 % give the median iterations per solve \
          over the breaks whose index `i` of `n` satisfies `i/n ∈ [p − 5 %, p + 5 %]` (first \
@@ -388,7 +389,7 @@ fn campaign(seeds: &[u64], workers: usize, threads: usize) -> Result<f64> {
                         };
                         let thresholds = ThresholdSet::generate(&lattice, CAMPAIGN_D, seed)?;
                         with_threads(threads, || -> Result<()> {
-                            Simulation::new(&thresholds, RunSettings::default())?
+                            Simulation::new(&thresholds, RunSettings::for_size(CAMPAIGN_L))?
                                 .run(&mut Silent)?;
                             Ok(())
                         })??;

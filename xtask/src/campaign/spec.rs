@@ -13,7 +13,9 @@
 //! "10" = 20
 //!
 //! [solver]                    # fracture::SolverSettings, deserialised by fracture's serde;
-//! kind = "cg"                 # missing keys of the default kind (cg) take the defaults;
+//! kind = "cg"                 # missing keys of the default kind (cg) take the defaults
+//!                             # (`SolverSettings::default()`, rel_tol 1e-8: good to L = 16;
+//!                             # see `Campaign::loosely_solved_sizes`);
 //! preconditioner = "block-jacobi"  # lambda_tol = 0 switches the decision check off
 //! rel_tol = 1e-8
 //! lambda_tol = 1e-8
@@ -307,7 +309,39 @@ fn parse_disorder_key(key: &str) -> Result<f64> {
         .with_context(|| format!("`{key}` is not a disorder value"))
 }
 
+/// A `lambda_tol` at or below this is taken to keep λ_c within 1e-6 whatever `rel_tol`: the
+/// check then continues until λ_c is stable to 1e-8. Measured at L = 24, D = 4 only: largest
+/// error 2.4e-7 over the first 8786 breaks with `rel_tol` 1e-8, for 20 % more iterations
+/// (against 7 % for [`fracture::default_rel_tol`], largest error 6.6e-7).
+const STRICT_LAMBDA_TOL: f64 = 1e-8;
+
 impl Campaign {
+    /// Sizes whose λ_c the solver settings may leave off by more than about 1e-6: a CG
+    /// `rel_tol` above [`fracture::default_rel_tol`]`(L)` without a strict decision check
+    /// (`lambda_tol` ≤ 1e-8). A campaign has one tolerance for all its sizes, and the
+    /// default `rel_tol` (1e-8) suits L ≤ 16.
+    pub fn loosely_solved_sizes(&self) -> Vec<usize> {
+        let SolverSettings::Cg {
+            rel_tol,
+            lambda_tol,
+            ..
+        } = self.compat.solver
+        else {
+            return Vec::new();
+        };
+        if lambda_tol.is_some_and(|t| t <= STRICT_LAMBDA_TOL) {
+            return Vec::new();
+        }
+        let mut sizes: Vec<usize> = self
+            .sizes
+            .iter()
+            .copied()
+            .filter(|&l| rel_tol > fracture::default_rel_tol(l) * (1.0 + 1e-9))
+            .collect();
+        sizes.sort_unstable();
+        sizes
+    }
+
     /// Reads and checks a campaign file.
     pub fn load(path: &Path) -> Result<Self> {
         let bytes =
@@ -522,6 +556,31 @@ mod tests {
         );
         let typo = format!("{BASIC}[solver]\nrel_tl = 1e-6\n");
         assert!(Campaign::parse(&typo, String::new()).is_err());
+    }
+
+    #[test]
+    fn loose_tolerances_at_large_sizes_are_found() {
+        let big = BASIC.replace("sizes = [4, 5]", "sizes = [32, 16, 24, 8]");
+        let default = Campaign::parse(&big, String::new()).unwrap();
+        assert_eq!(default.loosely_solved_sizes(), vec![24, 32]);
+        assert!(
+            Campaign::parse(BASIC, String::new())
+                .unwrap()
+                .loosely_solved_sizes()
+                .is_empty()
+        );
+        let tight = format!("{big}[solver]\nrel_tol = 1.7e-9\n");
+        let tight = Campaign::parse(&tight, String::new()).unwrap();
+        assert!(tight.loosely_solved_sizes().is_empty());
+        let strict = format!("{big}[solver]\nlambda_tol = 1e-8\n");
+        let strict = Campaign::parse(&strict, String::new()).unwrap();
+        assert!(strict.loosely_solved_sizes().is_empty());
+        let unchecked = format!("{big}[solver]\nrel_tol = 3e-9\nlambda_tol = 0\n");
+        let unchecked = Campaign::parse(&unchecked, String::new()).unwrap();
+        assert_eq!(unchecked.loosely_solved_sizes(), vec![32]);
+        let direct = format!("{big}[solver]\nkind = \"direct\"\n");
+        let direct = Campaign::parse(&direct, String::new()).unwrap();
+        assert!(direct.loosely_solved_sizes().is_empty());
     }
 
     #[test]

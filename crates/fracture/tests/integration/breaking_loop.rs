@@ -242,6 +242,34 @@ fn zero_disorder_is_deterministic_and_splits() {
 }
 
 #[test]
+fn default_tolerance_tightens_above_l16() {
+    use fracture::{LARGEST_L_AT_BASE_TOL, default_rel_tol};
+    for l in 3..=LARGEST_L_AT_BASE_TOL {
+        assert_eq!(
+            SolverSettings::for_size(l),
+            SolverSettings::default(),
+            "L = {l}"
+        );
+        assert_eq!(RunSettings::for_size(l), RunSettings::default(), "L = {l}");
+    }
+    // continuous at L = 16, then falling as L^-2.5 (error ≈ 0.1·tol·L^2.5 stays put)
+    let mut previous = default_rel_tol(LARGEST_L_AT_BASE_TOL);
+    for l in LARGEST_L_AT_BASE_TOL + 1..=128 {
+        let tol = default_rel_tol(l);
+        assert!(tol < previous && tol > 0.8 * previous, "L = {l}: {tol:e}");
+        let scaled = tol * (l as f64).powf(2.5);
+        assert!(
+            (scaled / (1e-8 * 16f64.powf(2.5)) - 1.0).abs() < 1e-12,
+            "L = {l}"
+        );
+        SolverSettings::for_size(l).validate().unwrap();
+        previous = tol;
+    }
+    assert!((default_rel_tol(24) - 3.63e-9).abs() < 0.01e-9);
+    assert!((default_rel_tol(32) - 1.77e-9).abs() < 0.01e-9);
+}
+
+#[test]
 fn bad_settings_are_errors() {
     let t = thresholds(4, 2.0, 1);
     let bad = SolverSettings::Cg {
