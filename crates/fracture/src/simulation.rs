@@ -30,7 +30,7 @@
 //! above L = 16 ([`default_rel_tol`](crate::default_rel_tol)): 3.6e-9 at L = 24 keeps every
 //! λ_c within 6.6e-7 for 7 % more iterations, 1.8e-9 at L = 32 within 6.9e-7 (first 6516
 //! breaks) for 13 % more. A stricter check does it too, at a higher price (`lambda_tol`
-//! 1e-8, as in the shipped campaign files: 2.4e-7 at L = 24 for 20 % more iterations).
+//! 1e-8, as in the shipped campaign files: 2.4e-7 at L = 24 for 25 % more iterations).
 //! Rules comparing distinct iterates did not do better for the same work: λ_c can stall for
 //! several iterations and then move again (stopping once λ_c moved by ≤ 1e-7 over 3
 //! iterations, from a first tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3

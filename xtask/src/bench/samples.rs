@@ -258,7 +258,7 @@ pub fn iterations_section(config: &Config, cache: &mut RunCache) -> Result<Strin
         "{}One sample (seed {SAMPLE_SEED}) per (L, D) and preconditioner, run with \
          `fracture::Simulation` and the default CG settings but for the preconditioner \
          (`fracture::default_rel_tol(L)` with the λ decision check, warm start; 1e-8 up to L = 16, \
-         `1e-8·(16/L)^2.5` above since session 14: earlier tables used 1e-8 at every L), in a rayon pool of {} thread. \
+         `1e-8·(16/L)^2.5` above since 2026-12-19; earlier tables used 1e-8 at every L), in a rayon pool of {} thread. \
          The iterations of a break are those of its solve, decision-check refinements included \
          (`BreakEvent::iterations`). Columns 0–10 % … 100 % give the median iterations per solve \
          over the breaks whose index `i` of `n` satisfies `i/n ∈ [p − 5 %, p + 5 %]` (first \

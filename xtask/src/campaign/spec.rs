@@ -311,8 +311,8 @@ fn parse_disorder_key(key: &str) -> Result<f64> {
 
 /// A `lambda_tol` at or below this is taken to keep λ_c within 1e-6 whatever `rel_tol`: the
 /// check then continues until λ_c is stable to 1e-8. Measured at L = 24, D = 4 only: largest
-/// error 2.4e-7 over the first 8786 breaks with `rel_tol` 1e-8, for 20 % more iterations
-/// (against 7 % for [`fracture::default_rel_tol`], largest error 6.6e-7).
+/// error 2.4e-7 over a whole sample (19 013 breaks) with `rel_tol` 1e-8, for 25 % more
+/// iterations (against 7 % for [`fracture::default_rel_tol`], largest error 6.6e-7).
 const STRICT_LAMBDA_TOL: f64 = 1e-8;
 
 impl Campaign {
