@@ -54,6 +54,10 @@ pub struct CampaignArgs {
     /// Samples run at the same time, one per thread [default: available cores].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Run only the samples of sizes L ≤ this, this time (the manifest still records the whole
+    /// campaign): lets a session grow the cheap sizes first and the largest ones later.
+    #[arg(long, value_name = "L")]
+    pub max_size: Option<usize>,
     /// No progress bar or messages.
     #[arg(long)]
     pub quiet: bool,
@@ -112,7 +116,10 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     check_manifest(&campaign, &args.file, &dir)?;
 
     // What is left to do in this shard.
-    let mine = shard.select(&campaign.samples());
+    let mut mine = shard.select(&campaign.samples());
+    if let Some(max) = args.max_size {
+        mine.retain(|s| s.l <= max);
+    }
     let (mut todo, mut redone, mut leftovers) = (Vec::new(), 0usize, 0usize);
     for s in &mine {
         let path = store::sample_path(&dir, s);
