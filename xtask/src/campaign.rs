@@ -13,15 +13,17 @@
 //!   writes `DIR/campaign.json`; a later run whose campaign hash differs (other base seed,
 //!   solver settings, beam constants, criterion) is refused, while growing `samples`, `sizes`
 //!   or `disorders` is accepted and the manifest updated.
-//! - A progress bar on stderr shows samples done/total, breaks per second and the ETA (the bar
-//!   advances by an estimated cost ∝ L⁷ per sample, so the ETA is not fooled by sizes); when
-//!   stderr is not a terminal (batch jobs) one line per finished sample is printed instead.
+//! - A progress bar on stderr shows samples done/total, breaks per second, the samples done of
+//!   planned per (D, L) and the time left, estimated from this run's measured time per sample
+//!   at each size ([`tally`]); when stderr is not a terminal (batch jobs) one line per
+//!   finished sample is printed instead, with the same tally.
 //!   `--quiet` prints nothing but errors.
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
 
 pub mod spec;
 pub mod store;
+mod tally;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -174,7 +176,7 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     if !args.quiet {
         eprintln!("{label}");
     }
-    let failures = execute(&ctx, &todo, threads, args.quiet)?;
+    let failures = execute(&ctx, &mine, &todo, threads, args.quiet)?;
     if !failures.is_empty() {
         for (s, e) in &failures {
             eprintln!(
@@ -239,6 +241,7 @@ fn cost(l: usize) -> u64 {
 /// Runs the samples on `threads` workers; returns the failures.
 fn execute(
     ctx: &RunContext,
+    selected: &[SampleId],
     todo: &[SampleId],
     threads: usize,
     quiet: bool,
@@ -253,7 +256,7 @@ fn execute(
         let bar = ProgressBar::new(todo.iter().map(|s| cost(s.l)).sum());
         bar.set_style(
             ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {msg} · ETA {eta}",
+                "{spinner} [{elapsed_precise}] {wide_bar}\n{msg}",
             )
             .expect("valid template"),
         );
@@ -262,6 +265,7 @@ fn execute(
     };
     let start = Instant::now();
     let mut failures = Vec::new();
+    let mut tally = tally::Tally::new(selected, todo, threads);
     std::thread::scope(|scope| -> Result<()> {
         for _ in 0..threads {
             let tx = tx.clone();
@@ -306,19 +310,22 @@ fn execute(
                 }) => {
                     finished += 1;
                     bar.inc(cost(sample.l));
+                    tally.finished(&sample, wall);
                     if !quiet && !tty {
                         eprintln!(
-                            "[{finished}/{}] D = {} L = {} sample {}: {b} breaks, {wall:.2} s",
+                            "[{finished}/{}] D = {} L = {} sample {}: {b} breaks, {wall:.2} s · {}",
                             todo.len(),
                             sample.d,
                             sample.l,
-                            sample.index
+                            sample.index,
+                            tally.line()
                         );
                     }
                 }
                 Ok(Message::Failed { sample, error }) => {
                     finished += 1;
                     bar.inc(cost(sample.l));
+                    tally.failed(&sample);
                     if !quiet {
                         bar.suspend(|| {
                             eprintln!(
@@ -335,8 +342,9 @@ fn execute(
             let rate =
                 breaks.load(Ordering::Relaxed) as f64 / start.elapsed().as_secs_f64().max(1e-9);
             bar.set_message(format!(
-                "{finished}/{} samples · {rate:.0} breaks/s",
-                todo.len()
+                "{finished}/{} samples · {rate:.0} breaks/s · {}",
+                todo.len(),
+                tally.line()
             ));
         }
         Ok(())

@@ -81,7 +81,8 @@ pub struct RunArgs {
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]
     pub max_iter: usize,
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads of this sample [default: 1, the fastest measured; run several samples
+    /// at once to use more cores]. Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Overwrite an output directory that holds another run.

@@ -79,13 +79,21 @@ fn solver_settings(args: &RunArgs, l: usize) -> SolverSettings {
     }
 }
 
+/// Threads of one sample when `--threads` is not given: one. On one thread the multigrid's
+/// fine level streams the matrix-free product into the smoother (one pass over the vectors);
+/// several threads do not stream and wait for each other in the ~30 short parallel sections
+/// of every CG iteration, so one sample on two threads was measured slower than on one at
+/// every size tried (L = 12–24; `docs/benchmarks.md` 5c and 6a). A second core pays as a
+/// second sample (`cargo xtask campaign`).
+pub const DEFAULT_THREADS: usize = 1;
+
 pub fn run(args: RunArgs) -> Result<()> {
     if args.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
     // The run executes inside the pool, so that with one thread no work crosses threads.
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
+        .num_threads(args.threads.unwrap_or(DEFAULT_THREADS))
         .build()
         .context("cannot start worker threads")?;
     let thresholds = thresholds(&args)?;

@@ -6,7 +6,8 @@
 //! - [`Simulation::run`] breaks beams one at a time until the cube splits, reporting each
 //!   break as a [`BreakEvent`] to an [`Observer`], and returns a [`RunResult`] with the crack
 //!   surface and its [`Roughness`](roughness::Roughness).
-//! - [`SampleSummary`] is the `summary.json` record of a finished sample.
+//! - [`SampleSummary`] is the `summary.json` record of a finished sample, with its
+//!   [`FractureStatistics`] (bursts, damage profiles, the break of peak force).
 //!
 //! # Example
 //! ```
@@ -36,6 +37,7 @@ mod error;
 mod event;
 mod settings;
 mod simulation;
+mod statistics;
 mod summary;
 
 pub use criterion::{AxialBending, FailureCriterion, critical_load};
@@ -48,4 +50,5 @@ pub use simulation::{
     Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
     crack_surface, pick_weakest,
 };
+pub use statistics::{DamageProfile, FractureStatistics, burst_sizes};
 pub use summary::SampleSummary;

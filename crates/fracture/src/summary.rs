@@ -3,7 +3,7 @@
 use beam_fem::BeamParams;
 use serde::{Deserialize, Serialize};
 
-use crate::{RunResult, SolverSettings, ThresholdSet};
+use crate::{FractureStatistics, RunResult, SolverSettings, ThresholdSet};
 
 /// Everything `summary.json` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -30,6 +30,10 @@ pub struct SampleSummary {
     pub w: f64,
     /// Crack surface, `heights[x][y]`.
     pub heights: Vec<Vec<f64>>,
+    /// Bursts, damage profiles and the break of peak force; `None` in files written before
+    /// they were recorded (never read as zeros).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub statistics: Option<FractureStatistics>,
     /// Beam constants.
     pub params: BeamParams,
     /// Solver used.
@@ -51,8 +55,9 @@ impl SampleSummary {
     ) -> Option<Self> {
         let (heights, r) = (result.heights.as_ref()?, result.roughness?);
         let peak = result.peak()?;
+        let l = thresholds.lattice().size();
         Some(Self {
-            l: thresholds.lattice().size(),
+            l,
             d: thresholds.disorder(),
             seed: thresholds.seed(),
             broken: result.events.len(),
@@ -62,6 +67,7 @@ impl SampleSummary {
             w_y: r.w_y,
             w: r.w,
             heights: heights.to_nested(),
+            statistics: FractureStatistics::of(l, &result.events, heights),
             params,
             solver,
             criterion: criterion.to_string(),

@@ -6,4 +6,5 @@ mod integration {
     mod criterion;
     mod disorder;
     mod multigrid;
+    mod statistics;
 }
