@@ -99,4 +99,60 @@ pub struct RoughnessArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Also compute the local measures of SPEC "Local roughness": Δh(ℓ), w(ℓ), the kurtosis of
+    /// p(Δh(ℓ)), S(k), and ζ from each with its jackknife error.
+    #[arg(long)]
+    pub local: bool,
+    /// Traces of the local measures. `x`: the X traces h(·, y), one per y, i.e. the columns
+    /// of a CSV file (line x holds h(x, 0..ly)). `y`: the Y traces h(x, ·), i.e. each CSV line
+    /// (each `heights[x]` of JSON) is one profile: use it for a file of measured 1-D
+    /// profiles. `both`: all of them.
+    #[arg(long, value_enum, default_value_t = AlongChoice::Both, requires = "local")]
+    pub along: AlongChoice,
+    /// Traces of the local measures are open (least-squares line removed) or periodic
+    /// (mean removed, lags and windows wrap), as the sample's `--sides`.
+    #[arg(long, value_enum, default_value_t = SidesChoice::Open, requires = "local")]
+    pub sides: SidesChoice,
+    /// One fit window LMIN:LMAX (in ℓ; 2π/k for the spectrum) for all three ζ. Default: each
+    /// measure's own window (roughness::FitWindow::default_for), printed with the result.
+    #[arg(long, value_name = "LMIN:LMAX", value_parser = parse_window, requires = "local")]
+    pub window: Option<(f64, f64)>,
+}
+
+/// Traces of `beamfrac roughness --local`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AlongChoice {
+    /// X traces h(·, y): the CSV columns.
+    X,
+    /// Y traces h(x, ·): the CSV lines (one profile per line).
+    Y,
+    /// Both.
+    Both,
+}
+
+/// Boundaries of the traces of `beamfrac roughness --local`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SidesChoice {
+    /// Least-squares line removed; lags inside the trace.
+    Open,
+    /// Mean removed; lags and windows wrap around.
+    Periodic,
+}
+
+fn parse_window(text: &str) -> Result<(f64, f64), String> {
+    let (a, b) = text
+        .split_once(':')
+        .ok_or_else(|| format!("`{text}` is not LMIN:LMAX"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{v}` is not a number"))
+    };
+    let (lo, hi) = (parse(a)?, parse(b)?);
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+        return Err(format!(
+            "window {lo}:{hi} must have 0 < LMIN <= LMAX, both finite"
+        ));
+    }
+    Ok((lo, hi))
 }

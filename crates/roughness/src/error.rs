@@ -186,4 +186,58 @@ pub enum RoughnessError {
         /// The common size.
         l: f64,
     },
+
+    /// A trace of a local measure is too short.
+    #[error(
+        "traces along {along} have {len} points; local roughness needs at least {needed} \
+         along every direction used"
+    )]
+    TraceTooShort {
+        /// The direction (`x` or `y`).
+        along: &'static str,
+        /// Points per trace.
+        len: usize,
+        /// The minimum.
+        needed: usize,
+    },
+
+    /// A lag outside `1 … ⌊n/2⌋`.
+    #[error("lag {l} is outside 1 … n/2 for the {len}-point traces along {along}")]
+    InvalidLag {
+        /// The lag asked for.
+        l: usize,
+        /// The direction (`x` or `y`).
+        along: &'static str,
+        /// Points per trace.
+        len: usize,
+    },
+
+    /// Too few lags inside a local fit window.
+    #[error(
+        "only {found} lag(s) of {measure} between {l_min} and {l_max}; a ζ fit needs at least \
+         {needed} (the traces are too short for this window)"
+    )]
+    TooFewLags {
+        /// The measure (`dh`, `w_local`, `spectrum`).
+        measure: &'static str,
+        /// Window start.
+        l_min: f64,
+        /// Window end.
+        l_max: f64,
+        /// Lags found in the window.
+        found: usize,
+        /// Lags needed.
+        needed: usize,
+    },
+
+    /// A local measure that cannot be log-transformed (flat traces).
+    #[error("{measure} is {value} at lag {l}; a log-log fit needs values > 0 (flat traces?)")]
+    NonPositiveLocal {
+        /// The measure (`dh`, `w_local`, `spectrum`).
+        measure: &'static str,
+        /// The lag (2π/k for the spectrum).
+        l: f64,
+        /// The offending value.
+        value: f64,
+    },
 }

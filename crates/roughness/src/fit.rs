@@ -234,25 +234,9 @@ fn fit_selected(points: &[&SizePoint], kind: FitKind) -> Result<PowerLawFit, Rou
         return Err(RoughnessError::DegenerateSizes { l: points[0].l });
     }
 
-    // Centred weighted sums avoid cancellation.
-    let s: f64 = ws.iter().sum();
-    let x_mean = xs.iter().zip(&ws).map(|(x, w)| w * x).sum::<f64>() / s;
-    let y_mean = ys.iter().zip(&ws).map(|(y, w)| w * y).sum::<f64>() / s;
-    let mut sxx = 0.0;
-    let mut sxy = 0.0;
-    for i in 0..n {
-        let dx = xs[i] - x_mean;
-        sxx += ws[i] * dx * dx;
-        sxy += ws[i] * dx * (ys[i] - y_mean);
-    }
-    let zeta = sxy / sxx;
-    let intercept = y_mean - zeta * x_mean;
-    let chi2: f64 = (0..n)
-        .map(|i| {
-            let r = ys[i] - intercept - zeta * xs[i];
-            ws[i] * r * r
-        })
-        .sum();
+    let line = WeightedLine::fit(&xs, &ys, &ws);
+    let (zeta, intercept, chi2) = (line.slope, line.intercept, line.chi2);
+    let (s, x_mean, sxx) = (line.weight_sum, line.x_mean, line.sxx);
     let dof = n - 2;
     let chi2_per_dof = (dof > 0).then(|| chi2 / dof as f64);
 
@@ -277,4 +261,54 @@ fn fit_selected(points: &[&SizePoint], kind: FitKind) -> Result<PowerLawFit, Rou
         kind,
         sizes: points.iter().map(|p| p.l).collect(),
     })
+}
+
+/// Weighted least-squares straight line `y ≈ intercept + slope · x`, shared by
+/// the size fits here and the local-exponent fits of [`crate::local_fit`].
+pub(crate) struct WeightedLine {
+    pub(crate) slope: f64,
+    pub(crate) intercept: f64,
+    /// Σ wᵢ (yᵢ − intercept − slope xᵢ)².
+    pub(crate) chi2: f64,
+    /// Σ wᵢ.
+    pub(crate) weight_sum: f64,
+    /// Weighted mean of x.
+    pub(crate) x_mean: f64,
+    /// Σ wᵢ (xᵢ − x̄)².
+    pub(crate) sxx: f64,
+}
+
+impl WeightedLine {
+    /// Fits the line; the caller guarantees at least two distinct `x` and
+    /// positive finite weights.
+    pub(crate) fn fit(xs: &[f64], ys: &[f64], ws: &[f64]) -> WeightedLine {
+        let n = xs.len();
+        // Centred weighted sums avoid cancellation.
+        let s: f64 = ws.iter().sum();
+        let x_mean = xs.iter().zip(ws).map(|(x, w)| w * x).sum::<f64>() / s;
+        let y_mean = ys.iter().zip(ws).map(|(y, w)| w * y).sum::<f64>() / s;
+        let mut sxx = 0.0;
+        let mut sxy = 0.0;
+        for i in 0..n {
+            let dx = xs[i] - x_mean;
+            sxx += ws[i] * dx * dx;
+            sxy += ws[i] * dx * (ys[i] - y_mean);
+        }
+        let slope = sxy / sxx;
+        let intercept = y_mean - slope * x_mean;
+        let chi2: f64 = (0..n)
+            .map(|i| {
+                let r = ys[i] - intercept - slope * xs[i];
+                ws[i] * r * r
+            })
+            .sum();
+        WeightedLine {
+            slope,
+            intercept,
+            chi2,
+            weight_sum: s,
+            x_mean,
+            sxx,
+        }
+    }
 }

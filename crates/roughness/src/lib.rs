@@ -65,13 +65,29 @@
 
 #![warn(missing_docs)]
 
+pub mod along;
+pub mod dft;
 pub mod ensemble;
 pub mod error;
 pub mod fit;
+pub mod height_differences;
 pub mod height_map;
 pub mod io;
+pub mod local;
+pub mod local_fit;
+pub mod local_sums;
 pub mod trace;
 pub mod width;
+
+pub use along::{Along, Boundary, MIN_TRACE_POINTS, check_traces};
+pub use dft::dft_power;
+pub use height_differences::height_differences;
+pub use local::{
+    Curve, LocalCurves, LocalEnsemble, LocalOptions, MIN_SAMPLES_TO_JACKKNIFE_SAMPLES,
+    STRIPS_PER_SAMPLE, SpectrumCurve,
+};
+pub use local_fit::{FitWindow, MIN_FIT_POINTS, Measure, ZetaFit};
+pub use local_sums::SpectrumDetrend;
 
 pub use ensemble::{Ensemble, EnsembleSummary, RoughnessEnsemble, RoughnessSummary};
 pub use error::RoughnessError;
