@@ -184,22 +184,24 @@ fn jackknife_error_matches_the_spread_of_independent_ensembles() {
     // 24 independent ensembles of 32 fBm profiles (H = 0.5, 256 points): the
     // standard deviation of ζ between them against the mean jackknife error.
     let mut r = rng(31);
-    for m in Measure::ALL {
-        let mut values = Vec::new();
-        let mut errors = Vec::new();
-        for _ in 0..24 {
-            let e = profiles_ensemble(
+    let ensembles: Vec<LocalEnsemble> = (0..24)
+        .map(|_| {
+            profiles_ensemble(
                 &fbm_profiles(&mut r, 0.5, 256, 32),
                 SpectrumDetrend::LeastSquares,
-            );
-            let f = e.zeta_default(m).unwrap();
-            values.push(f.value);
-            errors.push(f.error.unwrap());
-        }
-        let mean = values.iter().sum::<f64>() / 24.0;
-        let spread = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 23.0).sqrt();
-        let jack = errors.iter().sum::<f64>() / 24.0;
+            )
+        })
+        .collect();
+    for m in Measure::ALL {
+        let fits: Vec<_> = ensembles
+            .iter()
+            .map(|e| e.zeta_default(m).unwrap())
+            .collect();
+        let mean = fits.iter().map(|f| f.value).sum::<f64>() / 24.0;
+        let spread = (fits.iter().map(|f| (f.value - mean).powi(2)).sum::<f64>() / 23.0).sqrt();
+        let jack = fits.iter().map(|f| f.error.unwrap()).sum::<f64>() / 24.0;
         eprintln!("{m:?}: spread {spread:.4}, jackknife {jack:.4}");
+        // 24 ensembles fix the spread to about ±15 %
         assert!(
             jack > 0.6 * spread && jack < 1.6 * spread,
             "{m:?}: {jack} vs {spread}"
