@@ -16,7 +16,7 @@
 //! | one surface or a set of 1-D profiles, want Δh(ℓ), w(ℓ), kurtosis of p(Δh), S(k) | [`LocalEnsemble::of`] (choose traces with [`Along`], [`Boundary`]), [`LocalEnsemble::of_profiles`], then [`LocalEnsemble::curves`] |
 //! | many samples, want the pooled local measures | [`LocalEnsemble::new`] + [`LocalEnsemble::push_map`] per sample |
 //! | the local exponent ζ_loc with its error | [`LocalEnsemble::zeta_default`] (documented window, [`FitWindow::default_for`]) or [`LocalEnsemble::zeta`] with your [`FitWindow`] |
-//! | the height differences behind p(Δh(ℓ)) | [`height_differences`] |
+//! | the height differences behind p(Δh(ℓ)) | [`height_differences()`] |
 //! | the exact DFT of a real trace | [`dft_power`] |
 //!
 //! # Definitions
