@@ -1,0 +1,137 @@
+//! The report's local roughness per disorder and size: Δh(ℓ), the kurtosis of p(Δh(ℓ)),
+//! S(k), and the local exponents ζ_loc beside the global ζ of W(L) (SPEC "Local roughness
+//! and fracture statistics"; [`roughness::LocalEnsemble`]).
+//!
+//! Rules, fixed before any campaign data were read with them: every X and Y trace of every
+//! sample's crack surface (open sides: least-squares line removed), pooled per size; ζ_loc by
+//! the roughness crate's default windows for traces of L points
+//! ([`roughness::FitWindow::default_for`]: Δh over 1 ≤ ℓ ≤ L/4, S over 2π/k from min(8, L/6)
+//! to L/4), with the crate's delete-one jackknife error over samples. The disorder's ζ_loc is
+//! that of its largest size with at least 8 samples. With L ≤ 24 these windows hold 3–6 lags:
+//! the crate docs ("Biases") measure what such short windows do.
+
+use std::fmt::Write as _;
+
+use roughness::{Along, HeightMap, LocalCurves, LocalEnsemble, LocalOptions, Measure, ZetaFit};
+use serde::Serialize;
+
+/// Fewest samples for a size to give the disorder's ζ_loc.
+pub const MIN_SAMPLES_FOR_ZETA: usize = 8;
+
+/// The local roughness of one size.
+#[derive(Debug, Clone, Serialize)]
+pub struct SizeLocal {
+    /// Lattice size.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// Samples pooled.
+    pub samples: usize,
+    /// Δh, w, kurtosis and S curves.
+    pub curves: LocalCurves,
+    /// ζ_loc from Δh(ℓ) (`null` if the window is too small).
+    pub zeta_dh: Option<ZetaFit>,
+    /// ζ_loc from S(k).
+    pub zeta_spectrum: Option<ZetaFit>,
+}
+
+impl SizeLocal {
+    /// The local roughness of the crack surfaces `maps` of size `l`; `None` if they are too
+    /// small for any local measure (L < 4).
+    pub fn of(l: usize, maps: &[HeightMap]) -> Option<Self> {
+        let mut ensemble = LocalEnsemble::new(LocalOptions::along(Along::Both));
+        for m in maps {
+            ensemble.push_map(m).ok()?;
+        }
+        let curves = ensemble.curves().ok()?;
+        Some(Self {
+            l,
+            samples: ensemble.samples(),
+            curves,
+            zeta_dh: ensemble.zeta_default(Measure::Dh).ok(),
+            zeta_spectrum: ensemble.zeta_default(Measure::Spectrum).ok(),
+        })
+    }
+}
+
+/// The disorder's ζ_loc from Δh and from S: those of the largest size with at least
+/// [`MIN_SAMPLES_FOR_ZETA`] samples, with that size.
+pub fn headline(sizes: &[SizeLocal]) -> Option<(usize, Option<ZetaFit>, Option<ZetaFit>)> {
+    sizes
+        .iter()
+        .rev()
+        .find(|s| s.samples >= MIN_SAMPLES_FOR_ZETA)
+        .map(|s| (s.l, s.zeta_dh, s.zeta_spectrum))
+}
+
+/// `0.52 ± 0.03 (1–4)`.
+pub fn show(z: &Option<ZetaFit>) -> String {
+    z.map_or("—".to_string(), |z| {
+        let err = z.error.map_or(String::new(), |e| format!(" ± {e:.2}"));
+        format!("{:.2}{err} ({}–{})", z.value, z.l_min, z.l_max)
+    })
+}
+
+/// Value of a curve at lag `l` (exact match), if present.
+fn at(curve: &roughness::Curve, l: f64) -> Option<f64> {
+    curve
+        .l
+        .iter()
+        .position(|&x| x == l)
+        .map(|i| curve.value[i])
+}
+
+/// The Markdown table of one disorder: ζ_loc per size and the kurtosis of p(Δh(ℓ)).
+pub fn markdown(sizes: &[SizeLocal]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "| L | samples | ζ_loc Δh (window ℓ) | ζ_loc S (window 2π/k) | Δh(1) | kurtosis ℓ = 1 | kurtosis ℓ = L/4 |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|");
+    for s in sizes {
+        let quarter = (s.l / 4).max(1) as f64;
+        let k = |l| at(&s.curves.kurtosis, l).map_or("—".to_string(), |v| format!("{v:.2}"));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            s.l,
+            s.samples,
+            show(&s.zeta_dh),
+            show(&s.zeta_spectrum),
+            at(&s.curves.dh, 1.0).map_or("—".to_string(), |v| format!("{v:.3}")),
+            k(1.0),
+            k(quarter),
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tilted_plane_has_differences_linear_in_the_lag() {
+        // h = x + 2y on L = 8: Δh(ℓ) pools as many X pairs (difference ℓ) as Y pairs (2ℓ):
+        // √((ℓ² + 4ℓ²)/2) = ℓ √2.5, so ζ_loc(Δh) = 1 exactly.
+        let maps: Vec<HeightMap> = (0..8)
+            .map(|_| HeightMap::from_fn(8, 8, |x, y| (x + 2 * y) as f64).unwrap())
+            .collect();
+        let s = SizeLocal::of(8, &maps).unwrap();
+        assert_eq!(s.samples, 8);
+        assert!((at(&s.curves.dh, 3.0).unwrap() - 3.0 * 2.5f64.sqrt()).abs() < 1e-12);
+        let z = s.zeta_dh.unwrap();
+        assert!((z.value - 1.0).abs() < 1e-12);
+        let (l, dh, _) = headline(&[s]).unwrap();
+        assert_eq!(l, 8);
+        assert!(dh.is_some());
+    }
+
+    #[test]
+    fn too_few_samples_give_no_headline() {
+        let maps = vec![HeightMap::from_fn(8, 8, |x, y| ((x * y) % 3) as f64).unwrap()];
+        let s = SizeLocal::of(8, &maps).unwrap();
+        assert!(headline(&[s]).is_none());
+        assert!(SizeLocal::of(3, &[HeightMap::from_fn(3, 3, |_, _| 0.0).unwrap()]).is_none());
+    }
+}
