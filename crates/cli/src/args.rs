@@ -19,6 +19,40 @@ pub enum Command {
     Run(RunArgs),
     /// Compute W_x, W_y and W of a height map (CSV grid, JSON grid, or a summary.json).
     Roughness(RoughnessArgs),
+    /// Write the VTK files (lattice.vtu, crack_surface.vtu) of a finished run, for ParaView.
+    Export(ExportArgs),
+    /// Draw the crack surface (or the broken beams) of a finished run as a PNG.
+    Render(RenderArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ExportArgs {
+    /// Directory of a finished `beamfrac run`.
+    pub dir: PathBuf,
+    /// Where to write the VTK files [default: DIR].
+    #[arg(long, short = 'o')]
+    pub out: Option<PathBuf>,
+    /// Print nothing.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// Directory of a finished `beamfrac run`.
+    pub dir: PathBuf,
+    /// PNG file to write.
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Draw the broken beams in 3D, coloured by break step, instead of the crack surface.
+    #[arg(long)]
+    pub broken: bool,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 900)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 700)]
+    pub height: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -90,6 +124,9 @@ pub struct RunArgs {
     /// No progress bar and no summary on the terminal.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Also write lattice.vtu and crack_surface.vtu (VTK XML for ParaView; see `export`).
+    #[arg(long)]
+    pub vtk: bool,
 }
 
 #[derive(Debug, clap::Args)]

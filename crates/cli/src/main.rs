@@ -1,10 +1,13 @@
 //! `beamfrac`: break a disordered beam-lattice cube and measure its crack roughness.
 
 mod args;
+mod export;
 mod output;
 mod progress;
+mod render_cmd;
 mod roughness_cmd;
 mod run;
+mod vtk;
 
 use clap::Parser;
 
@@ -36,6 +39,8 @@ fn beamfrac() -> std::process::ExitCode {
     let outcome = match cli.command {
         args::Command::Run(a) => run::run(a),
         args::Command::Roughness(a) => roughness_cmd::roughness(a),
+        args::Command::Export(a) => export::export(a),
+        args::Command::Render(a) => render_cmd::render(a),
     };
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,

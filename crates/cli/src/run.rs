@@ -95,6 +95,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     };
     let simulation = Simulation::new(&thresholds, settings)?;
     prepare_dir(&args.out, args.force)?;
+    crate::vtk::remove_stale(&args.out)?;
     write_atomic(
         &args.out.join("thresholds.json"),
         thresholds.to_json().as_bytes(),
@@ -125,6 +126,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     .context("a split run has a summary")?;
     let text = serde_json::to_string_pretty(&summary)?;
     write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
+    if args.vtk {
+        let heights = result.heights.as_ref().context("a split run has a crack surface")?;
+        crate::vtk::RunPicture::new(&thresholds, &result.events, heights)?.write(&args.out)?;
+    }
     let elapsed = start.elapsed().as_secs_f64();
     if !args.quiet {
         println!(

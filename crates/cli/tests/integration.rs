@@ -273,3 +273,8 @@ fn roughness_of_height_map_files() {
     assert_clean_error(&beamfrac(&["roughness", csv.to_str().unwrap()]), "error");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+mod integration {
+    mod export;
+    mod render;
+}

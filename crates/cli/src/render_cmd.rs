@@ -1,0 +1,46 @@
+//! `beamfrac render DIR --out FILE.png`: a picture of a finished run (crate `render`).
+
+use anyhow::{Context, Result, bail};
+use render::{BrokenBeam, View};
+
+use crate::args::RenderArgs;
+use crate::export::FinishedRun;
+use crate::output::write_atomic;
+
+pub fn render(args: RenderArgs) -> Result<()> {
+    if args.out.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
+        bail!("--out {} must name a .png file", args.out.display());
+    }
+    let run = FinishedRun::load(&args.dir)?;
+    // the picture is only as good as the files agree
+    run.picture(&args.dir)?;
+    let s = &run.summary;
+    let what = if args.broken {
+        "broken beams by step"
+    } else {
+        "crack surface"
+    };
+    let view = View {
+        width: args.width,
+        height: args.height,
+        title: format!("L = {}, D = {}, seed {}: {what}", s.l, s.d, s.seed),
+    };
+    let image = if args.broken {
+        let beams: Vec<BrokenBeam> = run
+            .events
+            .iter()
+            .map(|e| BrokenBeam {
+                x: e.x,
+                y: e.y,
+                z: e.z,
+                axis: e.axis,
+                step: e.step,
+            })
+            .collect();
+        render::broken_beams(s.l, &beams, &view)?
+    } else {
+        render::crack_surface(&run.heights, &view)?
+    };
+    let png = image.to_png()?;
+    write_atomic(&args.out, &png).with_context(|| format!("cannot write {}", args.out.display()))
+}
