@@ -9,8 +9,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use fracture::{BreakEvent, ThresholdSet};
-use serde::Deserialize;
 use roughness::HeightMap;
+use serde::Deserialize;
 
 use crate::args::ExportArgs;
 use crate::vtk::{LATTICE_FILE, RunPicture, SURFACE_FILE};
@@ -124,12 +124,8 @@ impl FinishedRun {
 
     /// The VTK view of the run; errors name `dir` when the files disagree.
     pub fn picture(&self, dir: &Path) -> Result<RunPicture<'_>> {
-        RunPicture::new(&self.thresholds, &self.events, &self.heights).with_context(|| {
-            format!(
-                "{}: events.jsonl and summary.json disagree",
-                dir.display()
-            )
-        })
+        RunPicture::new(&self.thresholds, &self.events, &self.heights)
+            .with_context(|| format!("{}: events.jsonl and summary.json disagree", dir.display()))
     }
 }
 

@@ -8,7 +8,11 @@ use crate::export::FinishedRun;
 use crate::output::write_atomic;
 
 pub fn render(args: RenderArgs) -> Result<()> {
-    if args.out.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
+    if args
+        .out
+        .extension()
+        .is_none_or(|e| !e.eq_ignore_ascii_case("png"))
+    {
         bail!("--out {} must name a .png file", args.out.display());
     }
     let run = FinishedRun::load(&args.dir)?;

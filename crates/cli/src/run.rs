@@ -127,7 +127,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     let text = serde_json::to_string_pretty(&summary)?;
     write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
     if args.vtk {
-        let heights = result.heights.as_ref().context("a split run has a crack surface")?;
+        let heights = result
+            .heights
+            .as_ref()
+            .context("a split run has a crack surface")?;
         crate::vtk::RunPicture::new(&thresholds, &result.events, heights)?.write(&args.out)?;
     }
     let elapsed = start.elapsed().as_secs_f64();

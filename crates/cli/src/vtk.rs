@@ -142,10 +142,22 @@ impl<'a> RunPicture<'a> {
             beams.len()
         );
         s.push_str("      <PointData Scalars=\"part\">\n");
-        array(&mut s, "Int32", "part", 1, self.part.iter().map(|p| p.to_string()));
+        array(
+            &mut s,
+            "Int32",
+            "part",
+            1,
+            self.part.iter().map(|p| p.to_string()),
+        );
         s.push_str("      </PointData>\n");
         s.push_str("      <CellData Scalars=\"broken_step\">\n");
-        array(&mut s, "Int64", "beam", 1, beams.iter().map(|b| b.to_string()));
+        array(
+            &mut s,
+            "Int64",
+            "beam",
+            1,
+            beams.iter().map(|b| b.to_string()),
+        );
         array(
             &mut s,
             "Int64",
@@ -231,7 +243,12 @@ impl<'a> RunPicture<'a> {
         let quads: Vec<[usize; 4]> = (0..ly - 1)
             .flat_map(|y| {
                 (0..lx - 1).map(move |x| {
-                    [point(x, y), point(x + 1, y), point(x + 1, y + 1), point(x, y + 1)]
+                    [
+                        point(x, y),
+                        point(x + 1, y),
+                        point(x + 1, y + 1),
+                        point(x, y + 1),
+                    ]
                 })
             })
             .collect();
@@ -263,7 +280,9 @@ impl<'a> RunPicture<'a> {
             "Int64",
             "connectivity",
             1,
-            quads.iter().map(|q| format!("{} {} {} {}", q[0], q[1], q[2], q[3])),
+            quads
+                .iter()
+                .map(|q| format!("{} {} {} {}", q[0], q[1], q[2], q[3])),
         );
         array(
             &mut s,
@@ -359,7 +378,17 @@ mod tests {
 
     #[test]
     fn floats_read_back_exactly() {
-        for v in [0.0, 1.0, 3.0, 0.1, 1.0 / 3.0, 1e-300, 2.5e-5, 7e20, f64::MIN_POSITIVE] {
+        for v in [
+            0.0,
+            1.0,
+            3.0,
+            0.1,
+            1.0 / 3.0,
+            1e-300,
+            2.5e-5,
+            7e20,
+            f64::MIN_POSITIVE,
+        ] {
             let s = float(v);
             assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
         }

@@ -21,11 +21,7 @@ fn register_font() -> Result<(), RenderError> {
         )
         .is_ok()
     });
-    if ok {
-        Ok(())
-    } else {
-        Err(RenderError::Font)
-    }
+    if ok { Ok(()) } else { Err(RenderError::Font) }
 }
 
 /// A label to write: text, pixel position of its anchor, size, and which point of the text
@@ -90,8 +86,12 @@ pub fn annotate(
     let title = TextStyle::from(("sans-serif", tick_size * 1.15).into_font())
         .color(&BLACK)
         .pos(Pos::new(HPos::Center, VPos::Bottom));
-    root.draw(&Text::new(bar.title.clone(), (left + w / 2, top - 8), title))
-        .map_err(draw_err)?;
+    root.draw(&Text::new(
+        bar.title.clone(),
+        (left + w / 2, top - 8),
+        title,
+    ))
+    .map_err(draw_err)?;
     for l in labels {
         let style = TextStyle::from(("sans-serif", l.size).into_font())
             .color(&BLACK)
@@ -116,17 +116,23 @@ pub fn tick_text(v: f64) -> String {
     }
 }
 
-/// Evenly spaced round values (step 1, 2 or 5 × 10^k) covering `[lo, hi]`, about `count` of
-/// them, all inside the interval.
+/// Evenly spaced round values covering `[lo, hi]`, all inside it: the finest step of
+/// 1, 2 or 5 × 10^k that gives at most `count + 1` intervals over the span.
 pub fn nice_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
     let span = (hi - lo).max(1e-12);
-    let raw = span / count.max(1) as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|&s| s >= raw)
-        .unwrap_or(10.0 * mag);
+    let limit = (count + 1) as f64;
+    let mut k = (span / limit).log10().floor() as i32 - 1;
+    let step = loop {
+        let mag = 10f64.powi(k);
+        if let Some(s) = [1.0, 2.0, 5.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|&s| span / s <= limit)
+        {
+            break s;
+        }
+        k += 1;
+    };
     let first = (lo / step - 1e-9).ceil() as i64;
     let last = (hi / step + 1e-9).floor() as i64;
     (first..=last).map(|k| k as f64 * step).collect()
@@ -140,9 +146,15 @@ mod tests {
     fn ticks_are_round_and_inside() {
         assert_eq!(nice_ticks(0.0, 15.0, 5), vec![0.0, 5.0, 10.0, 15.0]);
         assert_eq!(nice_ticks(0.0, 7.0, 5), vec![0.0, 2.0, 4.0, 6.0]);
-        let fine: Vec<f64> = nice_ticks(3.0, 4.0, 5).iter().map(|v| (v * 1e9).round() / 1e9).collect();
+        let fine: Vec<f64> = nice_ticks(3.0, 4.0, 5)
+            .iter()
+            .map(|v| (v * 1e9).round() / 1e9)
+            .collect();
         assert_eq!(fine, vec![3.0, 3.2, 3.4, 3.6, 3.8, 4.0]);
-        assert_eq!(nice_ticks(1.0, 1200.0, 5), vec![200.0, 400.0, 600.0, 800.0, 1000.0, 1200.0]);
+        assert_eq!(
+            nice_ticks(1.0, 1200.0, 5),
+            vec![200.0, 400.0, 600.0, 800.0, 1000.0, 1200.0]
+        );
         assert_eq!(tick_text(4.0), "4");
         assert_eq!(tick_text(3.2), "3.2");
     }

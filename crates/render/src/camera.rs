@@ -159,9 +159,7 @@ mod tests {
         assert!(cam.project([10.0, 0.0, 0.0]).x > cam.project([0.0, 0.0, 0.0]).x);
         assert!(cam.project([0.0, 0.0, 5.0]).y < cam.project([0.0, 0.0, 0.0]).y);
         // the corner (10, 0, 5) faces the eye: nearer than (0, 10, 0)
-        assert!(
-            cam.project([10.0, 0.0, 5.0]).inv_depth > cam.project([0.0, 10.0, 0.0]).inv_depth
-        );
+        assert!(cam.project([10.0, 0.0, 5.0]).inv_depth > cam.project([0.0, 10.0, 0.0]).inv_depth);
         // perspective: equal lengths look shorter further away
         let near = cam.project([10.0, 0.0, 1.0]).y - cam.project([10.0, 0.0, 0.0]).y;
         let far = cam.project([0.0, 10.0, 1.0]).y - cam.project([0.0, 10.0, 0.0]).y;

@@ -55,7 +55,9 @@ pub use scene::{broken_beams, crack_surface};
 #[non_exhaustive]
 pub enum RenderError {
     /// The image is too small to hold the picture and its labels.
-    #[error("image of {width} × {height} pixels is too small: need at least {min_width} × {min_height}")]
+    #[error(
+        "image of {width} × {height} pixels is too small: need at least {min_width} × {min_height}"
+    )]
     TooSmall {
         /// Requested width.
         width: u32,
@@ -206,4 +208,3 @@ fn check_size(view: &View) -> Result<(), RenderError> {
     }
     Ok(())
 }
-

@@ -33,10 +33,30 @@ impl Canvas {
         if area.abs() < 1e-12 || p.iter().any(|q| !(q.x.is_finite() && q.y.is_finite())) {
             return;
         }
-        let x0 = p.iter().map(|q| q.x).fold(f64::MAX, f64::min).floor().max(0.0) as usize;
-        let x1 = p.iter().map(|q| q.x).fold(f64::MIN, f64::max).ceil().max(0.0) as usize;
-        let y0 = p.iter().map(|q| q.y).fold(f64::MAX, f64::min).floor().max(0.0) as usize;
-        let y1 = p.iter().map(|q| q.y).fold(f64::MIN, f64::max).ceil().max(0.0) as usize;
+        let x0 = p
+            .iter()
+            .map(|q| q.x)
+            .fold(f64::MAX, f64::min)
+            .floor()
+            .max(0.0) as usize;
+        let x1 = p
+            .iter()
+            .map(|q| q.x)
+            .fold(f64::MIN, f64::max)
+            .ceil()
+            .max(0.0) as usize;
+        let y0 = p
+            .iter()
+            .map(|q| q.y)
+            .fold(f64::MAX, f64::min)
+            .floor()
+            .max(0.0) as usize;
+        let y1 = p
+            .iter()
+            .map(|q| q.y)
+            .fold(f64::MIN, f64::max)
+            .ceil()
+            .max(0.0) as usize;
         let edge = |a: Projected, b: Projected, x: f64, y: f64| {
             (b.x - a.x) * (y - a.y) - (x - a.x) * (b.y - a.y)
         };
@@ -154,7 +174,11 @@ mod tests {
         // inverse depths 1 and 1/3 at the ends of an edge: the screen midpoint lies at a
         // quarter of the 3D segment (depth 1.5 between depths 1 and 3)
         let mut c = Canvas::new(40, 4, [0.0; 3]);
-        let tri = [at(0.0, -100.0, 1.0), at(40.0, 0.0, 1.0 / 3.0), at(0.0, 100.0, 1.0)];
+        let tri = [
+            at(0.0, -100.0, 1.0),
+            at(40.0, 0.0, 1.0 / 3.0),
+            at(0.0, 100.0, 1.0),
+        ];
         c.triangle(tri, |w| [w[1], 0.0, 0.0]);
         let mid = c.color[2 * 40 + 19][0];
         // pixel centre x = 19.5: screen fraction s = 19.5/40 of the way to vertex 1

@@ -106,12 +106,14 @@ fn fill(
 /// The edges of the box `lo..hi`, less the three that meet at the corner nearest the eye
 /// (as matplotlib draws its 3D axes: they would cross the picture in front of the data).
 fn frame(canvas: &mut Canvas, cam: &Camera, lo: Vec3, hi: Vec3, radius: f64) {
-    let corner = |k: usize| -> Vec3 {
-        std::array::from_fn(|i| if k >> i & 1 == 0 { lo[i] } else { hi[i] })
-    };
+    let corner =
+        |k: usize| -> Vec3 { std::array::from_fn(|i| if k >> i & 1 == 0 { lo[i] } else { hi[i] }) };
     let nearest = (0..8)
         .max_by(|&a, &b| {
-            let (da, db) = (cam.project(corner(a)).inv_depth, cam.project(corner(b)).inv_depth);
+            let (da, db) = (
+                cam.project(corner(a)).inv_depth,
+                cam.project(corner(b)).inv_depth,
+            );
             da.total_cmp(&db)
         })
         .unwrap_or(0);
@@ -119,7 +121,12 @@ fn frame(canvas: &mut Canvas, cam: &Camera, lo: Vec3, hi: Vec3, radius: f64) {
         for i in 0..3 {
             let b = a | 1 << i;
             if b != a && a != nearest && b != nearest {
-                canvas.line(cam.project(corner(a)), cam.project(corner(b)), radius, FRAME_GREY);
+                canvas.line(
+                    cam.project(corner(a)),
+                    cam.project(corner(b)),
+                    radius,
+                    FRAME_GREY,
+                );
             }
         }
     }
@@ -141,7 +148,12 @@ fn axes(
     let ss = SUPERSAMPLE as f64;
     let scaled = cam.scaled(ss);
     let mut tick = |canvas: &mut Canvas, from: Vec3, to: Vec3, text: String, at: Vec3| {
-        canvas.line(scaled.project(from), scaled.project(to), 1.2 * ss / 2.0, [0.0; 3]);
+        canvas.line(
+            scaled.project(from),
+            scaled.project(to),
+            1.2 * ss / 2.0,
+            [0.0; 3],
+        );
         let p = cam.project(at);
         labels.push(Label {
             text,
@@ -301,18 +313,36 @@ pub fn crack_surface(heights: &HeightMap, view: &View) -> Result<Image, RenderEr
     };
     for x in 0..lx - 1 {
         for y in [0, ly - 1] {
-            wall([x as f64, y as f64], [(x + 1) as f64, y as f64], h(x, y), h(x + 1, y));
+            wall(
+                [x as f64, y as f64],
+                [(x + 1) as f64, y as f64],
+                h(x, y),
+                h(x + 1, y),
+            );
         }
     }
     for y in 0..ly - 1 {
         for x in [0, lx - 1] {
-            wall([x as f64, y as f64], [x as f64, (y + 1) as f64], h(x, y), h(x, y + 1));
+            wall(
+                [x as f64, y as f64],
+                [x as f64, (y + 1) as f64],
+                h(x, y),
+                h(x, y + 1),
+            );
         }
     }
     frame(&mut canvas, &big, lo, hi, 0.5 * ss as f64);
     let font = layout(view).font;
     let mut labels = Vec::new();
-    axes(&mut canvas, &cam, lo, hi, ["x", "y", "h"], font, &mut labels);
+    axes(
+        &mut canvas,
+        &cam,
+        lo,
+        hi,
+        ["x", "y", "h"],
+        font,
+        &mut labels,
+    );
     let ticks = nice_ticks(bar_lo, bar_hi, 5);
     finish(canvas, view, labels, (bar_lo, bar_hi, ticks, "h".into()))
 }
@@ -383,9 +413,22 @@ pub fn broken_beams(l: usize, beams: &[BrokenBeam], view: &View) -> Result<Image
     frame(&mut canvas, &big, lo, hi, 0.5 * ss);
     let font = layout(view).font;
     let mut labels = Vec::new();
-    axes(&mut canvas, &cam, lo, hi, ["x", "y", "z"], font, &mut labels);
+    axes(
+        &mut canvas,
+        &cam,
+        lo,
+        hi,
+        ["x", "y", "z"],
+        font,
+        &mut labels,
+    );
     let ticks = nice_ticks(bar_lo, bar_hi, 5);
-    finish(canvas, view, labels, (bar_lo, bar_hi, ticks, "break step".into()))
+    finish(
+        canvas,
+        view,
+        labels,
+        (bar_lo, bar_hi, ticks, "break step".into()),
+    )
 }
 
 #[cfg(test)]
@@ -410,8 +453,9 @@ mod tests {
             height: 300,
             title: String::new(),
         };
-        let rising = HeightMap::from_fn(9, 9, |_, y| y as f64).unwrap();
-        let falling = HeightMap::from_fn(9, 9, |_, y| (8 - y) as f64).unwrap();
+        // slopes of 1/4, gentle enough to be seen from 30° above whichever way they fall
+        let rising = HeightMap::from_fn(9, 9, |_, y| y as f64 / 4.0).unwrap();
+        let falling = HeightMap::from_fn(9, 9, |_, y| (8 - y) as f64 / 4.0).unwrap();
         for (map, high_y, low_y) in [(&rising, 7.5, 0.5), (&falling, 0.5, 7.5)] {
             let image = crack_surface(map, &view).unwrap();
             let high = colour_at(map, &image, &view, 4.0, high_y);
@@ -419,7 +463,7 @@ mod tests {
             // viridis: yellow-green at the top (red above blue), blue-purple at the bottom
             assert!(high[0] as i32 > high[2] as i32 + 40, "high {high:?}");
             assert!((low[2] as i32) > low[0] as i32 + 20, "low {low:?}");
-            // brighter at the top of the map (same lighting on a plane)
+            // brighter at the top of the map (one plane, one shade)
             let sum = |c: [u8; 3]| c.iter().map(|&v| v as u32).sum::<u32>();
             assert!(sum(high) > sum(low) + 100, "{high:?} {low:?}");
         }
@@ -437,14 +481,23 @@ mod tests {
     #[test]
     fn beams_outside_the_cube_are_refused() {
         let view = View::default();
-        let inside = BrokenBeam { x: 0, y: 0, z: 2, axis: 2, step: 1 };
+        let inside = BrokenBeam {
+            x: 0,
+            y: 0,
+            z: 2,
+            axis: 2,
+            step: 1,
+        };
         assert!(broken_beams(4, &[inside], &view).is_ok());
         let outside = BrokenBeam { z: 3, ..inside };
         assert!(matches!(
             broken_beams(4, &[outside], &view),
             Err(RenderError::BeamOutside { .. })
         ));
-        let small = View { width: 100, ..View::default() };
+        let small = View {
+            width: 100,
+            ..View::default()
+        };
         assert!(matches!(
             crack_surface(&HeightMap::from_fn(3, 3, |_, _| 0.0).unwrap(), &small),
             Err(RenderError::TooSmall { .. })

@@ -5,8 +5,7 @@ use std::collections::{HashMap, VecDeque};
 use std::path::Path;
 
 use vtkio::model::{
-    Attribute, CellType, DataSet, IOBuffer, Piece, UnstructuredGridPiece,
-    VertexNumbers,
+    Attribute, CellType, DataSet, IOBuffer, Piece, UnstructuredGridPiece, VertexNumbers,
 };
 
 use crate::{assert_clean_error, beamfrac, events, json, scratch};
@@ -85,7 +84,12 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     assert_eq!(offsets.len(), grid.cells.types.len());
     let cells: Vec<(usize, usize)> = offsets
         .iter()
-        .map(|&o| (connectivity[o as usize - 2] as usize, connectivity[o as usize - 1] as usize))
+        .map(|&o| {
+            (
+                connectivity[o as usize - 2] as usize,
+                connectivity[o as usize - 1] as usize,
+            )
+        })
         .collect();
     // every cell joins nearest neighbours, no beam twice
     let stride = [1, l, l * l];
@@ -110,7 +114,12 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     // broken beams and their steps, as in events.jsonl
     let step_of: HashMap<usize, usize> = evs
         .iter()
-        .map(|e| (e["beam"].as_u64().unwrap() as usize, e["step"].as_u64().unwrap() as usize))
+        .map(|e| {
+            (
+                e["beam"].as_u64().unwrap() as usize,
+                e["step"].as_u64().unwrap() as usize,
+            )
+        })
         .collect();
     assert_eq!(step_of.len(), evs.len());
     let steps = as_usize(values(cell_data, "broken_step"));
@@ -122,7 +131,11 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     for (name, field) in [("t_A", "t_A"), ("t_M", "t_M")] {
         let t = values(cell_data, name);
         for (k, &s) in slots.iter().enumerate() {
-            assert_eq!(t[k], thresholds[field][s].as_f64().unwrap(), "{name} of {s}");
+            assert_eq!(
+                t[k],
+                thresholds[field][s].as_f64().unwrap(),
+                "{name} of {s}"
+            );
         }
     }
 
@@ -154,7 +167,10 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     let part = as_usize(values(&grid.data.point, "part"));
     let mut counts = [0; 3];
     for n in 0..n_nodes {
-        assert!(!(lower[n] && upper[n]), "the cube split: node {n} in both parts");
+        assert!(
+            !(lower[n] && upper[n]),
+            "the cube split: node {n} in both parts"
+        );
         let expect = if lower[n] {
             1
         } else if upper[n] {
@@ -169,7 +185,10 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     let heights = &summary["heights"];
     for x in 0..l {
         for y in 0..l {
-            let top = (0..l).rev().find(|&z| part[x + l * (y + l * z)] == 1).unwrap();
+            let top = (0..l)
+                .rev()
+                .find(|&z| part[x + l * (y + l * z)] == 1)
+                .unwrap();
             assert_eq!(heights[x][y].as_f64().unwrap(), top as f64, "h({x}, {y})");
         }
     }
@@ -188,9 +207,17 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
     };
     for (k, &o) in offsets.iter().enumerate() {
         let (x, y) = (k % (l - 1), k / (l - 1));
-        let corners = [x + l * y, x + 1 + l * y, x + 1 + l * (y + 1), x + l * (y + 1)];
+        let corners = [
+            x + l * y,
+            x + 1 + l * y,
+            x + 1 + l * (y + 1),
+            x + l * (y + 1),
+        ];
         assert_eq!(o as usize, 4 * (k + 1));
-        let got: Vec<usize> = connectivity[4 * k..4 * k + 4].iter().map(|&c| c as usize).collect();
+        let got: Vec<usize> = connectivity[4 * k..4 * k + 4]
+            .iter()
+            .map(|&c| c as usize)
+            .collect();
         assert_eq!(got, corners, "quad {k}");
     }
     assert_eq!(pts.len(), 3 * l * l);
@@ -211,7 +238,16 @@ fn vtk_files_read_back_with_an_independent_reader() {
     let dir = scratch("vtk");
     let with = dir.join("with");
     run_ok(&[
-        "run", "-L", "6", "-D", "-4", "-s", "2", "-q", "--vtk", "--out",
+        "run",
+        "-L",
+        "6",
+        "-D",
+        "-4",
+        "-s",
+        "2",
+        "-q",
+        "--vtk",
+        "--out",
         with.to_str().unwrap(),
     ]);
     let counts = check_vtk_files(&with, &with);
@@ -220,7 +256,15 @@ fn vtk_files_read_back_with_an_independent_reader() {
     // export of the same sample run without --vtk writes the same bytes
     let without = dir.join("without");
     run_ok(&[
-        "run", "-L", "6", "-D", "-4", "-s", "2", "-q", "--out",
+        "run",
+        "-L",
+        "6",
+        "-D",
+        "-4",
+        "-s",
+        "2",
+        "-q",
+        "--out",
         without.to_str().unwrap(),
     ]);
     assert!(!without.join("lattice.vtu").exists());
@@ -242,7 +286,15 @@ fn vtk_files_read_back_with_an_independent_reader() {
     // a second sample with the default export into the run directory
     let other = dir.join("other");
     run_ok(&[
-        "run", "-L", "5", "-D", "2", "-s", "3", "-q", "--out",
+        "run",
+        "-L",
+        "5",
+        "-D",
+        "2",
+        "-s",
+        "3",
+        "-q",
+        "--out",
         other.to_str().unwrap(),
     ]);
     run_ok(&["export", other.to_str().unwrap(), "-q"]);
@@ -250,7 +302,12 @@ fn vtk_files_read_back_with_an_independent_reader() {
 
     // a new run into the directory (--force, no --vtk) leaves no stale VTK file behind
     run_ok(&[
-        "run", "-L", "4", "-q", "--force", "--out",
+        "run",
+        "-L",
+        "4",
+        "-q",
+        "--force",
+        "--out",
         with.to_str().unwrap(),
     ]);
     assert!(!with.join("lattice.vtu").exists());
@@ -275,7 +332,16 @@ fn floating_nodes_are_part_zero() {
     // beams, then every Z beam from z = 2 to the top plane, which splits the cube with h = 2.
     let dir = scratch("floating");
     let run = dir.join("run");
-    run_ok(&["run", "-L", "4", "-s", "1", "-q", "--out", run.to_str().unwrap()]);
+    run_ok(&[
+        "run",
+        "-L",
+        "4",
+        "-s",
+        "1",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     let l = 4;
     let mut lines = vec![
         event(1, l, (1, 1, 0), 2),
@@ -310,14 +376,30 @@ fn export_refuses_what_is_not_a_finished_run() {
     );
     let empty = dir.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
-    assert_clean_error(&beamfrac(&["export", empty.to_str().unwrap()]), "no summary.json");
+    assert_clean_error(
+        &beamfrac(&["export", empty.to_str().unwrap()]),
+        "no summary.json",
+    );
 
     let run = dir.join("run");
-    run_ok(&["run", "-L", "4", "-s", "5", "-q", "--out", run.to_str().unwrap()]);
+    run_ok(&[
+        "run",
+        "-L",
+        "4",
+        "-s",
+        "5",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     // what an interrupted run leaves: thresholds.json, no summary.json
     let unfinished = dir.join("unfinished");
     std::fs::create_dir_all(&unfinished).unwrap();
-    std::fs::copy(run.join("thresholds.json"), unfinished.join("thresholds.json")).unwrap();
+    std::fs::copy(
+        run.join("thresholds.json"),
+        unfinished.join("thresholds.json"),
+    )
+    .unwrap();
     assert_clean_error(
         &beamfrac(&["export", unfinished.to_str().unwrap()]),
         "unfinished run",
@@ -334,14 +416,21 @@ fn export_refuses_what_is_not_a_finished_run() {
         .lines()
         .map(String::from)
         .collect();
-    std::fs::write(cut.join("events.jsonl"), lines[..lines.len() - 1].join("\n")).unwrap();
+    std::fs::write(
+        cut.join("events.jsonl"),
+        lines[..lines.len() - 1].join("\n"),
+    )
+    .unwrap();
     let mut summary = json(&run.join("summary.json"));
     summary["broken"] = serde_json::json!(lines.len() - 1);
     std::fs::write(cut.join("summary.json"), summary.to_string()).unwrap();
     assert_clean_error(&beamfrac(&["export", cut.to_str().unwrap()]), "disagree");
     // a garbled events line is named
     std::fs::write(cut.join("events.jsonl"), "{\"step\": 1\n").unwrap();
-    assert_clean_error(&beamfrac(&["export", cut.to_str().unwrap()]), "events.jsonl line 1");
+    assert_clean_error(
+        &beamfrac(&["export", cut.to_str().unwrap()]),
+        "events.jsonl line 1",
+    );
     // the count of breaks must match summary.json
     std::fs::write(cut.join("events.jsonl"), lines.join("\n")).unwrap();
     assert_clean_error(&beamfrac(&["export", cut.to_str().unwrap()]), "breaks but");

@@ -30,7 +30,18 @@ fn render_ok(args: &[&str]) {
 fn render_draws_the_crack_surface_and_the_broken_beams() {
     let dir = scratch("render");
     let run = dir.join("run");
-    render_ok(&["run", "-L", "6", "-D", "2", "-s", "4", "-q", "--out", run.to_str().unwrap()]);
+    render_ok(&[
+        "run",
+        "-L",
+        "6",
+        "-D",
+        "2",
+        "-s",
+        "4",
+        "-q",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     let surface = dir.join("surface.png");
     render_ok(&[
         "render",
@@ -99,7 +110,11 @@ fn render_refuses_bad_input() {
     render_ok(&["run", "-L", "4", "-q", "--out", run.to_str().unwrap()]);
     let unfinished = dir.join("unfinished");
     std::fs::create_dir_all(&unfinished).unwrap();
-    std::fs::copy(run.join("thresholds.json"), unfinished.join("thresholds.json")).unwrap();
+    std::fs::copy(
+        run.join("thresholds.json"),
+        unfinished.join("thresholds.json"),
+    )
+    .unwrap();
     assert_clean_error(
         &beamfrac(&["render", unfinished.to_str().unwrap(), "--out", p]),
         "unfinished run",
@@ -110,7 +125,12 @@ fn render_refuses_bad_input() {
     );
     let txt = dir.join("x.txt");
     assert_clean_error(
-        &beamfrac(&["render", run.to_str().unwrap(), "--out", txt.to_str().unwrap()]),
+        &beamfrac(&[
+            "render",
+            run.to_str().unwrap(),
+            "--out",
+            txt.to_str().unwrap(),
+        ]),
         ".png",
     );
     assert!(!png.exists() && !txt.exists());
