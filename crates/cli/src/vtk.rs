@@ -18,7 +18,7 @@
 //!
 //! Contract: ASCII XML (VTK file version 1.0, 64-bit offsets), every float written so that it
 //! reads back exactly (Rust's shortest round-trip form). Files are written atomically.
-//! Why ASCII: the files are small (L = 32 is about 10 MB), and readable by eye and by any
+//! Why ASCII: the files are small (about 80 bytes a beam), and readable by eye and by any
 //! reader; ParaView, VTK's `vtkXMLUnstructuredGridReader` and meshio read them.
 
 use std::fmt::Write as _;
