@@ -274,5 +274,8 @@ fn roughness_of_height_map_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[path = "integration/roughness_local.rs"]
-mod roughness_local;
+mod integration {
+    mod export;
+    mod render;
+    mod roughness_local;
+}
