@@ -23,6 +23,8 @@
 //!   reads another file).
 //! - Total CPU time is the sum of the samples' wall times (each sample runs on one thread).
 
+mod fracture_stats;
+mod local;
 mod plot;
 
 use std::collections::BTreeMap;
