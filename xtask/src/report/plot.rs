@@ -1,10 +1,19 @@
-//! Log-log plots of W against L (like the paper's Figs. 3–6), as SVG and PNG.
+//! Figures like the paper's Figs. 3–6, as SVG and PNG: per disorder and for all disorders.
 //!
-//! Filled circles are the sizes in the fit, open circles the others, with ±1 standard-error
-//! bars; the solid line is our fit over the fitted sizes, the dashed line has the paper's
-//! slope and passes through our fitted line at the geometric middle of the fitted sizes, so
-//! the two slopes can be compared by eye. Text uses the bundled Ubuntu Light font
+//! Each figure has two panels: W against L on log-log axes (upper, [`w_panel`]) and the local
+//! slopes between successive sizes (lower, [`slope_panel`]), on the same logarithmic L axis.
+//! In the upper panel filled circles are the sizes in the headline fit, open circles the
+//! others, with ±1 standard-error bars (delta method); the solid line is the headline fit over
+//! its sizes; in the one-disorder figure the dotted green curve is the fit with a correction
+//! to scaling and the dashed blue line has the paper's slope, drawn through our fitted line at
+//! the geometric middle of the fitted sizes so the two slopes compare by eye. In the lower
+//! panel each local slope sits at the geometric mean of its two sizes, with its bootstrap
+//! error (the delta-method one when there is no bootstrap); horizontal lines mark our ζ, the
+//! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font
 //! (`epaint_default_fonts`), registered with plotters' `ab_glyph` backend: no system fonts.
+
+mod slope_panel;
+mod w_panel;
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -14,7 +23,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::DisorderReport;
+use super::model::DisorderReport;
+
+/// Figure size in pixels.
+const SIZE: (u32, u32) = (820, 1000);
+/// Height of the upper panel.
+const UPPER: u32 = 620;
 
 /// Registers the bundled font as "sans-serif" once.
 fn register_font() -> Result<()> {
@@ -34,24 +48,124 @@ fn register_font() -> Result<()> {
     }
 }
 
-/// Writes `{stem}.svg` and `{stem}.png`.
-pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
+/// A drawing error as an [`anyhow::Error`].
+fn fail<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> anyhow::Error + '_ {
+    move |e| anyhow!("plot {what}: {e:?}")
+}
+
+/// Line colour of the `i`-th disorder (of `n`) in a shared figure; black when alone.
+fn colour(i: usize, n: usize) -> RGBColor {
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(0, 90, 180),
+        RGBColor(200, 30, 30),
+        RGBColor(0, 140, 60),
+        RGBColor(230, 130, 0),
+        RGBColor(120, 50, 160),
+        RGBColor(90, 90, 90),
+    ];
+    if n == 1 {
+        BLACK
+    } else {
+        PALETTE[i % PALETTE.len()]
+    }
+}
+
+/// Writes `{stem}.svg` and `{stem}.png`, drawing each with `draw`.
+fn write_both(
+    stem: &Path,
+    draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
+    draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
+) -> Result<()> {
     register_font()?;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     {
-        let root = SVGBackend::new(&svg, (800, 600)).into_drawing_area();
-        draw(&root, d)?;
+        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        draw(&root)?;
         root.present()
             .map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
     }
     {
-        let root = BitMapBackend::new(&png, (800, 600)).into_drawing_area();
-        draw(&root, d)?;
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        draw_png(&root)?;
         root.present()
             .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
     }
     Ok(())
+}
+
+/// The two panels of the given disorders on `root`.
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    ds: &[&DisorderReport],
+    title: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(fail(title))?;
+    let (upper, lower) = root.split_vertically(UPPER);
+    let x_range = x_range(ds);
+    w_panel::draw(&upper, ds, title, x_range.clone())?;
+    slope_panel::draw(&lower, ds, title, x_range)
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` for one disorder.
+pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
+    let title = match d.zeta {
+        Some(z) => format!(
+            "D = {}: ζ = {z:.3} ± {:.3}",
+            d.disorder,
+            d.zeta_err_quoted.unwrap_or(f64::NAN)
+        ),
+        None => format!("D = {}", d.disorder),
+    };
+    write_both(
+        stem,
+        |root| draw(root, &[d], &title),
+        |root| draw(root, &[d], &title),
+    )
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` with every disorder.
+pub fn plot_all(ds: &[DisorderReport], stem: &Path) -> Result<()> {
+    let refs: Vec<&DisorderReport> = ds.iter().collect();
+    let title = "W(L), all disorders";
+    write_both(
+        stem,
+        |root| draw(root, &refs, title),
+        |root| draw(root, &refs, title),
+    )
+}
+
+/// The L range of the figure: every size, with a margin.
+fn x_range(ds: &[&DisorderReport]) -> std::ops::Range<f64> {
+    let ls = ds.iter().flat_map(|d| d.sizes.iter().map(|r| r.l as f64));
+    let (lo, hi) = ls.fold((f64::INFINITY, 0.0f64), |(a, b), l| (a.min(l), b.max(l)));
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (1.0, 2.0) };
+    (lo / 1.2)..(hi * 1.2)
+}
+
+/// The sizes of all disorders, sorted and distinct (the L axis' ticks).
+fn all_sizes(ds: &[&DisorderReport]) -> Vec<f64> {
+    let mut ls: Vec<usize> = ds
+        .iter()
+        .flat_map(|d| d.sizes.iter().map(|r| r.l))
+        .collect();
+    ls.sort_unstable();
+    ls.dedup();
+    ls.into_iter().map(|l| l as f64).collect()
+}
+
+/// A vertical error bar from `y0` to `y1` at `x` with small caps (multiplicative width on
+/// the log L axis).
+fn error_bar(x: f64, y0: f64, y1: f64) -> [Vec<(f64, f64)>; 3] {
+    let cap = 1.025;
+    [
+        vec![(x, y0), (x, y1)],
+        vec![(x / cap, y0), (x * cap, y0)],
+        vec![(x / cap, y1), (x * cap, y1)],
+    ]
 }
 
 /// Tick values 1-2-5 × 10^k inside `[lo, hi]`, or 1…9 × 10^k when that gives fewer than
@@ -72,144 +186,19 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if fine.len() >= 2 { fine } else { vec![lo, hi] }
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &DisorderReport) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot D = {}: {e:?}", d.disorder);
-    root.fill(&WHITE).map_err(err)?;
-    let rows = &d.sizes;
-    let l_min = rows
-        .iter()
-        .map(|r| r.l as f64)
-        .fold(f64::INFINITY, f64::min);
-    let l_max = rows.iter().map(|r| r.l as f64).fold(0.0, f64::max);
-    let lo = |r: &super::SizeRow| (r.w - r.w_err.unwrap_or(0.0)).max(r.w * 0.5);
-    let hi = |r: &super::SizeRow| r.w + r.w_err.unwrap_or(0.0);
-    let w_min = rows.iter().map(lo).fold(f64::INFINITY, f64::min).max(1e-6);
-    let w_max = rows.iter().map(hi).fold(0.0, f64::max).max(w_min * 1.01);
-    let x_range = (l_min / 1.25)..(l_max * 1.25);
-    let y_range = (w_min / 1.3)..(w_max * 1.3);
-    let title = match d.zeta {
-        Some(z) => format!(
-            "D = {}: ζ = {z:.3} ± {:.3}",
-            d.disorder,
-            d.zeta_err_quoted.unwrap_or(f64::NAN)
-        ),
-        None => format!("D = {}", d.disorder),
-    };
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 26))
-        .margin(16)
-        .x_label_area_size(48)
-        .y_label_area_size(64)
-        .build_cartesian_2d(
-            x_range
-                .clone()
-                .log_scale()
-                .with_key_points(rows.iter().map(|r| r.l as f64).collect()),
-            y_range
-                .clone()
-                .log_scale()
-                .with_key_points(log_ticks(y_range.start, y_range.end)),
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("L")
-        .y_desc("W")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| {
-            format!("{y:.3}")
-                .trim_end_matches('0')
-                .trim_end_matches('.')
-                .to_string()
-        })
-        .draw()
-        .map_err(err)?;
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-    // Error bars: vertical segments with small caps (multiplicative width on the log axis).
-    for r in rows {
-        if let Some(e) = r.w_err {
-            let (x, cap) = (r.l as f64, 1.03);
-            let (y0, y1) = ((r.w - e).max(r.w * 0.5), r.w + e);
-            for seg in [
-                vec![(x, y0), (x, y1)],
-                vec![(x / cap, y0), (x * cap, y0)],
-                vec![(x / cap, y1), (x * cap, y1)],
-            ] {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        seg,
-                        BLACK.stroke_width(1),
-                    )))
-                    .map_err(err)?;
-            }
+    #[test]
+    fn ticks_are_one_two_five_or_finer() {
+        assert_eq!(log_ticks(0.3, 3.0), [0.5, 1.0, 2.0]);
+        let fine = log_ticks(0.35, 0.9);
+        assert_eq!(fine.len(), 6);
+        for (t, want) in fine.iter().zip([0.4, 0.5, 0.6, 0.7, 0.8, 0.9]) {
+            assert!((t - want).abs() < 1e-12);
         }
+        let bar = error_bar(10.0, 1.0, 2.0);
+        assert_eq!(bar[0], [(10.0, 1.0), (10.0, 2.0)]);
     }
-    chart
-        .draw_series(rows.iter().map(|r| {
-            let style = if r.in_fit {
-                BLACK.filled()
-            } else {
-                BLACK.stroke_width(2)
-            };
-            Circle::new((r.l as f64, r.w), 5, style)
-        }))
-        .map_err(err)?
-        .label("W(L) (filled: fitted)")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
-
-    if let (Some(zeta), Some(intercept), Some(&a), Some(&b)) = (
-        d.zeta,
-        d.intercept,
-        d.window.iter().min(),
-        d.window.iter().max(),
-    ) {
-        let (a, b) = (a as f64, b as f64);
-        let line = |z: f64, c: f64, from: f64, to: f64| {
-            (0..=40).map(move |i| {
-                let l = from * (to / from).powf(i as f64 / 40.0);
-                (l, (c + z * l.ln()).exp())
-            })
-        };
-        let red = RGBColor(200, 30, 30);
-        chart
-            .draw_series(LineSeries::new(
-                line(zeta, intercept, a, b),
-                red.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(format!("fit: ζ = {zeta:.3} (L = {}–{})", a, b))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-        if let Some(p) = &d.paper {
-            // Through our fitted line at the geometric middle of the fitted sizes.
-            let mid = (a * b).sqrt().ln();
-            let c = intercept + (zeta - p.zeta) * mid;
-            let blue = RGBColor(30, 80, 200);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    line(p.zeta, c, x_range.start, x_range.end),
-                    8,
-                    5,
-                    blue.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(format!("paper's slope ζ = {} ± {}", p.zeta, p.zeta_err))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
-                });
-        }
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(err)?;
-    Ok(())
 }

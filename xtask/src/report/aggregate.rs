@@ -1,0 +1,206 @@
+//! From loaded samples to the report: per disorder and size W(L) (recomputed from the stored
+//! height maps), the headline ζ over the campaign file's window, and the finite-size analysis.
+//!
+//! Contract: every sample's W is recomputed with [`roughness::Roughness::of`] from its stored
+//! height map and must equal the stored W (relative 1e-9), or the report is refused. The fit
+//! window of a disorder must be the same in every campaign that has it.
+
+use std::collections::BTreeMap;
+
+use anyhow::{Context, Result, bail};
+use roughness::{HeightMap, Roughness, RoughnessEnsemble, SizePoint, fit_power_law};
+
+use super::analysis::{Settings, correction_report, size_stats};
+use super::errors::error_notes;
+use super::load::Loaded;
+use super::model::{BootstrapInfo, DisorderReport, Reference, Report, SizeRow, SizeStats};
+use super::slopes::local_slopes;
+use super::windows::{kind_name, window_fits};
+use crate::campaign::spec::FitWindow;
+use crate::campaign::store::SampleRecord;
+
+/// The fit window of disorder `d`: the same in every campaign that has this disorder.
+fn fit_window(loaded: &Loaded, d: f64) -> Result<FitWindow> {
+    let mut windows: Vec<(FitWindow, &str)> = Vec::new();
+    for m in &loaded.manifests {
+        if let Some(w) = m.fit_of(d)
+            && !windows.iter().any(|(x, _)| *x == w)
+        {
+            windows.push((w, &m.name));
+        }
+    }
+    match windows.as_slice() {
+        [(w, _)] => Ok(*w),
+        [] => bail!("no campaign file gives a fit window for D = {d}"),
+        many => bail!(
+            "the campaigns disagree on the fit window of D = {d}: {}; report them separately",
+            many.iter()
+                .map(|(w, n)| format!("{n}: {} ≤ L ≤ {}", w.min_l, w.max_l))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// One size: its table row and the analysis input.
+fn size(
+    loaded: &Loaded,
+    d: f64,
+    l: usize,
+    samples: &[&SampleRecord],
+    settings: &Settings,
+) -> Result<(SizeRow, SizeStats)> {
+    let mut ensemble = RoughnessEnsemble::new();
+    let mut w2 = Vec::with_capacity(samples.len());
+    let (mut breaks, mut wall) = (0.0, 0.0);
+    for r in samples {
+        let map = HeightMap::from_nested(&r.summary.heights)
+            .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))?;
+        let rough = Roughness::of(&map);
+        if (rough.w - r.summary.w).abs() > 1e-9 * r.summary.w.max(1.0) {
+            bail!(
+                "D = {d} L = {l} sample {}: stored W = {} but its height map gives {}",
+                r.index,
+                r.summary.w,
+                rough.w
+            );
+        }
+        ensemble.push(&rough)?;
+        w2.push(rough.w_squared());
+        breaks += r.summary.broken as f64;
+        wall += r.provenance.wall_time_s;
+    }
+    let n = samples.len();
+    let point = ensemble.combined().size_point(l as f64)?;
+    let stats = size_stats(d, l, &w2, settings)?;
+    let planned = loaded
+        .manifests
+        .iter()
+        .filter(|m| m.disorders.contains(&d))
+        .map(|m| m.planned(l))
+        .sum();
+    let row = SizeRow {
+        l,
+        samples: n,
+        planned,
+        w: point.w,
+        w_err: point.w_err,
+        w_err_bootstrap: stats.boot.as_deref().and_then(super::bootstrap::std_dev),
+        w_x: ensemble.x().w().unwrap_or(0.0),
+        w_y: ensemble.y().w().unwrap_or(0.0),
+        breaks_mean: breaks / n as f64,
+        wall_mean_s: wall / n as f64,
+        cpu_time_s: wall,
+        in_fit: false,
+    };
+    Ok((row, stats))
+}
+
+fn disorder(
+    loaded: &Loaded,
+    reference: &Reference,
+    d: f64,
+    records: &[&SampleRecord],
+    settings: &Settings,
+) -> Result<DisorderReport> {
+    let window = fit_window(loaded, d)?;
+    let mut by_size: BTreeMap<usize, Vec<&SampleRecord>> = BTreeMap::new();
+    for r in records {
+        by_size.entry(r.l).or_default().push(r);
+    }
+    let mut rows = Vec::new();
+    let mut stats = Vec::new();
+    for (&l, samples) in &by_size {
+        let (row, s) = size(loaded, d, l, samples, settings)?;
+        rows.push(row);
+        stats.push(s);
+    }
+    let in_window: Vec<SizePoint> = rows
+        .iter()
+        .filter(|r| window.contains(r.l))
+        .map(|r| SizePoint {
+            l: r.l as f64,
+            w: r.w,
+            w_err: r.w_err,
+        })
+        .collect();
+    let (fit, fit_error) = match fit_power_law(&in_window, ..) {
+        Ok(f) => (Some(f), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let fitted: Vec<usize> = fit.as_ref().map_or(Vec::new(), |f| {
+        f.sizes.iter().map(|&l| l as usize).collect()
+    });
+    for row in &mut rows {
+        row.in_fit = fitted.contains(&row.l);
+    }
+    let windows = window_fits(&stats, window);
+    let correction = correction_report(&stats, settings.correction_min_l, window.max_l);
+    Ok(DisorderReport {
+        disorder: d,
+        zeta: fit.as_ref().map(|f| f.zeta),
+        zeta_err: fit.as_ref().and_then(|f| f.zeta_err),
+        zeta_err_scaled: fit.as_ref().and_then(|f| f.zeta_err_scaled()),
+        zeta_err_quoted: fit
+            .as_ref()
+            .and_then(|f| match (f.zeta_err, f.zeta_err_scaled()) {
+                (Some(e), Some(s)) => Some(e.max(s)),
+                (e, s) => e.or(s),
+            }),
+        zeta_err_bootstrap: windows
+            .iter()
+            .find(|w| w.headline && w.sizes == fitted)
+            .and_then(|w| w.zeta_err_bootstrap),
+        chi2_per_dof: fit.as_ref().and_then(|f| f.chi2_per_dof),
+        intercept: fit.as_ref().map(|f| f.intercept),
+        fit_kind: fit.as_ref().map(|f| kind_name(f.kind)),
+        fit_error,
+        fit_rule: format!(
+            "every size with {} ≤ L ≤ {} that has samples (from the campaign file)",
+            window.min_l, window.max_l
+        ),
+        fit_min_l: window.min_l,
+        fit_max_l: window.max_l,
+        window: fitted,
+        paper: reference
+            .disorders
+            .iter()
+            .find(|p| p.disorder == d)
+            .cloned(),
+        samples: records.len(),
+        cpu_time_s: rows.iter().map(|r| r.cpu_time_s).sum(),
+        sizes: rows,
+        local_slopes: local_slopes(&stats),
+        windows,
+        correction,
+    })
+}
+
+/// Aggregates the loaded samples per disorder and size, fits ζ and runs the analysis.
+pub fn aggregate(loaded: &Loaded, reference: &Reference, settings: &Settings) -> Result<Report> {
+    let mut by_disorder: BTreeMap<u64, Vec<&SampleRecord>> = BTreeMap::new();
+    for r in loaded.records.values() {
+        by_disorder.entry(r.d.to_bits()).or_default().push(r);
+    }
+    let mut disorders: Vec<f64> = by_disorder.keys().map(|&b| f64::from_bits(b)).collect();
+    disorders.sort_by(f64::total_cmp);
+    let out = disorders
+        .into_iter()
+        .map(|d| disorder(loaded, reference, d, &by_disorder[&d.to_bits()], settings))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Report {
+        format: "beamfrac-report/2".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        reference: reference.reference.clone(),
+        sources: loaded.sources.clone(),
+        samples: loaded.records.len(),
+        duplicates: loaded.duplicates,
+        cpu_time_s: out.iter().map(|d| d.cpu_time_s).sum(),
+        bootstrap: BootstrapInfo {
+            resamples: settings.resamples,
+            seed: settings.seed,
+        },
+        errors: error_notes(settings),
+        disorders: out,
+    })
+}

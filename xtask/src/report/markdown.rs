@@ -1,0 +1,246 @@
+//! `report.md`: the summary table, the "Errors" section and per disorder the size table, the
+//! headline ζ, the local slopes, ζ over windows, the correction-to-scaling fit and the figure.
+
+use std::fmt::Write as _;
+
+use super::format::{ALL_PLOT_STEM, duration, list, opt, plot_stem, pm};
+use super::model::{CorrectionReport, DisorderReport, Report};
+
+/// The Markdown text.
+pub fn markdown(report: &Report) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Crack roughness W(L) and ζ\n");
+    let _ = writeln!(
+        md,
+        "{} distinct samples, total CPU time {} (sum of per-sample wall times, one thread per sample).\n",
+        report.samples,
+        duration(report.cpu_time_s)
+    );
+    let _ = writeln!(md, "Sources:\n");
+    for s in &report.sources {
+        let _ = writeln!(
+            md,
+            "- `{}`: campaign `{}` (hash `{}`), {} sample files{}",
+            s.dir,
+            s.campaign,
+            &s.hash[..12.min(s.hash.len())],
+            s.files,
+            if s.invalid > 0 {
+                format!(", {} invalid skipped", s.invalid)
+            } else {
+                String::new()
+            }
+        );
+    }
+    if report.duplicates > 0 {
+        let _ = writeln!(md, "- {} duplicate sample files merged", report.duplicates);
+    }
+    summary(&mut md, report);
+    let _ = writeln!(md, "\n## Errors\n");
+    for note in &report.errors {
+        let _ = writeln!(md, "- {note}");
+    }
+    for d in &report.disorders {
+        disorder(&mut md, d);
+    }
+    md
+}
+
+fn summary(md: &mut String, report: &Report) {
+    let _ = writeln!(md, "\n## Summary\n");
+    let _ = writeln!(
+        md,
+        "| D | ζ (ours) | sizes fitted | χ²/dof | ζ with 1 + B/L | B | ζ (paper) | paper's sizes |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    for d in &report.disorders {
+        let (pz, pw) = match &d.paper {
+            Some(p) => (format!("{} ± {}", p.zeta, p.zeta_err), list(&p.window)),
+            None => ("—".into(), "—".into()),
+        };
+        let (cz, cb) = match &d.correction.fit {
+            Some(f) => (
+                pm(Some(f.zeta), Some(f.zeta_err.max(f.zeta_err_scaled)), 3),
+                pm(Some(f.b), Some(f.b_err.max(f.b_err_scaled)), 2),
+            ),
+            None => ("—".into(), "—".into()),
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {cz} | {cb} | {pz} | {pw} |",
+            d.disorder,
+            pm(d.zeta, d.zeta_err_quoted, 3),
+            list(&d.window),
+            opt(d.chi2_per_dof, 2),
+        );
+    }
+    let _ = writeln!(md, "\nReference: {}.", report.reference);
+    let _ = writeln!(md, "\n![W against L, all disorders]({ALL_PLOT_STEM}.svg)");
+}
+
+fn disorder(md: &mut String, d: &DisorderReport) {
+    let _ = writeln!(md, "\n## D = {}\n", d.disorder);
+    let _ = writeln!(md, "Fit window: {}.\n", d.fit_rule);
+    let _ = writeln!(
+        md,
+        "| L | samples | W | ± | ± (bootstrap) | W_x | W_y | breaks (mean) | wall/sample | fitted |"
+    );
+    let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|");
+    for r in &d.sizes {
+        let samples = if r.planned > 0 && r.planned != r.samples {
+            format!("{} of {}", r.samples, r.planned)
+        } else {
+            r.samples.to_string()
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.4} | {} | {} | {:.4} | {:.4} | {:.1} | {:.2} s | {} |",
+            r.l,
+            samples,
+            r.w,
+            opt(r.w_err, 4),
+            opt(r.w_err_bootstrap, 4),
+            r.w_x,
+            r.w_y,
+            r.breaks_mean,
+            r.wall_mean_s,
+            if r.in_fit { "●" } else { "○" }
+        );
+    }
+    let _ = writeln!(md);
+    match (d.zeta, &d.fit_error) {
+        (Some(_), _) => {
+            let _ = writeln!(
+                md,
+                "**ζ = {}** ({} fit over L = {}; χ²/dof = {}; error from the W errors {}, \
+                 rescaled by √(χ²/dof) {}; the larger is quoted; bootstrap {}).",
+                pm(d.zeta, d.zeta_err_quoted, 3),
+                d.fit_kind.as_deref().unwrap_or("?"),
+                list(&d.window),
+                opt(d.chi2_per_dof, 2),
+                opt(d.zeta_err, 3),
+                opt(d.zeta_err_scaled, 3),
+                opt(d.zeta_err_bootstrap, 3),
+            );
+        }
+        (None, Some(e)) => {
+            let _ = writeln!(md, "No ζ: {e}.");
+        }
+        (None, None) => {}
+    }
+    if let Some(p) = &d.paper {
+        let _ = writeln!(
+            md,
+            "\nPaper{}: ζ = {} ± {} over L = {}.{}",
+            p.figure.map_or(String::new(), |f| format!(" (Fig. {f})")),
+            p.zeta,
+            p.zeta_err,
+            list(&p.window),
+            if p.note.is_empty() {
+                String::new()
+            } else {
+                format!(" {}.", p.note.trim_end_matches('.'))
+            }
+        );
+    }
+    slopes(md, d);
+    windows(md, d);
+    correction(md, &d.correction);
+    let stem = plot_stem(d.disorder);
+    let _ = writeln!(md, "\n![W against L, D = {}]({stem}.svg)", d.disorder);
+}
+
+fn slopes(md: &mut String, d: &DisorderReport) {
+    let _ = writeln!(md, "\n### Local slopes\n");
+    if d.local_slopes.is_empty() {
+        let _ = writeln!(md, "Not enough sizes (one).");
+        return;
+    }
+    let _ = writeln!(md, "| L → L' | ζ_i | ± (bootstrap) | ± (delta method) |");
+    let _ = writeln!(md, "|---|---:|---:|---:|");
+    for s in &d.local_slopes {
+        let _ = writeln!(
+            md,
+            "| {} → {} | {:.3} | {} | {} |",
+            s.l_lo,
+            s.l_hi,
+            s.zeta,
+            opt(s.err_bootstrap, 3),
+            opt(s.err_delta, 3)
+        );
+    }
+}
+
+fn windows(md: &mut String, d: &DisorderReport) {
+    let _ = writeln!(md, "\n### ζ over windows\n");
+    if d.windows.is_empty() {
+        let _ = writeln!(md, "Not enough sizes.");
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "| window | sizes | ζ | ± | ± scaled | ± (bootstrap) | χ²/dof | |"
+    );
+    let _ = writeln!(md, "|---|---|---:|---:|---:|---:|---:|---|");
+    for w in &d.windows {
+        let _ = writeln!(
+            md,
+            "| {}–{} | {} | {:.3} | {} | {} | {} | {} | {} |",
+            w.min_l,
+            w.max_l,
+            w.sizes.len(),
+            w.zeta,
+            opt(w.zeta_err, 3),
+            opt(w.zeta_err_scaled, 3),
+            opt(w.zeta_err_bootstrap, 3),
+            opt(w.chi2_per_dof, 2),
+            if w.headline { "headline" } else { "" }
+        );
+    }
+}
+
+fn correction(md: &mut String, c: &CorrectionReport) {
+    let _ = writeln!(
+        md,
+        "\n### Correction to scaling, W = A·L^ζ·(1 + B/L), {} ≤ L ≤ {}\n",
+        c.min_l, c.max_l
+    );
+    if !c.left_out.is_empty() {
+        let _ = writeln!(
+            md,
+            "Left out (one sample, no error): L = {}.\n",
+            list(&c.left_out)
+        );
+    }
+    match (&c.fit, &c.refused) {
+        (Some(f), _) => {
+            let _ = writeln!(
+                md,
+                "ζ = {:.3} ± {:.3} (scaled {:.3}, bootstrap {}), B = {:.2} ± {:.2} (scaled {:.2}, \
+                 bootstrap {}), A = {:.4}; χ² = {:.2} for {} dof (χ²/dof = {:.2}), L = {}.{}",
+                f.zeta,
+                f.zeta_err,
+                f.zeta_err_scaled,
+                opt(f.zeta_err_bootstrap, 3),
+                f.b,
+                f.b_err,
+                f.b_err_scaled,
+                opt(f.b_err_bootstrap, 2),
+                f.a,
+                f.chi2,
+                f.dof,
+                f.chi2_per_dof,
+                list(&f.sizes),
+                if f.bootstrap_failed > 0 {
+                    format!(" {} bootstrap resamples did not fit.", f.bootstrap_failed)
+                } else {
+                    String::new()
+                }
+            );
+        }
+        (None, Some(e)) => {
+            let _ = writeln!(md, "No fit: {e}.");
+        }
+        (None, None) => {}
+    }
+}
