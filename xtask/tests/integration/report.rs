@@ -1,6 +1,10 @@
-//! `xtask report`: the smoke campaign end to end, merging and deduplication.
+//! `xtask report`: the smoke campaign end to end, merging and deduplication, and the
+//! committed results (W from the stored heights, reproducible bootstrap).
 
+use std::collections::BTreeMap;
 use std::path::Path;
+
+use roughness::{HeightMap, Roughness};
 
 use serde_json::Value;
 
@@ -44,6 +48,8 @@ fn smoke_campaign_runs_and_reports() {
         "report.json",
         "W_L_D2.svg",
         "W_L_D2.png",
+        "W_L_all.svg",
+        "W_L_all.png",
     ] {
         let len = std::fs::metadata(rep.join(f)).map(|m| m.len()).unwrap_or(0);
         assert!(len > 0, "{f} missing or empty");
@@ -65,9 +71,38 @@ fn smoke_campaign_runs_and_reports() {
         assert!(s["w_err"].as_f64().unwrap() > 0.0);
         assert!(s["breaks_mean"].as_f64().unwrap() > 0.0);
     }
+    // Finite-size analysis: 2 local slopes, one window (3 sizes), the correction fit
+    // refused (3 parameters, 3 sizes).
+    let slopes = d["local_slopes"].as_array().unwrap();
+    assert_eq!(slopes.len(), 2);
+    assert_eq!(
+        (&slopes[0]["l_lo"], &slopes[0]["l_hi"]),
+        (&4.into(), &5.into())
+    );
+    assert!(
+        slopes
+            .iter()
+            .all(|s| s["err_bootstrap"].as_f64().unwrap() > 0.0)
+    );
+    let windows = d["windows"].as_array().unwrap();
+    assert_eq!(windows.len(), 1);
+    assert_eq!(windows[0]["headline"], true);
+    assert_eq!(windows[0]["zeta"], d["zeta"]);
+    assert!(d["correction"]["fit"].is_null());
+    assert!(
+        d["correction"]["refused"]
+            .as_str()
+            .unwrap()
+            .starts_with("not enough sizes")
+    );
+    assert_eq!(json["bootstrap"]["resamples"], 1000);
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
     assert!(
         md.contains("| 2 |") && md.contains("0.62 ± 0.02") && md.contains("4 ≤ L ≤ 6"),
+        "{md}"
+    );
+    assert!(
+        md.contains("## Errors") && md.contains("No fit: not enough sizes"),
         "{md}"
     );
     let csv = std::fs::read_to_string(rep.join("report.csv")).unwrap();
@@ -130,4 +165,126 @@ fn report_refuses_an_empty_or_foreign_dir() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("campaign.json"));
+}
+
+/// Every committed results directory under `data/results`.
+fn committed() -> Vec<std::path::PathBuf> {
+    let mut dirs: Vec<_> = std::fs::read_dir(workspace().join("data/results"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("campaign.json").is_file())
+        .collect();
+    dirs.sort();
+    dirs
+}
+
+/// Issue 21, "Done when": W recomputed from the stored heights of every committed sample
+/// equals the W stored in the sample, and W(L) = √⟨W²⟩ of those equals the report's W.
+#[test]
+fn committed_w_from_heights_equals_stored_and_report() {
+    let dirs = committed();
+    assert!(!dirs.is_empty());
+    for dir in dirs {
+        let mut w2: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
+        for (rel, path) in sample_files(&dir) {
+            let v: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+            let heights: Vec<Vec<f64>> =
+                serde_json::from_value(v["summary"]["heights"].clone()).unwrap();
+            let rough = Roughness::of(&HeightMap::from_nested(&heights).unwrap());
+            let stored = v["summary"]["w"].as_f64().unwrap();
+            assert!(
+                (rough.w - stored).abs() <= 1e-12 * stored,
+                "{rel}: W from heights {} but stored {stored}",
+                rough.w
+            );
+            let key = (v["D"].to_string(), v["L"].as_u64().unwrap());
+            w2.entry(key).or_default().push(rough.w * rough.w);
+        }
+        let out = tmp("committed");
+        let json = report(&[dir.as_path()], &out);
+        let mut checked = 0;
+        for d in json["disorders"].as_array().unwrap() {
+            for s in d["sizes"].as_array().unwrap() {
+                let key = (d["disorder"].to_string(), s["L"].as_u64().unwrap());
+                let values = &w2[&key];
+                let w = (values.iter().sum::<f64>() / values.len() as f64).sqrt();
+                let reported = s["w"].as_f64().unwrap();
+                assert_eq!(s["samples"].as_u64().unwrap() as usize, values.len());
+                assert!(
+                    (w - reported).abs() <= 1e-12 * w,
+                    "{} D = {} L = {}: {w} vs report {reported}",
+                    dir.display(),
+                    key.0,
+                    key.1
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, w2.len(), "{}", dir.display());
+    }
+}
+
+/// The bootstrap has a fixed seed: the same results give the same report, byte for byte;
+/// another seed changes the bootstrap errors and nothing else.
+#[test]
+fn committed_report_is_reproducible() {
+    let dir = committed().pop().unwrap();
+    let out = tmp("reproducible");
+    let a = report(&[dir.as_path()], &out.join("a"));
+    let b = report(&[dir.as_path()], &out.join("b"));
+    assert_eq!(
+        std::fs::read(out.join("a/report.json")).unwrap(),
+        std::fs::read(out.join("b/report.json")).unwrap()
+    );
+    assert_eq!(a, b);
+    let o = xtask()
+        .arg("report")
+        .arg(&dir)
+        .args(["--out", out.join("c").to_str().unwrap(), "--quiet"])
+        .args(["--bootstrap-seed", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let c: Value =
+        serde_json::from_slice(&std::fs::read(out.join("c/report.json")).unwrap()).unwrap();
+    let (da, dc) = (&a["disorders"][0], &c["disorders"][0]);
+    assert_eq!(da["zeta"], dc["zeta"]);
+    assert_eq!(da["local_slopes"][0]["zeta"], dc["local_slopes"][0]["zeta"]);
+    assert_ne!(
+        da["local_slopes"][0]["err_bootstrap"],
+        dc["local_slopes"][0]["err_bootstrap"]
+    );
+}
+
+/// The committed directories reported together (their campaigns share a hash: the hash covers
+/// the physics, not the disorders) give each disorder the numbers of its own report.
+#[test]
+fn committed_dirs_report_together() {
+    let dirs = committed();
+    let out = tmp("together");
+    let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
+    let all = report(&paths, &out.join("all"));
+    assert_eq!(all["disorders"].as_array().unwrap().len(), dirs.len());
+    for (i, dir) in dirs.iter().enumerate() {
+        let one = report(&[dir.as_path()], &out.join(format!("one{i}")));
+        let d = &one["disorders"][0];
+        let same = all["disorders"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["disorder"] == d["disorder"])
+            .unwrap();
+        for key in [
+            "zeta",
+            "window",
+            "sizes",
+            "local_slopes",
+            "windows",
+            "correction",
+        ] {
+            assert_eq!(same[key], d[key], "{key}");
+        }
+    }
+    assert!(out.join("all/W_L_all.png").is_file());
 }
