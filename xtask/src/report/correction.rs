@@ -100,7 +100,7 @@ fn evaluate(data: &[Datum], p: [f64; 3]) -> Option<(Vec<f64>, Vec<[f64; 3]>, f64
     let mut j = Vec::with_capacity(data.len());
     for d in data {
         let c = 1.0 + p[2] / d.l;
-        if !(c > 0.0) {
+        if !c.is_finite() || c <= 0.0 {
             return None;
         }
         let f = p[0] + p[1] * d.l.ln() + c.ln();
@@ -119,7 +119,7 @@ fn evaluate(data: &[Datum], p: [f64; 3]) -> Option<(Vec<f64>, Vec<[f64; 3]>, f64
 /// pivot is below 1e-14 of the largest entry.
 fn invert3(m: [[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
     let scale = m.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs()));
-    if !(scale > 0.0) || !scale.is_finite() {
+    if !scale.is_finite() || scale <= 0.0 {
         return None;
     }
     let mut a = m;
@@ -194,7 +194,7 @@ pub fn fit(data: &[Datum]) -> Result<Solution, Refusal> {
     }
     if data
         .iter()
-        .any(|d| !(d.l > 0.0 && d.w > 0.0 && d.sigma > 0.0) || !(d.l * d.w * d.sigma).is_finite())
+        .any(|d| !(d.l > 0.0 && d.w > 0.0 && d.sigma > 0.0 && (d.l * d.w * d.sigma).is_finite()))
     {
         return Err(Refusal::BadInput);
     }

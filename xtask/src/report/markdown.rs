@@ -232,7 +232,10 @@ fn correction(md: &mut String, c: &CorrectionReport) {
                 f.chi2_per_dof,
                 list(&f.sizes),
                 if f.bootstrap_failed > 0 {
-                    format!(" {} bootstrap resamples did not fit.", f.bootstrap_failed)
+                    format!(
+                        " Bootstrap resamples that did not fit (not used): {}.",
+                        f.bootstrap_failed
+                    )
                 } else {
                     String::new()
                 }

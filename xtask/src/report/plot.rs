@@ -113,10 +113,10 @@ where
 /// Writes `{stem}.svg` and `{stem}.png` for one disorder.
 pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
     let title = match d.zeta {
-        Some(z) => format!(
-            "D = {}: ζ = {z:.3} ± {:.3}",
+        Some(_) => format!(
+            "D = {}: ζ = {}",
             d.disorder,
-            d.zeta_err_quoted.unwrap_or(f64::NAN)
+            super::format::pm(d.zeta, d.zeta_err_quoted, 3)
         ),
         None => format!("D = {}", d.disorder),
     };

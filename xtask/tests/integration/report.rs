@@ -288,3 +288,26 @@ fn committed_dirs_report_together() {
     }
     assert!(out.join("all/W_L_all.png").is_file());
 }
+
+/// One sample per size: no error anywhere (no bootstrap, no delta method), the fits still
+/// given where possible, nothing fails.
+#[test]
+fn one_sample_per_size_leaves_the_errors_missing() {
+    let dir = tmp("one-sample");
+    let file = write_campaign(&dir, "one.toml", &tiny_text(5, 1, ""));
+    let out = dir.join("results");
+    campaign_ok(&file, &out, &["--threads", "1"]);
+    let json = report(&[&out], &dir.join("report"));
+    for d in json["disorders"].as_array().unwrap() {
+        assert!(d["sizes"][0]["w_err"].is_null());
+        assert!(d["sizes"][0]["w_err_bootstrap"].is_null());
+        let s = &d["local_slopes"][0];
+        assert!(s["zeta"].as_f64().unwrap().is_finite());
+        assert!(s["err_bootstrap"].is_null() && s["err_delta"].is_null());
+        assert_eq!(d["fit_kind"], "unweighted");
+        assert!(d["zeta_err_bootstrap"].is_null());
+        assert_eq!(d["correction"]["left_out"], serde_json::json!([]));
+        assert!(d["correction"]["fit"].is_null());
+    }
+    assert!(dir.join("report/W_L_all.png").is_file());
+}
