@@ -139,6 +139,15 @@ pub fn run(args: ReportArgs) -> Result<()> {
                     list(&d.window)
                 }
             );
+            if let Some(f) = &d.correction.fit {
+                println!(
+                    "  with 1 + B/L over L = {}: ζ = {}, B = {} (χ²/dof = {:.2})",
+                    list(&f.sizes),
+                    pm(Some(f.zeta), Some(f.zeta_err.max(f.zeta_err_scaled)), 3),
+                    pm(Some(f.b), Some(f.b_err.max(f.b_err_scaled)), 2),
+                    f.chi2_per_dof
+                );
+            }
         }
         println!(
             "{} samples, CPU time {}; report in {}",
