@@ -13,11 +13,16 @@ use roughness::{HeightMap, Roughness, RoughnessEnsemble, SizePoint, fit_power_la
 use super::analysis::{Settings, correction_report, size_stats};
 use super::errors::error_notes;
 use super::load::Loaded;
-use super::model::{BootstrapInfo, DisorderReport, Reference, Report, SizeRow, SizeStats};
+use super::model::{
+    BootstrapInfo, DisorderReport, Reference, Report, SizeRow, SizeStats, SurfacePicture,
+};
+use super::fracture_stats::SizeFracture;
+use super::local::{SizeLocal, headline as local_headline};
 use super::slopes::local_slopes;
 use super::windows::{kind_name, window_fits};
 use crate::campaign::spec::FitWindow;
 use crate::campaign::store::SampleRecord;
+use fracture::SampleSummary;
 
 /// The fit window of disorder `d`: the same in every campaign that has this disorder.
 fn fit_window(loaded: &Loaded, d: f64) -> Result<FitWindow> {
@@ -135,6 +140,18 @@ fn disorder(
         row.in_fit = fitted.contains(&row.l);
     }
     let windows = window_fits(&stats, window);
+    let mut local = Vec::new();
+    let mut fracture = Vec::new();
+    for (&l, samples) in &by_size {
+        let maps: Vec<HeightMap> = samples
+            .iter()
+            .map(|r| HeightMap::from_nested(&r.summary.heights))
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("D = {d}, L = {l}: a stored height map"))?;
+        local.extend(SizeLocal::of(l, &maps));
+        let summaries: Vec<&SampleSummary> = samples.iter().map(|r| &r.summary).collect();
+        fracture.push(SizeFracture::of(l, &summaries));
+    }
     let correction = correction_report(&stats, settings.correction_min_l, window.max_l);
     Ok(DisorderReport {
         disorder: d,
@@ -173,7 +190,35 @@ fn disorder(
         local_slopes: local_slopes(&stats),
         windows,
         correction,
+        pictures: pictures(d, &by_size),
+        zeta_local: local_headline(&local),
+        local,
+        fracture,
     })
+}
+
+/// Samples pictured per disorder: the lowest indices of the largest size.
+pub const PICTURES_PER_DISORDER: usize = 2;
+
+/// The crack surfaces of the [`PICTURES_PER_DISORDER`] lowest-index samples of the largest
+/// size (the same samples whatever else a campaign adds).
+fn pictures(d: f64, by_size: &BTreeMap<usize, Vec<&SampleRecord>>) -> Vec<SurfacePicture> {
+    let Some((&l, samples)) = by_size.iter().next_back() else {
+        return Vec::new();
+    };
+    let mut chosen: Vec<&&SampleRecord> = samples.iter().collect();
+    chosen.sort_by_key(|r| r.index);
+    chosen
+        .into_iter()
+        .take(PICTURES_PER_DISORDER)
+        .map(|r| SurfacePicture {
+            l,
+            index: r.index,
+            seed: r.seed,
+            file: format!("surface_D{d}_L{l}_{:05}.png", r.index),
+            heights: r.summary.heights.clone(),
+        })
+        .collect()
 }
 
 /// Aggregates the loaded samples per disorder and size, fits ζ and runs the analysis.

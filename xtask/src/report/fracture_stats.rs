@@ -19,7 +19,6 @@
 
 use serde::Serialize;
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use fracture::{FractureStatistics, SampleSummary};
@@ -257,11 +256,6 @@ impl SizeFracture {
             damage: damage_profile(l, &stats),
         }
     }
-}
-
-/// Per size, from the samples of one disorder keyed by L.
-pub fn by_size(samples: &BTreeMap<usize, Vec<&SampleSummary>>) -> Vec<SizeFracture> {
-    samples.iter().map(|(&l, s)| SizeFracture::of(l, s)).collect()
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {

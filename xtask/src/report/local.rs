@@ -53,22 +53,47 @@ impl SizeLocal {
     }
 }
 
+/// The disorder's ζ_loc.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LocalHeadline {
+    /// The size it comes from.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// From Δh(ℓ).
+    pub dh: Option<ZetaFit>,
+    /// From S(k).
+    pub spectrum: Option<ZetaFit>,
+}
+
 /// The disorder's ζ_loc from Δh and from S: those of the largest size with at least
-/// [`MIN_SAMPLES_FOR_ZETA`] samples, with that size.
-pub fn headline(sizes: &[SizeLocal]) -> Option<(usize, Option<ZetaFit>, Option<ZetaFit>)> {
+/// [`MIN_SAMPLES_FOR_ZETA`] samples.
+pub fn headline(sizes: &[SizeLocal]) -> Option<LocalHeadline> {
     sizes
         .iter()
         .rev()
         .find(|s| s.samples >= MIN_SAMPLES_FOR_ZETA)
-        .map(|s| (s.l, s.zeta_dh, s.zeta_spectrum))
+        .map(|s| LocalHeadline {
+            l: s.l,
+            dh: s.zeta_dh,
+            spectrum: s.zeta_spectrum,
+        })
 }
 
 /// `0.52 ± 0.03 (1–4)`.
 pub fn show(z: &Option<ZetaFit>) -> String {
     z.map_or("—".to_string(), |z| {
         let err = z.error.map_or(String::new(), |e| format!(" ± {e:.2}"));
-        format!("{:.2}{err} ({}–{})", z.value, z.l_min, z.l_max)
+        format!("{:.2}{err} ({}–{})", z.value, lag(z.l_min), lag(z.l_max))
     })
+}
+
+/// A lag as written: an integer as such, else one decimal.
+fn lag(l: f64) -> String {
+    if l.fract() == 0.0 {
+        format!("{l}")
+    } else {
+        format!("{l:.1}")
+    }
 }
 
 /// Value of a curve at lag `l` (exact match), if present.
@@ -122,9 +147,9 @@ mod tests {
         assert!((at(&s.curves.dh, 3.0).unwrap() - 3.0 * 2.5f64.sqrt()).abs() < 1e-12);
         let z = s.zeta_dh.unwrap();
         assert!((z.value - 1.0).abs() < 1e-12);
-        let (l, dh, _) = headline(&[s]).unwrap();
-        assert_eq!(l, 8);
-        assert!(dh.is_some());
+        let h = headline(&[s]).unwrap();
+        assert_eq!(h.l, 8);
+        assert!(h.dh.is_some());
     }
 
     #[test]

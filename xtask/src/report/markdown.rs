@@ -50,9 +50,9 @@ fn summary(md: &mut String, report: &Report) {
     let _ = writeln!(md, "\n## Summary\n");
     let _ = writeln!(
         md,
-        "| D | ζ (ours) | sizes fitted | χ²/dof | ζ with 1 + B/L | B | ζ (paper) | paper's sizes |"
+        "| D | ζ (ours) | sizes fitted | χ²/dof | ζ with 1 + B/L | B | ζ_loc Δh (L) | ζ_loc S (L) | ζ (paper) | paper's sizes |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
     for d in &report.disorders {
         let (pz, pw) = match &d.paper {
             Some(p) => (format!("{} ± {}", p.zeta, p.zeta_err), list(&p.window)),
@@ -65,9 +65,16 @@ fn summary(md: &mut String, report: &Report) {
             ),
             None => ("—".into(), "—".into()),
         };
+        let (ld, ls) = match &d.zeta_local {
+            Some(h) => (
+                format!("{} ({})", super::local::show(&h.dh), h.l),
+                format!("{} ({})", super::local::show(&h.spectrum), h.l),
+            ),
+            None => ("—".into(), "—".into()),
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {cz} | {cb} | {pz} | {pw} |",
+            "| {} | {} | {} | {} | {cz} | {cb} | {ld} | {ls} | {pz} | {pw} |",
             d.disorder,
             pm(d.zeta, d.zeta_err_quoted, 3),
             list(&d.window),
@@ -148,6 +155,32 @@ fn disorder(md: &mut String, d: &DisorderReport) {
     correction(md, &d.correction);
     let stem = plot_stem(d.disorder);
     let _ = writeln!(md, "\n![W against L, D = {}]({stem}.svg)", d.disorder);
+    let _ = writeln!(
+        md,
+        "\n### Local roughness\n\nEvery X and Y trace of every crack surface of a size, \
+         pooled (SPEC \"Local roughness\"); ζ_loc over the roughness crate's default windows, \
+         jackknife errors over samples.\n\n![Δh(ℓ) of every size, and collapsed as Δh/L^ζ \
+         against ℓ/L with the headline ζ](dh_D{}.svg)\n",
+        d.disorder
+    );
+    md.push_str(&super::local::markdown(&d.local));
+    let _ = writeln!(
+        md,
+        "\n### Fracture statistics\n\nPeak force over all samples; bursts and damage over the \
+         samples that record them (files from before 2026-12-20 do not: counted as missing). \
+         Rules: `xtask/src/report/fracture_stats.rs`.\n"
+    );
+    md.push_str(&super::fracture_stats::markdown(&d.fracture));
+    if !d.pictures.is_empty() {
+        let _ = writeln!(md, "\n### Crack surfaces (`beamfrac render`)\n");
+        for p in &d.pictures {
+            let _ = writeln!(
+                md,
+                "![D = {}, L = {}, sample {} (seed {})]({})",
+                d.disorder, p.l, p.index, p.seed, p.file
+            );
+        }
+    }
 }
 
 fn slopes(md: &mut String, d: &DisorderReport) {

@@ -230,6 +230,31 @@ pub struct DisorderReport {
     pub windows: Vec<WindowFit>,
     /// `W = A·L^ζ·(1 + B/L)`.
     pub correction: CorrectionReport,
+    /// Local roughness per size (Δh, kurtosis, S, ζ_loc; [`super::local`]).
+    pub local: Vec<super::local::SizeLocal>,
+    /// ζ_loc of the disorder: the largest size with enough samples ([`super::local::headline`]).
+    pub zeta_local: Option<super::local::LocalHeadline>,
+    /// Fracture statistics per size (peak force, bursts, damage; [`super::fracture_stats`]).
+    pub fracture: Vec<super::fracture_stats::SizeFracture>,
+    /// Crack-surface pictures of a few samples of the largest size.
+    pub pictures: Vec<SurfacePicture>,
+}
+
+/// One crack-surface picture in the report (`beamfrac render`'s picture of a sample).
+#[derive(Debug, Clone, Serialize)]
+pub struct SurfacePicture {
+    /// Lattice size.
+    #[serde(rename = "L")]
+    pub l: usize,
+    /// Sample index.
+    pub index: usize,
+    /// Its seed.
+    pub seed: u64,
+    /// File name in the report directory.
+    pub file: String,
+    /// The crack surface, `heights[x][y]`.
+    #[serde(skip)]
+    pub heights: Vec<Vec<f64>>,
 }
 
 /// How the bootstrap was drawn.

@@ -12,6 +12,7 @@
 //! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font
 //! (`epaint_default_fonts`), registered with plotters' `ab_glyph` backend: no system fonts.
 
+mod dh_panel;
 mod slope_panel;
 mod w_panel;
 
@@ -76,17 +77,27 @@ fn write_both(
     draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
     draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
 ) -> Result<()> {
+    write_sized(stem, SIZE, draw, draw_png)
+}
+
+/// [`write_both`] at another size.
+fn write_sized(
+    stem: &Path,
+    size: (u32, u32),
+    draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
+    draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
+) -> Result<()> {
     register_font()?;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
         draw(&root)?;
         root.present()
             .map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
     }
     {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
         draw_png(&root)?;
         root.present()
             .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
@@ -124,6 +135,17 @@ pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
         stem,
         |root| draw(root, &[d], &title),
         |root| draw(root, &[d], &title),
+    )
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` with the local-roughness panels of one disorder
+/// ([`dh_panel`]).
+pub fn plot_local(d: &DisorderReport, stem: &Path) -> Result<()> {
+    write_sized(
+        stem,
+        (1300, 560),
+        |root| dh_panel::draw(root, d),
+        |root| dh_panel::draw(root, d),
     )
 }
 
