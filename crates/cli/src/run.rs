@@ -83,7 +83,7 @@ fn solver_settings(args: &RunArgs, l: usize) -> SolverSettings {
 /// fine level streams the matrix-free product into the smoother (one pass over the vectors);
 /// several threads do not stream and wait for each other in the ~30 short parallel sections
 /// of every CG iteration, so one sample on two threads was measured slower than on one at
-/// every size tried (L = 12–24; `docs/benchmarks.md` 5c and 6a). A second core pays as a
+/// every size tried (`docs/benchmarks.md` 5c and 8). A second core pays as a
 /// second sample (`cargo xtask campaign`).
 pub const DEFAULT_THREADS: usize = 1;
 
