@@ -79,58 +79,93 @@ fn product(x: &CsrMatrix<f64>, y: &CsrMatrix<f64>) -> CsrMatrix<f64> {
     )
 }
 
-/// The rows of `A P` a coarse row needs, kept while consecutive coarse rows (the DOFs of
-/// one aggregate) have the same support in `Pᵀ`.
+/// Cached entries of `A P` per task of [`galerkin`] at most (16 bytes each): the cache is
+/// emptied when it would grow past this, so memory stays bounded at any size.
+const AP_CACHE_ENTRIES: usize = 1 << 21;
+
+/// The rows of `A P` computed so far by one task of [`galerkin`], each kept until the cache
+/// is full: a fine row lies in the supports of several coarse rows (the DOFs of its own and
+/// of the neighbouring aggregates), whose supports mostly differ.
 struct GalerkinRow {
     acc: RowAccumulator,
     inner: RowAccumulator,
-    /// Fine rows whose `A P` rows are cached, and those rows (sorted columns, values).
-    support: Vec<usize>,
-    ap_ptr: Vec<usize>,
+    /// Per fine row, the start of its cached row in `ap_cols`/`ap_vals` (`u32::MAX`: not
+    /// cached) and its length.
+    ap_start: Vec<u32>,
+    ap_len: Vec<u32>,
+    /// The fine rows cached.
+    cached: Vec<usize>,
     ap_cols: Vec<usize>,
     ap_vals: Vec<f64>,
+    /// Entries the cache may hold.
+    capacity: usize,
+}
+
+impl GalerkinRow {
+    /// Where row `j` of `A P` is cached, computing it first if needed.
+    #[inline]
+    fn ap_row(&mut self, j: usize, a: &CsrMatrix<f64>, p: &CsrMatrix<f64>) -> std::ops::Range<usize> {
+        if self.ap_start[j] == u32::MAX {
+            if self.ap_cols.len() >= self.capacity {
+                for &k in &self.cached {
+                    self.ap_start[k] = u32::MAX;
+                }
+                self.cached.clear();
+                self.ap_cols.clear();
+                self.ap_vals.clear();
+            }
+            let (a_off, a_cols, a_vals) = a.csr_data();
+            let range = a_off[j]..a_off[j + 1];
+            self.inner
+                .add_row_times(&a_cols[range.clone()], &a_vals[range], p);
+            let start = self.ap_cols.len();
+            self.inner.flush(&mut self.ap_cols, &mut self.ap_vals);
+            self.ap_start[j] = u32::try_from(start).expect("cache index fits in u32");
+            self.ap_len[j] = u32::try_from(self.ap_cols.len() - start).expect("row fits in u32");
+            self.cached.push(j);
+        }
+        let start = self.ap_start[j] as usize;
+        start..start + self.ap_len[j] as usize
+    }
 }
 
 /// `Pᵀ A P` (with `pt = Pᵀ`), structural pattern (see [`product`]), without forming `A P`
 /// (which would hold several times the entries of `P`): each coarse row sums
 /// `Pᵀ[I, j] (A P)[j, :]` over its support, with the rows of `A P` computed as [`product`]
 /// computes them (same values, same order of summation, so the result is bit-identical to
-/// `product(pt, &product(a, p))`) and reused across the coarse rows of one aggregate.
+/// `product(pt, &product(a, p))`) and cached for the next coarse rows (up to
+/// [`AP_CACHE_ENTRIES`] per task).
 pub(crate) fn galerkin(
     p: &CsrMatrix<f64>,
     pt: &CsrMatrix<f64>,
     a: &CsrMatrix<f64>,
 ) -> CsrMatrix<f64> {
-    let (a_off, a_cols, a_vals) = a.csr_data();
+    galerkin_cached(p, pt, a, AP_CACHE_ENTRIES)
+}
+
+/// [`galerkin`] with a cache of `capacity` entries of `A P` per task.
+fn galerkin_cached(
+    p: &CsrMatrix<f64>,
+    pt: &CsrMatrix<f64>,
+    a: &CsrMatrix<f64>,
+    capacity: usize,
+) -> CsrMatrix<f64> {
     let (t_off, t_cols, t_vals) = pt.csr_data();
     let nc = p.ncols();
     let init = || GalerkinRow {
         acc: RowAccumulator::new(nc),
         inner: RowAccumulator::new(nc),
-        support: Vec::new(),
-        ap_ptr: vec![0],
+        ap_start: vec![u32::MAX; a.nrows()],
+        ap_len: vec![0; a.nrows()],
+        cached: Vec::new(),
         ap_cols: Vec::new(),
         ap_vals: Vec::new(),
+        capacity,
     };
     par::build_rows(pt.nrows(), nc, init, |st, i, cols, vals| {
-        let support = &t_cols[t_off[i]..t_off[i + 1]];
-        if st.support != support {
-            st.support.clear();
-            st.support.extend_from_slice(support);
-            st.ap_ptr.truncate(1);
-            st.ap_cols.clear();
-            st.ap_vals.clear();
-            for &j in support {
-                let range = a_off[j]..a_off[j + 1];
-                st.inner
-                    .add_row_times(&a_cols[range.clone()], &a_vals[range], p);
-                st.inner.flush(&mut st.ap_cols, &mut st.ap_vals);
-                st.ap_ptr.push(st.ap_cols.len());
-            }
-        }
-        for (s, q) in (t_off[i]..t_off[i + 1]).enumerate() {
-            let tij = t_vals[q];
-            for r in st.ap_ptr[s]..st.ap_ptr[s + 1] {
+        for q in t_off[i]..t_off[i + 1] {
+            let (j, tij) = (t_cols[q], t_vals[q]);
+            for r in st.ap_row(j, a, p) {
                 st.acc.add(st.ap_cols[r], tij * st.ap_vals[r]);
             }
         }
@@ -318,12 +353,15 @@ mod tests {
         }
         let p = csr(n, coarse, &t);
         let pt = par::transpose(&p);
-        let fast = galerkin(&p, &pt, &a);
         let reference = product(&pt, &product(&a, &p));
-        assert_eq!(fast.row_offsets(), reference.row_offsets());
-        assert_eq!(fast.col_indices(), reference.col_indices());
         let bits = |m: &CsrMatrix<f64>| m.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&fast), bits(&reference));
+        // with the cache of the loop, and one emptied every few rows of `A P`
+        for capacity in [AP_CACHE_ENTRIES, 1, 40] {
+            let fast = galerkin_cached(&p, &pt, &a, capacity);
+            assert_eq!(fast.row_offsets(), reference.row_offsets());
+            assert_eq!(fast.col_indices(), reference.col_indices());
+            assert_eq!(bits(&fast), bits(&reference), "cache of {capacity} entries");
+        }
     }
 
     #[test]

@@ -8,6 +8,7 @@ use super::blocks::{BlockInverse, Blocks};
 use super::coarse::DenseCholesky;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
+use super::low_rank::LowRank;
 use super::settings::AmgSettings;
 use super::single::SingleFine;
 use super::tentative::tentative;
@@ -21,6 +22,11 @@ const COARSE_OVERSHOOT: usize = 8;
 /// Local coarse changes involving more coarse DOFs than this are not propagated
 /// incrementally: the Galerkin products below are recomputed instead.
 const MAX_LOCAL_DELTA: usize = 1500;
+
+/// Fine changes over at most this many DOFs reach the coarsest level as rank-one updates
+/// of its factor ([`LowRank`]); larger ones (big pieces taken out at once) refactor it.
+/// A broken beam changes 12.
+const MAX_LOW_RANK_DOFS: usize = 48;
 
 /// A smoothed level: its operator, smoother data and the prolongator to the next level.
 #[derive(Debug, Clone)]
@@ -348,6 +354,8 @@ impl Hierarchy {
         scratch.pos.resize_with(depth, Vec::new);
         scratch.touched.resize_with(depth, Vec::new);
         let mut entries = entries;
+        // the same change as signed outer products, for the coarsest factor
+        let mut low_rank = LowRank::from_entries(&entries, MAX_LOW_RANK_DOFS);
         for l in 0..self.levels.len() {
             if entries.is_empty() {
                 return Ok(());
@@ -373,11 +381,15 @@ impl Hierarchy {
                 self.update_blocks_of(l + 1, &delta, &mut scratch.touched[l + 1])?;
             }
             delta.entries(&mut entries);
+            low_rank = low_rank.map(|lr| lr.restrict(&self.levels[l].p, pos));
         }
         if entries.is_empty() {
-            Ok(())
-        } else {
-            self.refactor_coarsest()
+            return Ok(());
+        }
+        let Coarsest { a, chol, .. } = &mut self.coarsest;
+        match low_rank {
+            Some(change) if chol.update_low_rank(&change, a) => Ok(()),
+            _ => self.refactor_coarsest(),
         }
     }
 

@@ -18,6 +18,7 @@ mod eigen;
 mod galerkin;
 mod grouped;
 mod hierarchy;
+mod low_rank;
 mod nullspace;
 mod par;
 mod policy;
@@ -177,8 +178,15 @@ pub struct AmgLevelInfo {
 /// the mask). The prolongators stay fixed; the fine copy, the Galerkin operators
 /// (`A_c += Pᵀ ΔA P`, level by level, as `Pᵀ (ΔA P)` with `ΔA P` dense on the changed
 /// rows: exact up to rounding, ≤ 1e-12 relative from a fresh product with the same `P`), the
-/// affected block inverses and the coarsest factorization (`n_c³/3` flops: a few
-/// milliseconds at most for the default 600 DOFs) are refreshed. Measured before the
+/// affected block inverses and the coarsest factorization are refreshed. The coarsest
+/// factor is not refactored (`n_c³/3` flops) when the fine change is small (a broken beam:
+/// 12 DOFs): the change is factored as signed outer products `Σ ± w wᵀ` (rank ≤ 6 for a
+/// beam), carried down as `Pᵀ w`, and applied as rank-one updates and downdates of the
+/// dense factor (`2 (n_c − k₀)²` flops each, `k₀` the first coarse DOF touched); a change
+/// that cannot be applied that way (too large, or a pivot that would fall below the
+/// refactorization's threshold) is refactored as before. The factor then equals a fresh
+/// one up to rounding (the V-cycle may be approximate; CG checks its true residual).
+/// Measured before the
 /// `Pᵀ (ΔA P)` form: 0.1–2 ms per broken beam for `L = 8 … 32`, against 0.01–3 s for the
 /// setup; that form made whole `L = 12` fracture samples 13 % faster.
 /// Newly constrained DOFs are handled as a change that zeroes their rows and columns: the
