@@ -232,14 +232,23 @@ mod tests {
         let mut a = vec![0.0; n * n];
         for i in 0..n {
             for j in i.saturating_sub(3)..(i + 4).min(n) {
-                a[i * n + j] = if i == j { 10.0 + i as f64 * 0.1 } else { -1.0 / (1.0 + (i + j) as f64) };
+                a[i * n + j] = if i == j {
+                    10.0 + i as f64 * 0.1
+                } else {
+                    -1.0 / (1.0 + (i + j) as f64)
+                };
             }
         }
         a
     }
 
     /// `change` over `dofs` added to `a` (dense, `n × n`) and as entries (both orders).
-    fn add_outer(a: &mut [f64], n: usize, dofs: &[usize], vectors: &[(f64, Vec<f64>)]) -> Vec<(usize, usize, f64)> {
+    fn add_outer(
+        a: &mut [f64],
+        n: usize,
+        dofs: &[usize],
+        vectors: &[(f64, Vec<f64>)],
+    ) -> Vec<(usize, usize, f64)> {
         let mut entries = Vec::new();
         for (r, &i) in dofs.iter().enumerate() {
             for (c, &j) in dofs.iter().enumerate() {

@@ -104,7 +104,12 @@ struct GalerkinRow {
 impl GalerkinRow {
     /// Where row `j` of `A P` is cached, computing it first if needed.
     #[inline]
-    fn ap_row(&mut self, j: usize, a: &CsrMatrix<f64>, p: &CsrMatrix<f64>) -> std::ops::Range<usize> {
+    fn ap_row(
+        &mut self,
+        j: usize,
+        a: &CsrMatrix<f64>,
+        p: &CsrMatrix<f64>,
+    ) -> std::ops::Range<usize> {
         if self.ap_start[j] == u32::MAX {
             if self.ap_cols.len() >= self.capacity {
                 for &k in &self.cached {

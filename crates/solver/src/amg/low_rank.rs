@@ -97,7 +97,8 @@ impl LowRank {
             let d = a[p * m + p];
             let root = d.abs().sqrt();
             let start = out.w.len();
-            out.w.extend((0..m).map(|r| if used[r] { 0.0 } else { a[r * m + p] / root }));
+            out.w
+                .extend((0..m).map(|r| if used[r] { 0.0 } else { a[r * m + p] / root }));
             out.sign.push(d.signum());
             used[p] = true;
             // Schur complement: a ← a − σ w wᵀ on the rows and columns not used yet
@@ -198,9 +199,15 @@ mod tests {
             .zip((0..4).flat_map(|r| (0..4).map(move |c| (r, c))))
         {
             let got = dense(&lr)[r * 4 + c];
-            assert!((got - e).abs() <= 1e-14 * 20.0, "({r}, {c}): {got} against {e}");
+            assert!(
+                (got - e).abs() <= 1e-14 * 20.0,
+                "({r}, {c}): {got} against {e}"
+            );
         }
-        assert!(LowRank::from_entries(&entries, 3).is_none(), "too many DOFs");
+        assert!(
+            LowRank::from_entries(&entries, 3).is_none(),
+            "too many DOFs"
+        );
     }
 
     #[test]
