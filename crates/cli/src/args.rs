@@ -91,6 +91,15 @@ pub struct RunArgs {
     /// No progress bar and no summary on the terminal.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Failure criterion (SPEC "Model variants"): hhr (the paper's Eqs. 23–24, default),
+    /// hhr-vector, linear-tension, principal, mises (the last two use the shear and torsion
+    /// thresholds t_V, t_T).
+    #[arg(long, default_value = "hhr", value_name = "NAME")]
+    pub criterion: fracture::CriterionKind,
+    /// Edge notch: remove the Z beams (x, y, ⌊L/2⌋ − 1) with x < N for every y before
+    /// loading (0 = none; N < L).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub notch: usize,
 }
 
 #[derive(Debug, clap::Args)]

@@ -4,8 +4,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use fracture::{
-    Ending, FailureCriterion, PreconditionerKind, RunSettings, SampleSummary, Simulation,
-    SolverSettings, ThresholdSet, default_rel_tol,
+    Ending, FractureError, PreconditionerKind, RunSettings, SampleSummary, SolverSettings, ThresholdSet,
+    default_rel_tol,
 };
 use lattice::Lattice;
 
@@ -99,9 +99,18 @@ pub fn run(args: RunArgs) -> Result<()> {
     let thresholds = thresholds(&args)?;
     let settings = RunSettings {
         solver: solver_settings(&args, thresholds.lattice().size()),
+        notch: args.notch,
         ..RunSettings::default()
     };
-    let simulation = Simulation::new(&thresholds, settings)?;
+    let simulation = args
+        .criterion
+        .simulation(&thresholds, settings)
+        .map_err(|e| match (&e, &args.thresholds) {
+            (FractureError::MissingShearTorsion(_), Some(path)) => {
+                anyhow::Error::new(e).context(format!("in {}", path.display()))
+            }
+            _ => e.into(),
+        })?;
     prepare_dir(&args.out, args.force)?;
     write_atomic(
         &args.out.join("thresholds.json"),
@@ -122,7 +131,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         bail!("the run stopped before the cube split; no results written");
     }
     events.commit()?;
-    let criterion = fracture::AxialBending.name();
+    let criterion = args.criterion.name();
     let summary = SampleSummary::new(
         &thresholds,
         &result,
@@ -130,7 +139,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         settings.solver,
         criterion,
     )
-    .context("a split run has a summary")?;
+    .context("a split run has a summary")?
+    .with_notch(settings.notch);
     let text = serde_json::to_string_pretty(&summary)?;
     write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
     let elapsed = start.elapsed().as_secs_f64();

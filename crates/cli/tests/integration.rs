@@ -273,3 +273,79 @@ fn roughness_of_height_map_files() {
     assert_clean_error(&beamfrac(&["roughness", csv.to_str().unwrap()]), "error");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--criterion` and `--notch` (SPEC "Model variants"): recorded in summary.json, left out of
+/// it at their defaults, and bad values refused with nothing written.
+#[test]
+fn model_variants_are_recorded_and_bad_ones_refused() {
+    let dir = scratch("variants");
+    let run_in = |name: &str, extra: &[&str]| {
+        let out_dir = dir.join(name);
+        let mut args = vec!["run", "-L", "5", "-D", "2", "-s", "4", "-q", "--solver", "direct"];
+        args.extend_from_slice(&["--out", out_dir.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        let out = beamfrac(&args);
+        (out, out_dir)
+    };
+    let (out, plain) = run_in("plain", &[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (out, named) = run_in("named", &["--criterion", "hhr", "--notch", "0"]);
+    assert!(out.status.success());
+    // the defaults spelled out write the same summary, with no `notch` key
+    let text = std::fs::read_to_string(plain.join("summary.json")).unwrap();
+    assert!(!text.contains("notch"));
+    let summary = json(&plain.join("summary.json"));
+    assert_eq!(
+        summary["criterion"],
+        "axial-bending (Skjetne et al. 2014, Eq. 23)"
+    );
+    let mut other = json(&named.join("summary.json"));
+    other["version"] = summary["version"].clone();
+    assert_eq!(other, summary);
+    assert_eq!(events(&plain), events(&named));
+    // thresholds.json holds the four arrays
+    let t = json(&plain.join("thresholds.json"));
+    for key in ["t_A", "t_M", "t_V", "t_T"] {
+        assert_eq!(t[key].as_array().unwrap().len(), 3 * 125, "{key}");
+    }
+
+    let (out, mises) = run_in("mises", &["--criterion", "mises", "--notch", "2"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = json(&mises.join("summary.json"));
+    assert_eq!((s["criterion"].as_str(), s["notch"].as_u64()), (Some("mises"), Some(2)));
+    // c = ⌊5/2⌋ − 1 = 1: no break is a Z beam (x < 2, y, 1)
+    let ev = events(&mises);
+    assert_eq!(ev[0]["step"], 1);
+    for e in &ev {
+        let notch = e["axis"] == 2 && e["z"] == 1 && e["x"].as_u64().unwrap() < 2;
+        assert!(!notch, "{e}");
+    }
+
+    let o = dir.join("bad");
+    let o = o.to_str().unwrap();
+    let out = beamfrac(&["run", "-L", "4", "--criterion", "tresca", "--out", o]);
+    assert_clean_error(&out, "hhr, hhr-vector, linear-tension, principal, mises");
+    assert_clean_error(
+        &beamfrac(&["run", "-L", "4", "--notch", "4", "--out", o]),
+        "notch 4 must be less than L = 4",
+    );
+    // an old two-array file replays with hhr, but not with a criterion that needs t_V, t_T
+    let old = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/regression/L5_D2_seed42/thresholds.json"
+    );
+    for name in ["principal", "mises"] {
+        assert_clean_error(
+            &beamfrac(&["run", "--thresholds", old, "--criterion", name, "--out", o]),
+            "t_V and t_T",
+        );
+    }
+    assert!(!Path::new(o).exists());
+    let replay = dir.join("replay");
+    let out = beamfrac(&[
+        "run", "--thresholds", old, "--solver", "direct", "-q", "--out",
+        replay.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

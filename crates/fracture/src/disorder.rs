@@ -1,4 +1,6 @@
-//! Quenched disorder: two breaking thresholds per beam, `t = r^D`.
+//! Quenched disorder: breaking thresholds per beam, `t = r^D`: `t_A` (axial) and `t_M`
+//! (bending) of the paper, and `t_V` (shear) and `t_T` (torsion) for the criteria that use
+//! them (SPEC "Model variants").
 //!
 //! `r` is uniform on (0, 1]; `D > 0` gives thresholds in (0, 1] with a tail toward weak beams,
 //! `D < 0` thresholds ≥ 1 with a tail toward strong ones, `D = 0` all thresholds 1 (paper
@@ -13,7 +15,30 @@
 //! then its finaliser), so every word depends on both the seed and the slot. The generator's
 //! first output gives `t_A`, its second `t_M`, each as `r = ((x >> 11) + 1) · 2⁻⁵³` (uniform
 //! on (0, 1]), then `t = r^D` (`powf`).
+//!
+//! `t_V` and `t_T` come from streams of their own, so that `t_A` and `t_M` of every
+//! (seed, slot) are those drawn before they existed: the same construction with the last
+//! constant `0x62656d66` replaced by `0x62656d76` for `t_V` and by `0x62656d74` for `t_T`
+//! (`w3 = mix(w2 ^ tag)`, `w0`–`w2` as above); the first output of each generator gives the
+//! threshold, by the same `r` and `t = r^D`.
 //! Slots without a beam get no thresholds.
+//!
+//! # Files
+//! `thresholds.json` holds the four arrays `t_A`, `t_M`, `t_V`, `t_T`. A file without
+//! `t_V`/`t_T` (written before they existed) still loads, for the criteria that do not use
+//! them: its set [`has_shear_torsion`](ThresholdSet::has_shear_torsion) is false, its
+//! `shear` and `torsion` are NaN (so a misuse shows as a NaN, never as a number), and it is
+//! written back with two arrays.
+//!
+//! ```
+//! use fracture::ThresholdSet;
+//! use lattice::Lattice;
+//!
+//! let set = ThresholdSet::generate(&Lattice::new(3).unwrap(), 2.0, 42).unwrap();
+//! let t = set.get(2).unwrap(); // the Z beam of node 0
+//! assert!(t.shear > 0.0 && t.shear <= 1.0 && t.torsion > 0.0 && t.torsion <= 1.0);
+//! assert!(set.has_shear_torsion());
+//! ```
 
 use lattice::{BeamId, Lattice};
 use rand::{Rng, SeedableRng};
@@ -22,13 +47,28 @@ use serde::{Deserialize, Serialize};
 
 use crate::FractureError;
 
-/// The two thresholds of one beam.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The thresholds of one beam.
+#[derive(Debug, Clone, Copy)]
 pub struct Threshold {
     /// Axial threshold `t_A` (pure tension or compression).
     pub axial: f64,
     /// Bending threshold `t_M` (pure bending).
     pub bending: f64,
+    /// Shear threshold `t_V` (NaN for a set read from a file without it).
+    pub shear: f64,
+    /// Torsion threshold `t_T` (NaN for a set read from a file without it).
+    pub torsion: f64,
+}
+
+/// Equal values, NaN (a threshold a file did not have) equal to NaN.
+impl PartialEq for Threshold {
+    fn eq(&self, other: &Self) -> bool {
+        let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+        same(self.axial, other.axial)
+            && same(self.bending, other.bending)
+            && same(self.shear, other.shear)
+            && same(self.torsion, other.torsion)
+    }
 }
 
 /// Thresholds of every beam of a lattice, with the disorder and seed they came from.
@@ -39,6 +79,8 @@ pub struct ThresholdSet {
     seed: u64,
     /// Per slot; `None` where the slot holds no beam.
     values: Vec<Option<Threshold>>,
+    /// Whether `t_V` and `t_T` are known (false for a file without them).
+    shear_torsion: bool,
 }
 
 /// `thresholds.json` (SPEC "Files").
@@ -58,6 +100,12 @@ pub struct ThresholdsFile {
     /// Bending thresholds per beam slot (`null` where no beam).
     #[serde(rename = "t_M")]
     pub t_m: Vec<Option<f64>>,
+    /// Shear thresholds per beam slot (`null` where no beam); absent in old files.
+    #[serde(rename = "t_V", default, skip_serializing_if = "Option::is_none")]
+    pub t_v: Option<Vec<Option<f64>>>,
+    /// Torsion thresholds per beam slot (`null` where no beam); absent in old files.
+    #[serde(rename = "t_T", default, skip_serializing_if = "Option::is_none")]
+    pub t_t: Option<Vec<Option<f64>>>,
 }
 
 /// The SplitMix64 finaliser (a bijection on u64).
@@ -68,13 +116,20 @@ fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The generator of beam slot `b` under `seed`.
-fn beam_stream(seed: u64, b: BeamId) -> Xoshiro256PlusPlus {
+/// Last constant of the stream of `t_A` and `t_M`.
+const AXIAL_BENDING_TAG: u64 = 0x6265_6d66;
+/// Last constant of the stream of `t_V`.
+const SHEAR_TAG: u64 = 0x6265_6d76;
+/// Last constant of the stream of `t_T`.
+const TORSION_TAG: u64 = 0x6265_6d74;
+
+/// The generator of beam slot `b` under `seed` for the thresholds of `tag`.
+fn beam_stream(seed: u64, b: BeamId, tag: u64) -> Xoshiro256PlusPlus {
     let b = b as u64;
     let w0 = splitmix64(seed ^ splitmix64(b));
     let w1 = splitmix64(w0 ^ b);
     let w2 = splitmix64(w1 ^ seed);
-    let w3 = splitmix64(w2 ^ 0x6265_6d66);
+    let w3 = splitmix64(w2 ^ tag);
     let words = [w0, w1, w2, w3];
     let mut bytes = [0u8; 32];
     for (chunk, w) in bytes.chunks_exact_mut(8).zip(words) {
@@ -94,18 +149,22 @@ pub fn threshold_from_uniform(r: f64, d: f64) -> f64 {
 }
 
 impl ThresholdSet {
-    /// Draws the thresholds of every beam for disorder `D` and `seed`.
+    /// Draws the four thresholds of every beam for disorder `D` and `seed`.
     pub fn generate(lattice: &Lattice, disorder: f64, seed: u64) -> Result<Self, FractureError> {
         check_disorder(disorder)?;
         let values = (0..lattice.slot_count())
             .map(|b| {
                 lattice.beam_exists(b).then(|| {
-                    let mut rng = beam_stream(seed, b);
+                    let mut rng = beam_stream(seed, b, AXIAL_BENDING_TAG);
                     let ra = unit_open_closed(rng.next_u64());
                     let rm = unit_open_closed(rng.next_u64());
+                    let rv = unit_open_closed(beam_stream(seed, b, SHEAR_TAG).next_u64());
+                    let rt = unit_open_closed(beam_stream(seed, b, TORSION_TAG).next_u64());
                     Threshold {
                         axial: threshold_from_uniform(ra, disorder),
                         bending: threshold_from_uniform(rm, disorder),
+                        shear: threshold_from_uniform(rv, disorder),
+                        torsion: threshold_from_uniform(rt, disorder),
                     }
                 })
             })
@@ -115,7 +174,14 @@ impl ThresholdSet {
             disorder,
             seed,
             values,
+            shear_torsion: true,
         })
+    }
+
+    /// Whether the set has the shear and torsion thresholds `t_V`, `t_T` (false when read
+    /// from a file without them).
+    pub fn has_shear_torsion(&self) -> bool {
+        self.shear_torsion
     }
 
     /// The thresholds of beam `b` (`None` for a slot without a beam).
@@ -147,16 +213,35 @@ impl ThresholdSet {
             seed: self.seed,
             t_a: self.values.iter().map(|t| t.map(|t| t.axial)).collect(),
             t_m: self.values.iter().map(|t| t.map(|t| t.bending)).collect(),
+            t_v: self
+                .shear_torsion
+                .then(|| self.values.iter().map(|t| t.map(|t| t.shear)).collect()),
+            t_t: self
+                .shear_torsion
+                .then(|| self.values.iter().map(|t| t.map(|t| t.torsion)).collect()),
         }
     }
 
     /// Validates and imports a `thresholds.json` (e.g. to replay a sample). Every beam must
-    /// have finite positive thresholds and every slot without a beam `null`.
+    /// have finite positive thresholds and every slot without a beam `null`; `t_V` and `t_T`
+    /// come both or neither (module docs, "Files").
     pub fn from_file(file: &ThresholdsFile) -> Result<Self, FractureError> {
         let lattice = Lattice::new(file.l)?;
         check_disorder(file.d)?;
         let slots = lattice.slot_count();
-        for (name, v) in [("t_A", &file.t_a), ("t_M", &file.t_m)] {
+        let (t_v, t_t) = match (&file.t_v, &file.t_t) {
+            (Some(v), Some(t)) => (Some(v), Some(t)),
+            (None, None) => (None, None),
+            _ => {
+                return Err(FractureError::BadThresholds(
+                    "t_V and t_T come together: the file has only one of them".into(),
+                ));
+            }
+        };
+        let mut arrays = vec![("t_A", &file.t_a), ("t_M", &file.t_m)];
+        arrays.extend(t_v.map(|v| ("t_V", v)));
+        arrays.extend(t_t.map(|v| ("t_T", v)));
+        for &(name, v) in &arrays {
             if v.len() != slots {
                 return Err(FractureError::BadThresholds(format!(
                     "{name} has {} entries, a lattice of L = {} needs {slots} (3L³)",
@@ -167,23 +252,30 @@ impl ThresholdSet {
         }
         let mut values = Vec::with_capacity(slots);
         for b in 0..slots {
-            let (ta, tm) = (file.t_a[b], file.t_m[b]);
             if lattice.beam_exists(b) {
-                let (Some(axial), Some(bending)) = (ta, tm) else {
-                    return Err(FractureError::BadThresholds(format!(
-                        "beam {b} has a null threshold"
-                    )));
-                };
-                for (name, t) in [("t_A", axial), ("t_M", bending)] {
-                    if !(t.is_finite() && t > 0.0) {
+                let mut t = [f64::NAN; 4];
+                for (slot, &(name, v)) in t.iter_mut().zip(&arrays) {
+                    let Some(value) = v[b] else {
                         return Err(FractureError::BadThresholds(format!(
-                            "{name} of beam {b} is {t}: thresholds must be finite and positive"
+                            "beam {b} has a null threshold ({name})"
+                        )));
+                    };
+                    if !(value.is_finite() && value > 0.0) {
+                        return Err(FractureError::BadThresholds(format!(
+                            "{name} of beam {b} is {value}: thresholds must be finite and positive"
                         )));
                     }
+                    *slot = value;
                 }
-                values.push(Some(Threshold { axial, bending }));
+                let [axial, bending, shear, torsion] = t;
+                values.push(Some(Threshold {
+                    axial,
+                    bending,
+                    shear,
+                    torsion,
+                }));
             } else {
-                if ta.is_some() || tm.is_some() {
+                if arrays.iter().any(|(_, v)| v[b].is_some()) {
                     return Err(FractureError::BadThresholds(format!(
                         "slot {b} holds no beam but has a threshold"
                     )));
@@ -196,6 +288,7 @@ impl ThresholdSet {
             disorder: file.d,
             seed: file.seed,
             values,
+            shear_torsion: t_v.is_some(),
         })
     }
 

@@ -37,6 +37,22 @@ pub enum FractureError {
     /// Invalid run settings.
     #[error("invalid settings: {0}")]
     BadSettings(String),
+    /// A criterion name that is not one of [`CriterionKind`](crate::CriterionKind)'s.
+    #[error("unknown failure criterion `{name}`: valid names are {valid}")]
+    UnknownCriterion {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        valid: String,
+    },
+    /// A criterion that reads t_V and t_T, on thresholds without them (an old file).
+    #[error(
+        "criterion {0} needs the shear and torsion thresholds t_V and t_T, which these thresholds do not have (a file written before they existed)"
+    )]
+    MissingShearTorsion(String),
+    /// A notch that does not fit the lattice.
+    #[error("invalid notch: {0}")]
+    BadNotch(String),
 }
 
 #[cfg(test)]

@@ -1,8 +1,11 @@
 //! Quasi-static brittle fracture of the disordered beam lattice.
 //!
-//! - [`ThresholdSet`] draws (or imports) the two thresholds `t = r^D` of every beam.
+//! - [`ThresholdSet`] draws (or imports) the thresholds `t = r^D` of every beam: `t_A`, `t_M`
+//!   of the paper, and `t_V`, `t_T` (shear, torsion) for the criteria that use them.
 //! - A [`FailureCriterion`] turns a beam's unit-load end forces into its critical load λ_c;
-//!   [`AxialBending`] is the paper's (Eqs. 23–24).
+//!   [`AxialBending`] is the paper's (Eqs. 23–24), the default; [`CriterionKind`] names it
+//!   and the variants of SPEC "Model variants".
+//! - [`RunSettings::notch`] removes an edge notch before loading ([`notch_beams`]).
 //! - [`Simulation::run`] breaks beams one at a time until the cube splits, reporting each
 //!   break as a [`BreakEvent`] to an [`Observer`], and returns a [`RunResult`] with the crack
 //!   surface and its [`Roughness`](roughness::Roughness).
@@ -40,12 +43,17 @@ mod simulation;
 mod statistics;
 mod summary;
 
-pub use criterion::{AxialBending, FailureCriterion, critical_load};
+pub use criterion::{
+    AnySimulation, AxialBending, AxialBendingVector, CriterionKind, FailureCriterion,
+    LinearTension, Mises, Principal, critical_load,
+};
 pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
 pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 pub use error::FractureError;
 pub use event::{BreakEvent, Control, Observer, Progress, Silent};
-pub use settings::{LARGEST_L_AT_BASE_TOL, PreconditionerKind, SolverSettings, default_rel_tol};
+pub use settings::{
+    LARGEST_L_AT_BASE_TOL, PreconditionerKind, SolverSettings, default_rel_tol, notch_beams,
+};
 pub use simulation::{
     Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
     crack_surface, pick_weakest,

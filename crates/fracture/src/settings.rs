@@ -144,3 +144,49 @@ impl SolverSettings {
         Ok(())
     }
 }
+
+/// The beams of an edge notch of depth `notch` (SPEC "Model variants"): the Z beams
+/// `(x, y, c, axis 2)` with `x < notch` for every `y`, `c = ⌊L/2⌋ − 1`, in ascending index
+/// order (`notch · L` beams). The loop removes them before loading; they are not breaks.
+/// No beam for `notch = 0`.
+///
+/// ```
+/// use fracture::notch_beams;
+/// use lattice::Lattice;
+///
+/// let lat = Lattice::new(4).unwrap();
+/// let beams = notch_beams(&lat, 2).unwrap();
+/// assert_eq!(beams.len(), 2 * 4);
+/// assert_eq!(lat.beam_coords(beams[0]).0, 0); // x = 0, y = 0, z = c = 1, axis 2
+/// assert!(notch_beams(&lat, 4).is_err()); // a notch of L or more would split the cube
+/// ```
+///
+/// # Errors
+/// [`FractureError::BadNotch`](crate::FractureError::BadNotch) for `notch ≥ L`, or a notch on
+/// a lattice with `L < 2` (no plane `c`).
+pub fn notch_beams(
+    lattice: &lattice::Lattice,
+    notch: usize,
+) -> Result<Vec<lattice::BeamId>, crate::FractureError> {
+    let l = lattice.size();
+    if notch == 0 {
+        return Ok(Vec::new());
+    }
+    if l < 2 {
+        return Err(crate::FractureError::BadNotch(format!(
+            "a notch needs L ≥ 2, the lattice has L = {l}"
+        )));
+    }
+    if notch >= l {
+        return Err(crate::FractureError::BadNotch(format!(
+            "notch {notch} must be less than L = {l}: a notch across the whole cube splits it"
+        )));
+    }
+    let c = l / 2 - 1;
+    let mut beams: Vec<lattice::BeamId> = (0..l)
+        .flat_map(|y| (0..notch).map(move |x| (x, y)))
+        .map(|(x, y)| 3 * lattice.node(x, y, c) + 2)
+        .collect();
+    beams.sort_unstable();
+    Ok(beams)
+}

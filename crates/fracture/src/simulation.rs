@@ -66,7 +66,7 @@ use solver::Checkpoint;
 
 use crate::{
     AxialBending, BreakEvent, Control, FailureCriterion, FractureError, Observer, Progress,
-    SolverSettings, ThresholdSet, engine::Engine,
+    SolverSettings, ThresholdSet, engine::Engine, notch_beams,
 };
 
 /// Relative window within which two critical loads count as a tie (SPEC "Breaking").
@@ -89,14 +89,18 @@ pub struct RunSettings {
     pub params: BeamParams,
     /// Equilibrium solver.
     pub solver: SolverSettings,
+    /// Depth of the edge notch removed before loading ([`notch_beams`]); 0 (the default)
+    /// for none.
+    pub notch: usize,
 }
 
 impl RunSettings {
-    /// The paper's beam constants and [`SolverSettings::for_size`]`(l)`.
+    /// The paper's beam constants and [`SolverSettings::for_size`]`(l)`, no notch.
     pub fn for_size(l: usize) -> Self {
         RunSettings {
             params: BeamParams::default(),
             solver: SolverSettings::for_size(l),
+            notch: 0,
         }
     }
 }
@@ -161,6 +165,10 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
     ) -> Result<Self, FractureError> {
         settings.params.validate()?;
         settings.solver.validate()?;
+        notch_beams(thresholds.lattice(), settings.notch)?;
+        if criterion.uses_shear_torsion() && !thresholds.has_shear_torsion() {
+            return Err(FractureError::MissingShearTorsion(criterion.name().into()));
+        }
         Ok(Self {
             lattice: *thresholds.lattice(),
             thresholds,
@@ -177,6 +185,16 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let bc = BoundaryConditions::open_cube(&lat);
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
+        // the notch: beams gone before loading, not breaks (the plane c stays joined to the
+        // rest laterally, so nothing comes loose)
+        for beam in notch_beams(&lat, self.settings.notch)? {
+            intact.remove(beam)?;
+            if conn.after_break(&lat, &intact, beam) != BreakOutcome::Connected {
+                return Err(FractureError::BadNotch(format!(
+                    "removing notch beam {beam} disconnected the lattice"
+                )));
+            }
+        }
         let mut hanging = HangingPieces::new(&lat);
         let mut free = bc.free_dofs(conn.floating());
         // nodes out of the solve: floating, or (iterative solver) hanging by one beam
@@ -259,7 +277,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
                 lambda,
                 force: lambda * unit_force,
                 a: forces.axial(),
-                m: forces.max_bending(),
+                m: self.criterion.bending_measure(&forces),
                 iterations: stats.iterations,
                 residual: stats.residual,
             };

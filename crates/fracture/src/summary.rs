@@ -1,4 +1,10 @@
 //! The `summary.json` record of one sample (SPEC "Files").
+//!
+//! The model variants (SPEC "Model variants") are recorded too: the failure criterion by
+//! its name (`criterion`, for the default the name it always had) and the notch depth
+//! (`notch`). A variant at its default is left out of the file (`notch` appears only when
+//! it is not 0), so that the summaries of default runs stay byte for byte as they were and
+//! old files read as default runs.
 
 use beam_fem::BeamParams;
 use serde::{Deserialize, Serialize};
@@ -40,6 +46,10 @@ pub struct SampleSummary {
     pub solver: SolverSettings,
     /// Failure criterion used.
     pub criterion: String,
+    /// Depth of the edge notch removed before loading (0, and left out of the file, for
+    /// none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub notch: usize,
     /// Program version.
     pub version: String,
 }
@@ -71,7 +81,18 @@ impl SampleSummary {
             params,
             solver,
             criterion: criterion.to_string(),
+            notch: 0,
             version: env!("CARGO_PKG_VERSION").to_string(),
         })
     }
+
+    /// The same summary for a sample with an edge notch of depth `notch`
+    /// ([`RunSettings::notch`](crate::RunSettings::notch)).
+    pub fn with_notch(self, notch: usize) -> Self {
+        Self { notch, ..self }
+    }
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

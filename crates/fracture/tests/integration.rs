@@ -6,5 +6,7 @@ mod integration {
     mod criterion;
     mod disorder;
     mod multigrid;
+    mod notch;
     mod statistics;
+    mod variants;
 }

@@ -15,6 +15,8 @@ fn pure_axial_and_pure_bending() {
     let t = Threshold {
         axial: 0.4,
         bending: 0.7,
+        shear: f64::NAN,
+        torsion: f64::NAN,
     };
     let c = AxialBending;
     let lc = c.critical_load(&forces(0.2, [0.0; 4]), &t);
@@ -32,6 +34,8 @@ fn combined_load_solves_the_quadratic() {
     let t = Threshold {
         axial: 0.3,
         bending: 1.7,
+        shear: f64::NAN,
+        torsion: f64::NAN,
     };
     for (a, m) in [(0.1, 0.2), (1e-9, 3.0), (2.0, 1e-12), (0.5, 0.5)] {
         let lc = critical_load(a, m, &t);

@@ -120,3 +120,100 @@ fn files_round_trip_exactly_and_bad_files_are_refused() {
     assert!(ThresholdSet::from_json("{not json").is_err());
     assert!(ThresholdSet::generate(&Lattice::new(3).unwrap(), f64::NAN, 1).is_err());
 }
+
+const REGRESSION: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/regression/L5_D2_seed42/thresholds.json"
+);
+
+/// t_A and t_M of every beam are those of the committed two-array file (drawn before t_V
+/// and t_T existed), bit for bit; t_V and t_T are new draws of their own.
+#[test]
+fn shear_and_torsion_streams_leave_axial_and_bending_unchanged() {
+    let old = ThresholdSet::from_json(&std::fs::read_to_string(REGRESSION).unwrap()).unwrap();
+    assert!(!old.has_shear_torsion());
+    let new = thresholds(5, 2.0, 42);
+    assert!(new.has_shear_torsion());
+    let lat = *new.lattice();
+    for b in 0..lat.slot_count() {
+        match (old.get(b), new.get(b)) {
+            (None, None) => {}
+            (Some(o), Some(n)) => {
+                assert_eq!(o.axial.to_bits(), n.axial.to_bits(), "t_A of {b}");
+                assert_eq!(o.bending.to_bits(), n.bending.to_bits(), "t_M of {b}");
+                assert!(o.shear.is_nan() && o.torsion.is_nan());
+                for v in [n.shear, n.torsion] {
+                    assert!(v > 0.0 && v <= 1.0, "{v}");
+                }
+                // four different draws
+                let all = [n.axial, n.bending, n.shear, n.torsion];
+                for i in 0..4 {
+                    for j in 0..i {
+                        assert_ne!(all[i], all[j], "beam {b}");
+                    }
+                }
+            }
+            other => panic!("slot {b}: {other:?}"),
+        }
+    }
+    // t_V and t_T follow t = r^D: with D = 2, √t is uniform on (0, 1]
+    let big = thresholds(8, 2.0, 5);
+    for pick in [|t: fracture::Threshold| t.shear, |t: fracture::Threshold| t.torsion] {
+        let r: Vec<f64> = big
+            .lattice()
+            .beams()
+            .map(|b| pick(big.get(b).unwrap()).sqrt())
+            .collect();
+        let mean = r.iter().sum::<f64>() / r.len() as f64;
+        assert!((mean - 0.5).abs() < 0.02, "mean of r {mean}");
+    }
+}
+
+#[test]
+fn files_hold_four_arrays_and_old_two_array_files_replay() {
+    let t = thresholds(4, -4.0, 9);
+    let text = t.to_json();
+    for key in ["\"t_A\"", "\"t_M\"", "\"t_V\"", "\"t_T\""] {
+        assert!(text.contains(key), "{key}");
+    }
+    assert_eq!(ThresholdSet::from_json(&text).unwrap(), t);
+    // an old file is read and written back as it was
+    let old_text = std::fs::read_to_string(REGRESSION).unwrap();
+    let old = ThresholdSet::from_json(&old_text).unwrap();
+    assert_eq!(ThresholdSet::from_json(&old.to_json()).unwrap(), old);
+    let back: serde_json::Value = serde_json::from_str(&old.to_json()).unwrap();
+    let orig: serde_json::Value = serde_json::from_str(&old_text).unwrap();
+    assert_eq!(back, orig);
+    // one of the two new arrays alone is refused
+    let mut file: ThresholdsFile = serde_json::from_str(&text).unwrap();
+    file.t_t = None;
+    let err = ThresholdSet::from_file(&file).unwrap_err().to_string();
+    assert!(err.contains("t_V and t_T"), "{err}");
+    // a null t_V of a beam is refused as for t_A
+    let mut file: ThresholdsFile = serde_json::from_str(&text).unwrap();
+    file.t_v.as_mut().unwrap()[2] = None;
+    let err = ThresholdSet::from_file(&file).unwrap_err().to_string();
+    assert!(err.contains("beam 2 has a null threshold (t_V)"), "{err}");
+}
+
+#[test]
+fn criteria_with_shear_refuse_an_old_file_and_the_others_run_it() {
+    let old = ThresholdSet::from_json(&std::fs::read_to_string(REGRESSION).unwrap()).unwrap();
+    let settings = fracture::RunSettings {
+        solver: fracture::SolverSettings::Direct,
+        ..fracture::RunSettings::default()
+    };
+    for k in fracture::CriterionKind::ALL {
+        let sim = k.simulation(&old, settings);
+        if k.uses_shear_torsion() {
+            let err = sim.err().unwrap().to_string();
+            assert!(
+                err.starts_with(&format!("criterion {} needs", k.name())),
+                "{err}"
+            );
+        } else {
+            let r = sim.unwrap().run(&mut fracture::Silent).unwrap();
+            assert_eq!(r.ending, fracture::Ending::Split);
+        }
+    }
+}

@@ -3,11 +3,41 @@
 //! Everything is linear, so a beam whose end forces at λ = 1 are `f` carries `λ f` at load
 //! factor λ. A [`FailureCriterion`] returns the λ at which the beam fails, `λ_c` (∞ when it
 //! never does). The loop breaks the beam with the smallest λ_c, whatever the criterion, so
-//! new criteria (tension only, with shear or torsion) plug in without touching it.
+//! criteria plug in without touching it.
+//!
+//! - [`AxialBending`] (`hhr`, the default): the paper's Eqs. 23–24.
+//! - [`variants`](self) beyond the paper (SPEC "Model variants"): [`AxialBendingVector`]
+//!   (`hhr-vector`), [`LinearTension`] (`linear-tension`), [`Principal`] (`principal`) and
+//!   [`Mises`] (`mises`); the last two use the shear and torsion thresholds t_V, t_T.
+//! - [`CriterionKind`] names them (`--criterion NAME`) and runs a sample with one of them,
+//!   so that the breaking loop is compiled once per criterion (no dynamic dispatch per beam).
+//!
+//! ```
+//! use beam_fem::EndForces;
+//! use fracture::{CriterionKind, FailureCriterion, Mises, Threshold};
+//!
+//! // pure torsion T = 0.5 on a beam with t_T = 1: τ = 0.5, g = √3 · 0.5, λ_c = 2/√3
+//! let mut f = [0.0; 12];
+//! f[3] = -0.5;
+//! f[9] = 0.5;
+//! let t = Threshold { axial: 1.0, bending: 1.0, shear: 1.0, torsion: 1.0 };
+//! let lc = Mises.critical_load(&EndForces(f), &t);
+//! assert!((lc - 2.0 / 3f64.sqrt()).abs() < 1e-15);
+//! assert_eq!("mises".parse::<CriterionKind>().unwrap(), CriterionKind::Mises);
+//! ```
+//!
+//! # Reference
+//! Skjetne, Helle & Hansen (2014), Eqs. 23–24; SPEC "Breaking" and "Model variants".
+
+mod kind;
+mod variants;
 
 use beam_fem::EndForces;
 
 use crate::Threshold;
+
+pub use kind::{AnySimulation, CriterionKind};
+pub use variants::{AxialBendingVector, LinearTension, Mises, Principal};
 
 /// A rule that says at what load factor a beam fails.
 pub trait FailureCriterion: Sync {
@@ -17,6 +47,19 @@ pub trait FailureCriterion: Sync {
 
     /// A short name for summaries.
     fn name(&self) -> &'static str;
+
+    /// The bending measure the criterion uses, at λ = 1 (the `m` of a break event). The
+    /// default is the paper's `|M| = max(|My1|, |Mz1|, |My2|, |Mz2|)`.
+    #[inline]
+    fn bending_measure(&self, forces: &EndForces) -> f64 {
+        forces.max_bending()
+    }
+
+    /// Whether the criterion reads the shear and torsion thresholds `t_V`, `t_T` (a set
+    /// without them, from an old `thresholds.json`, cannot run it).
+    fn uses_shear_torsion(&self) -> bool {
+        false
+    }
 }
 
 /// The paper's criterion (Eqs. 23–24): `(λA/t_A)² + λ|M|/t_M ≥ 1`, compression counting like
