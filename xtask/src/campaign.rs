@@ -33,8 +33,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail, ensure};
 use fracture::{
-    AxialBending, BreakEvent, Control, Ending, FailureCriterion, Progress, RunSettings,
-    SampleSummary, Simulation, ThresholdSet,
+    BreakEvent, Control, Ending, Progress, RunSettings, SampleSummary, ThresholdSet,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use lattice::Lattice;
@@ -365,8 +364,10 @@ fn run_sample(
     let settings = RunSettings {
         params: compat.params,
         solver: compat.solver,
+        notch: compat.notch,
     };
-    let simulation = Simulation::new(&thresholds, settings)?;
+    let criterion = compat.criterion_kind()?;
+    let simulation = criterion.simulation(&thresholds, settings)?;
     let mut iterations = 0u64;
     let mut observer = |_: &BreakEvent, p: &Progress| {
         breaks.fetch_add(1, Ordering::Relaxed);
@@ -380,20 +381,15 @@ fn run_sample(
         result.ending == Ending::Split,
         "the run stopped before the cube split"
     );
-    let criterion = AxialBending.name();
-    ensure!(
-        criterion == compat.criterion,
-        "criterion {criterion} is not the campaign's {}",
-        compat.criterion
-    );
     let summary = SampleSummary::new(
         &thresholds,
         &result,
         compat.params,
         compat.solver,
-        criterion,
+        criterion.name(),
     )
-    .context("a split run has a summary")?;
+    .context("a split run has a summary")?
+    .with_notch(compat.notch);
     let record = SampleRecord {
         format: SAMPLE_FORMAT.into(),
         campaign: ctx.campaign.name.clone(),

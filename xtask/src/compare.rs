@@ -2,7 +2,7 @@
 
 use anyhow::{Result, bail};
 use fracture::{
-    Ending, PreconditionerKind, RunResult, RunSettings, Silent, Simulation, SolverSettings,
+    CriterionKind, Ending, PreconditionerKind, RunResult, RunSettings, Silent, SolverSettings,
     ThresholdSet,
 };
 use lattice::Lattice;
@@ -30,6 +30,13 @@ pub struct CompareArgs {
     /// CG preconditioner (default: that of `SolverSettings::for_size(L)`).
     #[arg(long, value_enum)]
     pub preconditioner: Option<Precond>,
+    /// Failure criteria (names of `beamfrac run --criterion`); every one is checked with
+    /// every notch.
+    #[arg(long, value_delimiter = ',', default_values_t = [CriterionKind::Hhr])]
+    pub criteria: Vec<CriterionKind>,
+    /// Edge notch depths (each less than every size); 0 = none.
+    #[arg(long, value_delimiter = ',', default_values_t = [0])]
+    pub notch: Vec<usize>,
 }
 
 /// Preconditioner choices of `--preconditioner`.
@@ -83,28 +90,41 @@ pub fn run(args: CompareArgs) -> Result<()> {
     };
     for &l in &args.sizes {
         println!("CG at L = {l}: {:?}", cg(l));
+        for &n in &args.notch {
+            if n > 0 {
+                fracture::notch_beams(&Lattice::new(l)?, n)?;
+            }
+        }
     }
-    let cases: Vec<(usize, f64, u64)> = args
-        .sizes
-        .iter()
-        .flat_map(|&l| {
-            args.disorders
-                .iter()
-                .flat_map(move |&d| (1..=args.seeds).map(move |s| (l, d, s)))
-        })
-        .collect();
+    let mut cases: Vec<(usize, f64, u64, CriterionKind, usize)> = Vec::new();
+    for &criterion in &args.criteria {
+        for &notch in &args.notch {
+            for &l in &args.sizes {
+                for &d in &args.disorders {
+                    for seed in 1..=args.seeds {
+                        cases.push((l, d, seed, criterion, notch));
+                    }
+                }
+            }
+        }
+    }
     let rows: Vec<Result<String>> = cases
         .par_iter()
-        .map(|&(l, d, seed)| {
+        .map(|&(l, d, seed, criterion, notch)| {
             let t = ThresholdSet::generate(&Lattice::new(l)?, d, seed)?;
             // No timings: a worker waiting in `install` runs other cases meanwhile, so wall
             // times here would mix samples (`cargo xtask bench` measures speed).
             let run = |solver| -> Result<RunResult> {
-                let settings = RunSettings { solver, ..RunSettings::for_size(l) };
+                let settings = RunSettings { solver, notch, ..RunSettings::for_size(l) };
                 Ok(rayon::ThreadPoolBuilder::new()
                     .num_threads(1)
                     .build()?
-                    .install(|| Simulation::new(&t, settings)?.run(&mut Silent))?)
+                    .install(|| criterion.simulation(&t, settings)?.run(&mut Silent))?)
+            };
+            let variant = if args.criteria.len() > 1 || args.notch.len() > 1 || notch > 0 {
+                format!(" {criterion} notch={notch}")
+            } else {
+                String::new()
             };
             let direct = run(SolverSettings::Direct)?;
             let iterative = run(cg(l))?;
@@ -114,7 +134,7 @@ pub fn run(args: CompareArgs) -> Result<()> {
                 iters as f64 / iterative.events.len() as f64
             );
             if direct.ending != Ending::Split || iterative.ending != Ending::Split {
-                bail!("L={l} D={d} seed={seed}: a run did not split");
+                bail!("L={l} D={d} seed={seed}{variant}: a run did not split");
             }
             let max_rel = direct
                 .events
@@ -124,9 +144,9 @@ pub fn run(args: CompareArgs) -> Result<()> {
                 .map(|(a, b)| ((a.lambda - b.lambda) / a.lambda).abs())
                 .fold(0.0, f64::max);
             Ok(match first_difference(&direct, &iterative) {
-                None => format!("L={l:3} D={d:5} seed={seed:3}: {:6} breaks identical, max |Δλ|/λ = {max_rel:.1e} {timing}", direct.events.len()),
+                None => format!("L={l:3} D={d:5} seed={seed:3}{variant}: {:6} breaks identical, max |Δλ|/λ = {max_rel:.1e} {timing}", direct.events.len()),
                 Some(i) => format!(
-                    "L={l:3} D={d:5} seed={seed:3}: DIFFER at break {} of {} (direct beam {} λ {}, cg beam {} λ {}) {timing}",
+                    "L={l:3} D={d:5} seed={seed:3}{variant}: DIFFER at break {} of {} (direct beam {} λ {}, cg beam {} λ {}) {timing}",
                     i + 1,
                     direct.events.len(),
                     direct.events.get(i).map_or(0, |e| e.beam),

@@ -32,10 +32,17 @@
 //! "-4" = { min_l = 8, max_l = 10 }
 //! ```
 //!
+//! Model variants (SPEC "Model variants"; optional top-level keys, before any table):
+//! `criterion = "principal"` (a name of `beamfrac run --criterion`, default `"hhr"`) and
+//! `notch = 2` (edge notch depth, default 0; less than every size). An unknown criterion
+//! or a notch that does not fit a size is refused.
+//!
 //! # Compatibility
 //! Only what changes a sample's physics makes results incompatible: `base_seed` (hence every
 //! seed), the solver settings (tolerances, not the CG preconditioner), the beam constants,
-//! the failure criterion and the seed rule.
+//! the failure criterion, the notch and the seed rule. At their defaults the variants leave
+//! the hash as it was before they existed: the default criterion's name is the one always
+//! hashed, and a notch of 0 is left out of the record.
 //! Their canonical JSON is hashed (SHA-256) into the campaign hash stored in every result.
 //! `name`, `disorders`, `sizes`, `samples`, `samples_per_size` and the fit window can change
 //! freely: seeds depend on (D, L, index) only, so a campaign can grow.
@@ -56,7 +63,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail, ensure};
 use beam_fem::BeamParams;
-use fracture::{AxialBending, FailureCriterion, PreconditionerKind, SolverSettings};
+use fracture::{CriterionKind, PreconditionerKind, SolverSettings};
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use sha2::{Digest, Sha256};
 
@@ -85,6 +92,10 @@ struct CampaignFile {
     fit: Option<FitWindow>,
     #[serde(default)]
     fit_per_disorder: BTreeMap<String, FitWindow>,
+    #[serde(default)]
+    criterion: Option<String>,
+    #[serde(default)]
+    notch: usize,
 }
 
 /// The ζ fit window: every size `min_l ≤ L ≤ max_l` that has data.
@@ -117,8 +128,15 @@ pub struct Compat {
     pub solver: SolverSettings,
     /// Beam constants.
     pub params: BeamParams,
-    /// Failure criterion name.
+    /// Failure criterion name ([`CriterionKind::name`]).
     pub criterion: String,
+    /// Edge notch depth (0, and left out of the record and so of the hash, for none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub notch: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Compat {
@@ -175,7 +193,18 @@ impl Compat {
                 self.criterion, other.criterion
             ));
         }
+        if self.notch != other.notch {
+            out.push(format!("notch {} vs {}", self.notch, other.notch));
+        }
         out
+    }
+
+    /// The criterion this record names.
+    pub fn criterion_kind(&self) -> Result<CriterionKind> {
+        CriterionKind::ALL
+            .into_iter()
+            .find(|k| k.name() == self.criterion)
+            .with_context(|| format!("unknown failure criterion `{}`", self.criterion))
     }
 }
 
@@ -421,13 +450,26 @@ impl Campaign {
         solver.validate()?;
         let params = with_defaults("params", file.params, BeamParams::default(), &[])?;
         params.validate()?;
+        let criterion = match &file.criterion {
+            None => CriterionKind::default(),
+            Some(name) => name.parse::<CriterionKind>()?,
+        };
+        if file.notch > 0 {
+            let smallest = file.sizes.iter().copied().min().unwrap_or(0);
+            ensure!(
+                file.notch < smallest,
+                "notch {} does not fit size {smallest}: a notch must be less than every size",
+                file.notch
+            );
+        }
         let compat = Compat {
             format: COMPAT_FORMAT.into(),
             seed_rule: SEED_RULE.into(),
             base_seed: file.base_seed,
             solver,
             params,
-            criterion: AxialBending.name().into(),
+            criterion: criterion.name().into(),
+            notch: file.notch,
         };
         Ok(Self {
             name: file.name,
@@ -650,6 +692,54 @@ mod tests {
         assert_eq!(amg.compat.differences(&tighter.compat).len(), 1);
         let direct = parse("kind = \"direct\"\n");
         assert_ne!(bj.hash(), direct.hash());
+    }
+
+    /// The hashes of campaigns run before the model variants existed stay as they were.
+    #[test]
+    fn shipped_hashes_are_pinned() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/campaigns");
+        let d4 = Campaign::load(&dir.join("d4.toml")).unwrap();
+        assert_eq!(
+            d4.hash(),
+            "20ac1960a350bbbd3a6b66310776ed1454ec8a2f7b2459b189091da3c08aca59"
+        );
+        // the record hashed has no `notch` key at the default
+        let json = serde_json::to_string(&d4.compat).unwrap();
+        assert!(!json.contains("notch"), "{json}");
+    }
+
+    #[test]
+    fn criterion_and_notch_keys() {
+        let plain = Campaign::parse(BASIC, String::new()).unwrap();
+        let named = |extra: &str| Campaign::parse(&format!("{extra}\n{BASIC}"), String::new());
+        // the defaults written out are the defaults: same hash
+        let hhr = named("criterion = \"hhr\"\nnotch = 0").unwrap();
+        assert_eq!(hhr.hash(), plain.hash());
+        assert_eq!(hhr.compat.criterion_kind().unwrap(), CriterionKind::Hhr);
+        // every other criterion, and a notch, change it
+        let mut hashes = std::collections::BTreeSet::from([plain.hash()]);
+        for k in &CriterionKind::ALL[1..] {
+            let c = named(&format!("criterion = \"{}\"", k.flag())).unwrap();
+            assert_eq!(c.compat.criterion_kind().unwrap(), *k);
+            assert_eq!(c.compat.differences(&plain.compat).len(), 1);
+            assert!(hashes.insert(c.hash()), "{k}");
+        }
+        let notched = named("notch = 2").unwrap();
+        assert_eq!(notched.compat.notch, 2);
+        assert_eq!(
+            notched.compat.differences(&plain.compat),
+            vec!["notch 2 vs 0".to_string()]
+        );
+        assert!(hashes.insert(notched.hash()));
+        // refusals, one line each
+        let err = format!("{:#}", named("criterion = \"tresca\"").unwrap_err());
+        assert!(
+            err.contains("valid names are hhr, hhr-vector, linear-tension, principal, mises"),
+            "{err}"
+        );
+        let err = format!("{:#}", named("notch = 4").unwrap_err());
+        assert!(err.contains("notch 4 does not fit size 4"), "{err}");
+        assert!(!err.contains('\n'));
     }
 
     #[test]
