@@ -32,9 +32,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail, ensure};
-use fracture::{
-    BreakEvent, Control, Ending, Progress, RunSettings, SampleSummary, ThresholdSet,
-};
+use fracture::{BreakEvent, Control, Ending, Progress, RunSettings, SampleSummary, ThresholdSet};
 use indicatif::{ProgressBar, ProgressStyle};
 use lattice::Lattice;
 
@@ -254,10 +252,8 @@ fn execute(
     } else {
         let bar = ProgressBar::new(todo.iter().map(|s| cost(s.l)).sum());
         bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar}\n{msg}",
-            )
-            .expect("valid template"),
+            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar}\n{msg}")
+                .expect("valid template"),
         );
         bar.enable_steady_tick(Duration::from_millis(250));
         bar

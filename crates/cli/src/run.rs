@@ -4,8 +4,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use fracture::{
-    Ending, FractureError, PreconditionerKind, RunSettings, SampleSummary, SolverSettings, ThresholdSet,
-    default_rel_tol,
+    Ending, FractureError, PreconditionerKind, RunSettings, SampleSummary, SolverSettings,
+    ThresholdSet, default_rel_tol,
 };
 use lattice::Lattice;
 

@@ -281,14 +281,20 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     let dir = scratch("variants");
     let run_in = |name: &str, extra: &[&str]| {
         let out_dir = dir.join(name);
-        let mut args = vec!["run", "-L", "5", "-D", "2", "-s", "4", "-q", "--solver", "direct"];
+        let mut args = vec![
+            "run", "-L", "5", "-D", "2", "-s", "4", "-q", "--solver", "direct",
+        ];
         args.extend_from_slice(&["--out", out_dir.to_str().unwrap()]);
         args.extend_from_slice(extra);
         let out = beamfrac(&args);
         (out, out_dir)
     };
     let (out, plain) = run_in("plain", &[]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (out, named) = run_in("named", &["--criterion", "hhr", "--notch", "0"]);
     assert!(out.status.success());
     // the defaults spelled out write the same summary, with no `notch` key
@@ -310,9 +316,16 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     }
 
     let (out, mises) = run_in("mises", &["--criterion", "mises", "--notch", "2"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let s = json(&mises.join("summary.json"));
-    assert_eq!((s["criterion"].as_str(), s["notch"].as_u64()), (Some("mises"), Some(2)));
+    assert_eq!(
+        (s["criterion"].as_str(), s["notch"].as_u64()),
+        (Some("mises"), Some(2))
+    );
     // c = ⌊5/2⌋ − 1 = 1: no break is a Z beam (x < 2, y, 1)
     let ev = events(&mises);
     assert_eq!(ev[0]["step"], 1);
@@ -343,9 +356,19 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     assert!(!Path::new(o).exists());
     let replay = dir.join("replay");
     let out = beamfrac(&[
-        "run", "--thresholds", old, "--solver", "direct", "-q", "--out",
+        "run",
+        "--thresholds",
+        old,
+        "--solver",
+        "direct",
+        "-q",
+        "--out",
         replay.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

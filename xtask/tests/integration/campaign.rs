@@ -238,3 +238,37 @@ fn bad_campaign_files_are_refused() {
         assert!(msg.contains(needle), "{needle} not in: {msg}");
     }
 }
+
+/// A campaign with a model variant runs it, records it in every sample, and hashes it.
+#[test]
+fn a_variant_campaign_records_its_criterion_and_notch() {
+    let (_, reference) = reference();
+    let dir = tmp("variant");
+    let text = tiny_text(11, 3, "criterion = \"principal\"\nnotch = 1\n");
+    let file = write_campaign(&dir, "variant.toml", &text);
+    let out = dir.join("results");
+    campaign_ok(&file, &out, &["--threads", "1"]);
+    let (got, plain) = (results(&out), results(reference));
+    assert_eq!(got.len(), 12);
+    for (key, v) in &got {
+        assert_eq!(v["summary"]["criterion"], "principal", "{key}");
+        assert_eq!(v["summary"]["notch"], 1, "{key}");
+        assert_ne!(v["campaign_hash"], plain[key]["campaign_hash"]);
+        assert_eq!(v["seed"], plain[key]["seed"]);
+        assert_ne!(v["summary"], plain[key]["summary"], "{key}");
+    }
+    // the plain campaign's summaries hold no notch key
+    assert!(plain.values().all(|v| v["summary"].get("notch").is_none()));
+    // an unknown criterion is refused, with the valid names, and nothing is written
+    let bad = write_campaign(
+        &dir,
+        "bad.toml",
+        &tiny_text(11, 3, "criterion = \"tresca\"\n"),
+    );
+    let bad_out = dir.join("bad");
+    let o = campaign(&bad, &bad_out, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("valid names are hhr, hhr-vector"), "{err}");
+    assert!(!bad_out.exists());
+}

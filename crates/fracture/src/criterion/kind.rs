@@ -73,9 +73,11 @@ impl CriterionKind {
         settings: RunSettings,
     ) -> Result<AnySimulation<'a>, FractureError> {
         Ok(match self {
-            CriterionKind::Hhr => {
-                AnySimulation::Hhr(Simulation::with_criterion(thresholds, settings, AxialBending)?)
-            }
+            CriterionKind::Hhr => AnySimulation::Hhr(Simulation::with_criterion(
+                thresholds,
+                settings,
+                AxialBending,
+            )?),
             CriterionKind::HhrVector => AnySimulation::HhrVector(Simulation::with_criterion(
                 thresholds,
                 settings,
@@ -84,9 +86,9 @@ impl CriterionKind {
             CriterionKind::LinearTension => AnySimulation::LinearTension(
                 Simulation::with_criterion(thresholds, settings, LinearTension)?,
             ),
-            CriterionKind::Principal => {
-                AnySimulation::Principal(Simulation::with_criterion(thresholds, settings, Principal)?)
-            }
+            CriterionKind::Principal => AnySimulation::Principal(Simulation::with_criterion(
+                thresholds, settings, Principal,
+            )?),
             CriterionKind::Mises => {
                 AnySimulation::Mises(Simulation::with_criterion(thresholds, settings, Mises)?)
             }

@@ -6,7 +6,7 @@
 //! criteria plug in without touching it.
 //!
 //! - [`AxialBending`] (`hhr`, the default): the paper's Eqs. 23–24.
-//! - [`variants`](self) beyond the paper (SPEC "Model variants"): [`AxialBendingVector`]
+//! - Variants beyond the paper (SPEC "Model variants"): [`AxialBendingVector`]
 //!   (`hhr-vector`), [`LinearTension`] (`linear-tension`), [`Principal`] (`principal`) and
 //!   [`Mises`] (`mises`); the last two use the shear and torsion thresholds t_V, t_T.
 //! - [`CriterionKind`] names them (`--criterion NAME`) and runs a sample with one of them,

@@ -158,7 +158,10 @@ fn shear_and_torsion_streams_leave_axial_and_bending_unchanged() {
     }
     // t_V and t_T follow t = r^D: with D = 2, √t is uniform on (0, 1]
     let big = thresholds(8, 2.0, 5);
-    for pick in [|t: fracture::Threshold| t.shear, |t: fracture::Threshold| t.torsion] {
+    for pick in [
+        |t: fracture::Threshold| t.shear,
+        |t: fracture::Threshold| t.torsion,
+    ] {
         let r: Vec<f64> = big
             .lattice()
             .beams()

@@ -34,7 +34,11 @@ fn the_notch_is_the_z_beams_below_the_middle_plane_up_to_depth_n() {
             assert!(lat.beam_exists(b));
         }
     }
-    assert!(notch_beams(&Lattice::new(5).unwrap(), 0).unwrap().is_empty());
+    assert!(
+        notch_beams(&Lattice::new(5).unwrap(), 0)
+            .unwrap()
+            .is_empty()
+    );
 }
 
 #[test]
@@ -81,6 +85,10 @@ fn notch_beams_are_gone_before_loading_and_are_no_breaks() {
     // The notch carries no load: the unit-load force of the first state is below the
     // intact L²/(L−1) = 7.2 (the first break's force / λ is that unit force).
     let unit = |r: &fracture::RunResult| r.events[0].force / r.events[0].lambda;
-    assert!((unit(&plain) - 36.0 / 5.0).abs() < 1e-12, "{}", unit(&plain));
+    assert!(
+        (unit(&plain) - 36.0 / 5.0).abs() < 1e-12,
+        "{}",
+        unit(&plain)
+    );
     assert!(unit(&notched) < 36.0 / 5.0 - 1e-3, "{}", unit(&notched));
 }

@@ -69,11 +69,7 @@ fn pure_tension_and_pure_compression() {
     assert_close(all(&tension), [2.5; 5], "tension");
     // A = −0.2: the quadratic criteria count it like tension, A₊ = 0 for the others.
     let compression = load(&[(N1, 0.2), (N2, -0.2)]);
-    assert_close(
-        all(&compression),
-        [2.5, 2.5, INF, INF, INF],
-        "compression",
-    );
+    assert_close(all(&compression), [2.5, 2.5, INF, INF, INF], "compression");
 }
 
 #[test]
@@ -192,4 +188,31 @@ fn names_parse_and_unknown_names_list_the_valid_ones() {
     assert!(CriterionKind::Principal.uses_shear_torsion());
     assert!(CriterionKind::Mises.uses_shear_torsion());
     assert!(!CriterionKind::LinearTension.uses_shear_torsion());
+}
+
+/// The default criterion through [`CriterionKind`] gives, bit for bit, what the program gave
+/// before the variants existed: figures of `beamfrac run -L 6 -D -4 -s 1 --solver direct`
+/// from the build of commit de42ba5 (events.jsonl and summary.json were byte-identical to
+/// this build's).
+#[test]
+fn the_default_is_the_run_of_before_bit_for_bit() {
+    let t = super::common::thresholds(6, -4.0, 1);
+    let settings = fracture::RunSettings {
+        solver: fracture::SolverSettings::Direct,
+        ..fracture::RunSettings::default()
+    };
+    let r = CriterionKind::default()
+        .simulation(&t, settings)
+        .unwrap()
+        .run(&mut fracture::Silent)
+        .unwrap();
+    assert_eq!(r.events.len(), 195);
+    let last = r.events.last().unwrap();
+    assert_eq!((last.beam, last.lambda), (224, 1298.6714950549867));
+    assert_eq!(
+        (r.events[100].beam, r.events[100].m),
+        (525, 0.03192532879446142)
+    );
+    assert_eq!(r.peak().unwrap().force, 158.55368186423172);
+    assert_eq!(r.roughness.unwrap().w, 0.4802997300517987);
 }
