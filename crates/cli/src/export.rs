@@ -31,6 +31,9 @@ pub struct SummaryHead {
     pub broken: usize,
     /// Crack surface, `heights[x][y]`.
     pub heights: Vec<Vec<f64>>,
+    /// Depth of the edge notch (absent, 0, for runs without one).
+    #[serde(default)]
+    pub notch: usize,
 }
 
 /// The three files of a finished run.
@@ -124,8 +127,13 @@ impl FinishedRun {
 
     /// The VTK view of the run; errors name `dir` when the files disagree.
     pub fn picture(&self, dir: &Path) -> Result<RunPicture<'_>> {
-        RunPicture::new(&self.thresholds, &self.events, &self.heights)
-            .with_context(|| format!("{}: events.jsonl and summary.json disagree", dir.display()))
+        RunPicture::new(
+            &self.thresholds,
+            &self.events,
+            &self.heights,
+            self.summary.notch,
+        )
+        .with_context(|| format!("{}: events.jsonl and summary.json disagree", dir.display()))
     }
 }
 

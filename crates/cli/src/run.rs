@@ -149,7 +149,8 @@ pub fn run(args: RunArgs) -> Result<()> {
             .heights
             .as_ref()
             .context("a split run has a crack surface")?;
-        crate::vtk::RunPicture::new(&thresholds, &result.events, heights)?.write(&args.out)?;
+        crate::vtk::RunPicture::new(&thresholds, &result.events, heights, settings.notch)?
+            .write(&args.out)?;
     }
     let elapsed = start.elapsed().as_secs_f64();
     if !args.quiet {

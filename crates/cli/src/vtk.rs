@@ -3,7 +3,8 @@
 //! - `lattice.vtu` (UnstructuredGrid): the `L³` nodes at their integer positions, node `n` as
 //!   point `n` (SPEC "Indexing"), and one line cell per beam slot that holds a beam, intact or
 //!   broken, in ascending slot order (`3L²(L−1)` cells). Cell data: `beam` (slot index),
-//!   `broken_step` (0 for an intact beam, else the `step` of its break in `events.jsonl`),
+//!   `broken_step` (0 for an intact beam, [`NOTCH_STEP`] (−1) for a beam of the edge notch
+//!   removed before loading, else the `step` of its break in `events.jsonl`),
 //!   `axis` (0 = X, 1 = Y, 2 = Z), `t_A`, `t_M` (from `thresholds.json`). Point data `part`:
 //!   [`PART_FLOATING`] (0), [`PART_LOWER`] (1), [`PART_UPPER`] (2), the final part of each node
 //!   from the intact beams after the last break: lower = joined to the bottom plane
@@ -52,24 +53,33 @@ const VTK_QUAD: u8 = 9;
 pub struct RunPicture<'a> {
     thresholds: &'a ThresholdSet,
     /// Break step per beam slot (0 = not broken).
-    broken_step: Vec<usize>,
+    broken_step: Vec<i64>,
     /// Final part per node.
     part: Vec<i32>,
     heights: &'a HeightMap,
 }
 
+/// `broken_step` of a beam of the edge notch (removed before loading, not a break).
+pub const NOTCH_STEP: i64 = -1;
+
 impl<'a> RunPicture<'a> {
-    /// Replays `events` on the intact lattice of `thresholds` and finds the final parts.
+    /// Replays `events` on the intact lattice of `thresholds`, less the edge notch of depth
+    /// `notch` (SPEC "Model variants"), and finds the final parts.
     /// Errors if an event names a beam that does not exist or broke before, or if the crack
     /// surface of the final lower part is not `heights`.
     pub fn new(
         thresholds: &'a ThresholdSet,
         events: &[BreakEvent],
         heights: &'a HeightMap,
+        notch: usize,
     ) -> Result<Self> {
         let lattice = thresholds.lattice();
         let mut intact = IntactBeams::all(lattice);
-        let mut broken_step = vec![0; lattice.slot_count()];
+        let mut broken_step = vec![0i64; lattice.slot_count()];
+        for b in fracture::notch_beams(lattice, notch)? {
+            broken_step[b] = NOTCH_STEP;
+            intact.remove(b)?;
+        }
         for (i, e) in events.iter().enumerate() {
             if e.step != i + 1 {
                 bail!("event {} has step {} (steps count from 1)", i + 1, e.step);
@@ -98,7 +108,7 @@ impl<'a> RunPicture<'a> {
                     broken_step[e.beam]
                 );
             }
-            broken_step[e.beam] = e.step;
+            broken_step[e.beam] = e.step as i64;
             intact.remove(e.beam)?;
         }
         let lower = lower_part(lattice, &intact);

@@ -75,7 +75,10 @@ impl DamageProfile {
     /// `(z − crack_plane, count)` for every plane of `counts` (one of the two profiles).
     pub fn relative<'a>(&self, counts: &'a [usize]) -> impl Iterator<Item = (i64, usize)> + 'a {
         let c = self.crack_plane as i64;
-        counts.iter().enumerate().map(move |(z, &n)| (z as i64 - c, n))
+        counts
+            .iter()
+            .enumerate()
+            .map(move |(z, &n)| (z as i64 - c, n))
     }
 }
 

@@ -440,3 +440,46 @@ fn export_refuses_what_is_not_a_finished_run() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A notched run: the notch beams (SPEC "Model variants": Z beams (x < N, y, ⌊L/2⌋ − 1)) are
+/// in the lattice file with `broken_step` −1, no break is one of them, and the replay that
+/// checks the heights removes them first (it would refuse the run otherwise).
+#[test]
+fn notch_beams_are_marked_in_the_lattice_file() {
+    let dir = scratch("vtk-notch");
+    let run = dir.join("run");
+    run_ok(&[
+        "run",
+        "-L",
+        "6",
+        "-D",
+        "2",
+        "-s",
+        "3",
+        "-q",
+        "--notch",
+        "2",
+        "--vtk",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let piece = unstructured(&run.join("lattice.vtu"));
+    let cells = &piece.data.cell;
+    let beams = values(cells, "beam");
+    let steps = values(cells, "broken_step");
+    let l = 6usize;
+    let c = l / 2 - 1;
+    let mut notched = 0;
+    for (&b, &s) in beams.iter().zip(&steps) {
+        let b = b as usize;
+        let (node, axis) = (b / 3, b % 3);
+        let (x, z) = (node % l, node / (l * l));
+        let in_notch = axis == 2 && z == c && x < 2;
+        assert_eq!(s == -1.0, in_notch, "beam {b}: broken_step {s}");
+        notched += usize::from(in_notch);
+    }
+    assert_eq!(notched, 2 * l);
+    let broken = steps.iter().filter(|&&s| s > 0.0).count();
+    assert_eq!(broken, events(&run).len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

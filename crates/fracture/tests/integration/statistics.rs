@@ -2,8 +2,8 @@
 //! statistics"), on hand-made sequences and on a real run.
 
 use fracture::{
-    BreakEvent, FractureStatistics, RunSettings, SampleSummary, Silent, Simulation,
-    SolverSettings, burst_sizes,
+    BreakEvent, FractureStatistics, RunSettings, SampleSummary, Silent, Simulation, SolverSettings,
+    burst_sizes,
 };
 use roughness::HeightMap;
 
