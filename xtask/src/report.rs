@@ -125,12 +125,16 @@ pub fn run(args: ReportArgs) -> Result<()> {
     for d in &report.disorders {
         plot::plot_disorder(d, &out.join(plot_stem(d.disorder)))?;
         plot::plot_local(d, &out.join(format!("dh_D{}", d.disorder)))?;
+        plot::plot_bursts(d, &out.join(format!("bursts_D{}", d.disorder)))?;
         for p in &d.pictures {
             let map = roughness::HeightMap::from_nested(&p.heights)?;
             let view = render::View {
                 width: 720,
                 height: 560,
-                title: format!("D = {}, L = {}, sample {}: crack surface", d.disorder, p.l, p.index),
+                title: format!(
+                    "D = {}, L = {}, sample {}: crack surface",
+                    d.disorder, p.l, p.index
+                ),
             };
             let png = render::crack_surface(&map, &view)?.to_png()?;
             store::write_atomic(&out.join(&p.file), &png)?;

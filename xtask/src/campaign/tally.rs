@@ -37,10 +37,17 @@ impl Tally {
     pub fn new(selected: &[SampleId], todo: &[SampleId], threads: usize) -> Self {
         let mut groups: BTreeMap<Group, (f64, Count)> = BTreeMap::new();
         for s in selected {
-            groups.entry(key(s)).or_insert((s.d, Count::default())).1.planned += 1;
+            groups
+                .entry(key(s))
+                .or_insert((s.d, Count::default()))
+                .1
+                .planned += 1;
         }
         let left: HashSet<(Group, usize)> = todo.iter().map(|s| (key(s), s.index)).collect();
-        for s in selected.iter().filter(|s| !left.contains(&(key(s), s.index))) {
+        for s in selected
+            .iter()
+            .filter(|s| !left.contains(&(key(s), s.index)))
+        {
             groups.get_mut(&key(s)).expect("selected").1.done += 1;
         }
         Self {

@@ -12,12 +12,12 @@ use roughness::{HeightMap, Roughness, RoughnessEnsemble, SizePoint, fit_power_la
 
 use super::analysis::{Settings, correction_report, size_stats};
 use super::errors::error_notes;
+use super::fracture_stats::SizeFracture;
 use super::load::Loaded;
+use super::local::{SizeLocal, headline as local_headline};
 use super::model::{
     BootstrapInfo, DisorderReport, Reference, Report, SizeRow, SizeStats, SurfacePicture,
 };
-use super::fracture_stats::SizeFracture;
-use super::local::{SizeLocal, headline as local_headline};
 use super::slopes::local_slopes;
 use super::windows::{kind_name, window_fits};
 use crate::campaign::spec::FitWindow;

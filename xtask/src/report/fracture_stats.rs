@@ -364,7 +364,12 @@ mod tests {
         assert!((tau.value - 2.0).abs() < 1e-3, "τ = {}", tau.value);
         assert!(tau.error < 1e-3);
         // Dropping the last bins below MIN_BIN_COUNT shortens the window.
-        let few: Vec<usize> = sizes.iter().copied().filter(|&s| s < 64).chain([64; 3]).collect();
+        let few: Vec<usize> = sizes
+            .iter()
+            .copied()
+            .filter(|&s| s < 64)
+            .chain([64; 3])
+            .collect();
         assert_eq!(BurstDistribution::of([&few[..]]).tau.unwrap().s_max, 63);
     }
 

@@ -98,11 +98,7 @@ fn lag(l: f64) -> String {
 
 /// Value of a curve at lag `l` (exact match), if present.
 fn at(curve: &roughness::Curve, l: f64) -> Option<f64> {
-    curve
-        .l
-        .iter()
-        .position(|&x| x == l)
-        .map(|i| curve.value[i])
+    curve.l.iter().position(|&x| x == l).map(|i| curve.value[i])
 }
 
 /// The Markdown table of one disorder: ζ_loc per size and the kurtosis of p(Δh(ℓ)).

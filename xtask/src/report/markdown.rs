@@ -171,6 +171,13 @@ fn disorder(md: &mut String, d: &DisorderReport) {
          Rules: `xtask/src/report/fracture_stats.rs`.\n"
     );
     md.push_str(&super::fracture_stats::markdown(&d.fracture));
+    if d.fracture.iter().any(|s| s.bursts_displacement.bursts > 0) {
+        let _ = writeln!(
+            md,
+            "\n![Burst-size distributions P(s) per L, displacement and force control](bursts_D{}.svg)",
+            d.disorder
+        );
+    }
     if !d.pictures.is_empty() {
         let _ = writeln!(md, "\n### Crack surfaces (`beamfrac render`)\n");
         for p in &d.pictures {

@@ -12,6 +12,7 @@
 //! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font
 //! (`epaint_default_fonts`), registered with plotters' `ab_glyph` backend: no system fonts.
 
+mod burst_panel;
 mod dh_panel;
 mod slope_panel;
 mod w_panel;
@@ -146,6 +147,20 @@ pub fn plot_local(d: &DisorderReport, stem: &Path) -> Result<()> {
         (1300, 560),
         |root| dh_panel::draw(root, d),
         |root| dh_panel::draw(root, d),
+    )
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` with the burst-size distributions of one disorder
+/// ([`burst_panel`]); nothing when no sample records bursts.
+pub fn plot_bursts(d: &DisorderReport, stem: &Path) -> Result<()> {
+    if d.fracture.iter().all(|s| s.bursts_displacement.bursts == 0) {
+        return Ok(());
+    }
+    write_sized(
+        stem,
+        (1300, 560),
+        |root| burst_panel::draw(root, d),
+        |root| burst_panel::draw(root, d),
     )
 }
 

@@ -12,7 +12,11 @@ use crate::report::model::DisorderReport;
 
 /// Colour of the `i`-th of `n` sizes, from blue (smallest) to red (largest).
 fn size_colour(i: usize, n: usize) -> RGBColor {
-    let t = if n > 1 { i as f64 / (n - 1) as f64 } else { 1.0 };
+    let t = if n > 1 {
+        i as f64 / (n - 1) as f64
+    } else {
+        1.0
+    };
     RGBColor((40.0 + 200.0 * t) as u8, 60, (220.0 - 190.0 * t) as u8)
 }
 
@@ -31,7 +35,7 @@ fn tick(v: f64) -> String {
 }
 
 /// One log-log panel of `curves` (label, points).
-fn panel<DB: DrawingBackend>(
+pub(super) fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     x_label: &str,
@@ -43,8 +47,12 @@ where
 {
     let err = fail::<DrawingAreaErrorKind<DB::ErrorType>>(title);
     let pts = || curves.iter().flat_map(|c| c.1.iter().copied());
-    let (x0, x1) = pts().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let (y0, y1) = pts().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (x0, x1) = pts().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (y0, y1) = pts().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(p.1), b.max(p.1))
+    });
     if !(x0.is_finite() && y0.is_finite() && x0 > 0.0 && y0 > 0.0) {
         return Ok(());
     }
@@ -55,8 +63,12 @@ where
         .x_label_area_size(44)
         .y_label_area_size(64)
         .build_cartesian_2d(
-            xr.clone().log_scale().with_key_points(log_ticks(xr.start, xr.end)),
-            yr.clone().log_scale().with_key_points(log_ticks(yr.start, yr.end)),
+            xr.clone()
+                .log_scale()
+                .with_key_points(log_ticks(xr.start, xr.end)),
+            yr.clone()
+                .log_scale()
+                .with_key_points(log_ticks(yr.start, yr.end)),
         )
         .map_err(&err)?;
     chart
@@ -103,7 +115,13 @@ where
         .local
         .iter()
         .map(|s| {
-            let pts = s.curves.dh.l.iter().copied().zip(s.curves.dh.value.iter().copied());
+            let pts = s
+                .curves
+                .dh
+                .l
+                .iter()
+                .copied()
+                .zip(s.curves.dh.value.iter().copied());
             (format!("L = {}", s.l), pts.filter(|p| p.1 > 0.0).collect())
         })
         .collect();
