@@ -45,6 +45,7 @@ where
         "burst size s",
         "P(s)",
         &curves(d, |s| &s.bursts_displacement),
+        SeriesLabelPosition::UpperRight,
     )?;
     panel(
         &right,
@@ -52,5 +53,6 @@ where
         "burst size s",
         "P(s)",
         &curves(d, |s| &s.bursts_force),
+        SeriesLabelPosition::UpperRight,
     )
 }

@@ -41,6 +41,7 @@ pub(super) fn panel<DB: DrawingBackend>(
     x_label: &str,
     y_label: &str,
     curves: &[(String, Vec<(f64, f64)>)],
+    legend: SeriesLabelPosition,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -94,7 +95,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(legend)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
@@ -125,7 +126,14 @@ where
             (format!("L = {}", s.l), pts.filter(|p| p.1 > 0.0).collect())
         })
         .collect();
-    panel(&left, &format!("{title}: Δh(ℓ)"), "ℓ", "Δh", &curves)?;
+    panel(
+        &left,
+        &format!("{title}: Δh(ℓ)"),
+        "ℓ",
+        "Δh",
+        &curves,
+        SeriesLabelPosition::UpperLeft,
+    )?;
     if let Some(z) = d.zeta {
         let collapsed: Vec<(String, Vec<(f64, f64)>)> = d
             .local
@@ -143,6 +151,7 @@ where
             "ℓ / L",
             "Δh / L^ζ",
             &collapsed,
+            SeriesLabelPosition::UpperLeft,
         )?;
     }
     Ok(())
