@@ -22,6 +22,7 @@ use serde::Serialize;
 use std::fmt::Write as _;
 
 use fracture::{FractureStatistics, SampleSummary};
+use roughness::{SizePoint, fit_power_law_unweighted};
 
 /// Fewest bursts a bin must hold to end the τ window.
 pub const MIN_BIN_COUNT: usize = 10;
@@ -114,36 +115,23 @@ fn fit_tau(bins: &[BurstBin]) -> Option<Exponent> {
     if window.len() < 3 {
         return None;
     }
-    let points: Vec<(f64, f64)> = window
+    // ln P against ln s: the roughness crate's unweighted power-law fit (slope −τ, its
+    // standard error from the residuals).
+    let points: Vec<SizePoint> = window
         .iter()
-        .map(|b| {
-            let centre = ((b.s_min * b.s_max) as f64).sqrt();
-            (centre.ln(), b.density.ln())
+        .map(|b| SizePoint {
+            l: ((b.s_min * b.s_max) as f64).sqrt(),
+            w: b.density,
+            w_err: None,
         })
         .collect();
-    let (slope, error) = least_squares(&points);
+    let fit = fit_power_law_unweighted(&points, ..).ok()?;
     Some(Exponent {
-        value: -slope,
-        error,
+        value: -fit.zeta,
+        error: fit.zeta_err?,
         s_min: window[0].s_min,
         s_max: window[window.len() - 1].s_max,
     })
-}
-
-/// Slope of an unweighted straight-line fit and its standard error from the residuals.
-fn least_squares(points: &[(f64, f64)]) -> (f64, f64) {
-    let n = points.len() as f64;
-    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let slope = sxy / sxx;
-    let intercept = my - slope * mx;
-    let rss: f64 = points
-        .iter()
-        .map(|p| (p.1 - intercept - slope * p.0).powi(2))
-        .sum();
-    (slope, (rss / (n - 2.0) / sxx).sqrt())
 }
 
 /// Mean broken beams per node of a plane, by offset from the crack plane.
