@@ -15,11 +15,8 @@ pub const AGGREGATE_SIZE: usize = 3;
 /// The multigrid hierarchy is rebuilt when a solve needs more than this factor times the
 /// iterations of the first solve after the last (re)build.
 ///
-/// Measured with 1.3 instead (`D = 4`, seed 1, one thread, same-time pairs): the same break
-/// sequences and 6–7 % fewer CG iterations per break (L = 16: 13.6 against 14.4, median of
-/// the last 5 % 27 against 29.5; L = 24: 14.1 against 15.1, 33 against 35), but no time
-/// saved (L = 24: 1925 against 1929 s; L = 16: 120.5 against 115.6 s): the extra rebuilds
-/// cost what the iterations save. 1.2 was slower (L = 12: 25 against 22 s).
+/// Rebuilding more often (1.3, 1.2) saves iterations but not time: the extra rebuilds cost
+/// what the iterations save (`docs/benchmarks.md` 5e).
 pub const REBUILD_FACTOR: f64 = 2.0;
 
 /// Figures of one solve.
@@ -135,19 +132,15 @@ pub fn lattice_multigrid_with(
 
 /// The multigrid settings of the breaking loop: the solver's defaults but a fine-level
 /// Chebyshev smoother of degree 3 (not 2) on the interval `[λ_max / 30, λ_max]` (not `/ 20`).
-/// Measured on whole `D = 4` samples, one thread: CG iterations per break 18.2 → 14.1 at
-/// `L = 12`, 18.4 → 14.4 at `L = 16` (median of the last 5 % of the breaks 40 → 30) and
-/// 18.0 → 15.1 at `L = 24` (43 → 35); a V-cycle costs two fine-operator applications more,
-/// so the time per sample stayed within the noise (`L = 16`, same-time A/B then swapped:
-/// 141.8 / 132.2 s against 143.4 / 125.8 s). Degree 4 took 12.5 iterations per break at
-/// `L = 12` and no less time; ratios 20–45 differ by less than 4 % in iterations, 12 and 90
-/// are worse.
+/// Degree 3 saves about a fifth of the CG iterations per break for two more fine-operator
+/// applications per V-cycle, so the time per sample is the same and the iteration counts
+/// late in a run are lower; degree 4 and other interval ratios gave nothing more
+/// (`docs/benchmarks.md`, History: the Chebyshev bullet).
 ///
 /// The coarsest level, solved by a dense Cholesky factorization refactored after every
 /// break, has at most 300 DOFs (not 600): at `L = 12` it had up to 580 after a rebuild, and
-/// its refactoring (`n³/3` flops per break) then cost more than the solve it replaced.
-/// Measured on the `L = 12`, `D = 4` sample, one thread: 11.5–11.9 s → 10.9 s (14.12 → 14.28
-/// iterations per break); `L = 8`, 16 and 24 keep their hierarchies (fewer coarse DOFs).
+/// its refactoring (`n³/3` flops per break) then cost more than the solve it replaced
+/// (`docs/benchmarks.md` 5g).
 pub fn loop_amg_settings() -> AmgSettings {
     AmgSettings {
         smoother_degree: 3,

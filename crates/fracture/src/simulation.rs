@@ -46,10 +46,8 @@
 //! (they stay intact in the lattice and in the crack surface) and constrains their nodes;
 //! their beams get λ_c = ∞, as the exact solution gives them. The displacements of the body,
 //! and so every λ_c that can win, are unchanged; the direct solver keeps the whole lattice,
-//! and the break sequences agree (tests, `cargo xtask compare`). Measured on whole `D = 4`
-//! samples (seed 1): CG iterations per break 14.28 → 13.79 at `L = 12` (last 10 % of the
-//! breaks 30.4 → 25.3), 14.41 → 13.87 at `L = 16` (28.4 → 24.4), 15.14 → 13.34 at `L = 24`
-//! (33.1 → 23.4; with the coarsest level of [`loop_amg_settings`](crate::loop_amg_settings)).
+//! and the break sequences agree (tests, `cargo xtask compare`). It saves CG iterations late
+//! in a run, where such pieces are many (`docs/benchmarks.md` 5g).
 //!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the

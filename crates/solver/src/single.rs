@@ -21,11 +21,8 @@
 //! stride of a multiple of 4 KiB (`L = 16`: 4096 nodes) a store to one component and the
 //! next load of another at the same block share their address bits 0–11: the CPU's
 //! store-to-load check takes them for dependent ("4K aliasing") and the six components fall
-//! into one set of the L1 cache. Measured on whole `L = 16`, `D = 4` samples (one thread, the
-//! same bits, same-time pairs): 70.7 / 71.3 → 55.3 / 55.8 s, the smoother step having taken
-//! as long as the product; at `L = 32` 17–25 % more breaks in the first two minutes;
-//! `L = 12` (6912-byte components, already apart) unchanged. It costs at most 1023 padding
-//! entries per component.
+//! into one set of the L1 cache, and the smoother step took as long as the product
+//! (`docs/benchmarks.md` 5h). It costs at most 1023 padding entries per component.
 //!
 //! # Contract
 //!

@@ -186,9 +186,7 @@ pub struct AmgLevelInfo {
 /// that cannot be applied that way (too large, or a pivot that would fall below the
 /// refactorization's threshold) is refactored as before. The factor then equals a fresh
 /// one up to rounding (the V-cycle may be approximate; CG checks its true residual).
-/// Measured before the
-/// `Pᵀ (ΔA P)` form: 0.1–2 ms per broken beam for `L = 8 … 32`, against 0.01–3 s for the
-/// setup; that form made whole `L = 12` fracture samples 13 % faster.
+/// An update costs a small fraction of a setup (`docs/benchmarks.md` 5h, 5k).
 /// Newly constrained DOFs are handled as a change that zeroes their rows and columns: the
 /// preconditioner stays symmetric positive definite on the free DOFs.
 ///
