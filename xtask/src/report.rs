@@ -126,6 +126,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
         plot::plot_disorder(d, &out.join(plot_stem(d.disorder)))?;
         plot::plot_local(d, &out.join(format!("dh_D{}", d.disorder)))?;
         plot::plot_bursts(d, &out.join(format!("bursts_D{}", d.disorder)))?;
+        plot::plot_differences(d, &out.join(format!("pdh_D{}", d.disorder)))?;
         for p in &d.pictures {
             let map = roughness::HeightMap::from_nested(&p.heights)?;
             let view = render::View {

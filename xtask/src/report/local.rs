@@ -12,7 +12,10 @@
 
 use std::fmt::Write as _;
 
-use roughness::{Along, HeightMap, LocalCurves, LocalEnsemble, LocalOptions, Measure, ZetaFit};
+use roughness::{
+    Along, Boundary, HeightMap, LocalCurves, LocalEnsemble, LocalOptions, Measure, ZetaFit,
+    height_differences,
+};
 use serde::Serialize;
 
 /// Fewest samples for a size to give the disorder's ζ_loc.
@@ -127,6 +130,57 @@ pub fn markdown(sizes: &[SizeLocal]) -> String {
     out
 }
 
+/// p(Δh(ℓ)) at one lag: the pooled height differences δ of every X and Y trace of every
+/// sample in units of their root mean square Δh(ℓ). Crack heights are integers, so δ takes
+/// integer values and u = δ/Δh the values k/Δh: each is one bin, of width 1/Δh, and the
+/// density is `count / (N / Δh)`, to compare with the unit Gaussian.
+#[derive(Debug, Clone, Serialize)]
+pub struct DifferenceDistribution {
+    /// The lag ℓ.
+    pub l: usize,
+    /// Δh(ℓ), the root mean square of the δ.
+    pub dh: f64,
+    /// Differences pooled.
+    pub count: usize,
+    /// `(u, density)` for every value of δ met, in increasing u.
+    pub density: Vec<(f64, f64)>,
+}
+
+/// p(Δh(ℓ)) of the maps of one size at ℓ = 1, 2, 4 and L/4 (those with ℓ ≤ L/2).
+pub fn difference_distributions(l: usize, maps: &[HeightMap]) -> Vec<DifferenceDistribution> {
+    let mut lags = vec![1, 2, 4, l / 4];
+    lags.retain(|&x| x >= 1 && x <= l / 2);
+    lags.sort_unstable();
+    lags.dedup();
+    lags.into_iter()
+        .filter_map(|lag| {
+            let mut deltas = Vec::new();
+            for m in maps {
+                deltas.extend(height_differences(m, Along::Both, Boundary::Open, lag).ok()?);
+            }
+            let n = deltas.len();
+            let dh = (deltas.iter().map(|d| d * d).sum::<f64>() / n as f64).sqrt();
+            if n == 0 || dh == 0.0 {
+                return None;
+            }
+            let mut counts: std::collections::BTreeMap<i64, usize> = Default::default();
+            for d in &deltas {
+                *counts.entry(d.round() as i64).or_default() += 1;
+            }
+            let density = counts
+                .into_iter()
+                .map(|(k, c)| (k as f64 / dh, c as f64 * dh / n as f64))
+                .collect();
+            Some(DifferenceDistribution {
+                l: lag,
+                dh,
+                count: n,
+                density,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,6 +200,23 @@ mod tests {
         let h = headline(&[s]).unwrap();
         assert_eq!(h.l, 8);
         assert!(h.dh.is_some());
+    }
+
+    #[test]
+    fn difference_densities_integrate_to_one_in_units_of_dh() {
+        // h = x mod 3 along X, constant along Y: δ at ℓ = 1 along X is +1 or −2.
+        let maps = vec![HeightMap::from_fn(8, 8, |x, _| (x % 3) as f64).unwrap()];
+        let p = difference_distributions(8, &maps);
+        assert_eq!(p.iter().map(|d| d.l).collect::<Vec<_>>(), vec![1, 2, 4]);
+        let d1 = &p[0];
+        // X pairs: 7 per trace (δ = 1, 1, −2, 1, 1, −2, 1), Y pairs: 7 zeros per trace.
+        assert_eq!(d1.count, 2 * 8 * 7);
+        let ms = (8.0 * (5.0 * 1.0 + 2.0 * 4.0)) / d1.count as f64;
+        assert!((d1.dh - ms.sqrt()).abs() < 1e-12);
+        // Σ density · (1/Δh) = 1.
+        let total: f64 = d1.density.iter().map(|(_, p)| p / d1.dh).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        assert_eq!(d1.density.len(), 3); // δ = −2, 0, 1
     }
 
     #[test]

@@ -164,6 +164,13 @@ fn disorder(md: &mut String, d: &DisorderReport) {
         d.disorder
     );
     md.push_str(&super::local::markdown(&d.local));
+    if !d.difference_distributions.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n![p(Δh(ℓ)) of the largest size in units of Δh(ℓ), with the unit Gaussian](pdh_D{}.svg)",
+            d.disorder
+        );
+    }
     let _ = writeln!(
         md,
         "\n### Fracture statistics\n\nPeak force over all samples; bursts and damage over the \

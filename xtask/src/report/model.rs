@@ -236,6 +236,8 @@ pub struct DisorderReport {
     pub zeta_local: Option<super::local::LocalHeadline>,
     /// Fracture statistics per size (peak force, bursts, damage; [`super::fracture_stats`]).
     pub fracture: Vec<super::fracture_stats::SizeFracture>,
+    /// p(Δh(ℓ)) of the largest size at a few lags ([`super::local::difference_distributions`]).
+    pub difference_distributions: Vec<super::local::DifferenceDistribution>,
     /// Crack-surface pictures of a few samples of the largest size.
     pub pictures: Vec<SurfacePicture>,
 }

@@ -14,6 +14,7 @@
 
 mod burst_panel;
 mod dh_panel;
+mod pdh_panel;
 mod slope_panel;
 mod w_panel;
 
@@ -161,6 +162,20 @@ pub fn plot_bursts(d: &DisorderReport, stem: &Path) -> Result<()> {
         (1300, 560),
         |root| burst_panel::draw(root, d),
         |root| burst_panel::draw(root, d),
+    )
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` with p(Δh(ℓ)) of one disorder's largest size
+/// ([`pdh_panel`]); nothing without distributions.
+pub fn plot_differences(d: &DisorderReport, stem: &Path) -> Result<()> {
+    if d.difference_distributions.is_empty() {
+        return Ok(());
+    }
+    write_sized(
+        stem,
+        (820, 560),
+        |root| pdh_panel::draw(root, d),
+        |root| pdh_panel::draw(root, d),
     )
 }
 
