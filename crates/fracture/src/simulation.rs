@@ -130,12 +130,7 @@ pub struct RunResult {
 impl RunResult {
     /// The break with the largest force (the first one on ties).
     pub fn peak(&self) -> Option<&BreakEvent> {
-        self.events
-            .iter()
-            .fold(None, |best: Option<&BreakEvent>, e| match best {
-                Some(b) if b.force >= e.force => Some(b),
-                _ => Some(e),
-            })
+        crate::statistics::peak_index(&self.events).map(|i| &self.events[i])
     }
 }
 

@@ -60,6 +60,17 @@ pub fn burst_sizes(values: impl IntoIterator<Item = f64>) -> Vec<usize> {
     sizes
 }
 
+/// Index of the break of largest force, the first one on ties; `None` without events.
+pub(crate) fn peak_index(events: &[BreakEvent]) -> Option<usize> {
+    (0..events.len()).reduce(|best, i| {
+        if events[best].force >= events[i].force {
+            best
+        } else {
+            i
+        }
+    })
+}
+
 /// Broken beams per plane z = 0 … L−1 of one sample, with its crack plane.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DamageProfile {
@@ -99,13 +110,7 @@ impl FractureStatistics {
     /// The statistics of a finished run of size `l` from its events (in break order) and its
     /// crack surface; `None` without events.
     pub fn of(l: usize, events: &[BreakEvent], heights: &HeightMap) -> Option<Self> {
-        let peak = (0..events.len()).reduce(|best, i| {
-            if events[best].force >= events[i].force {
-                best
-            } else {
-                i
-            }
-        })?;
+        let peak = peak_index(events)?;
         let before = &events[..peak];
         let profile = |events: &[BreakEvent]| {
             let mut counts = vec![0; l];

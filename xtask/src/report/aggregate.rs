@@ -142,6 +142,7 @@ fn disorder(
     let windows = window_fits(&stats, window);
     let mut local = Vec::new();
     let mut fracture = Vec::new();
+    let largest = by_size.keys().next_back().copied();
     let mut difference_distributions = Vec::new();
     for (&l, samples) in &by_size {
         let maps: Vec<HeightMap> = samples
@@ -150,8 +151,9 @@ fn disorder(
             .collect::<Result<_, _>>()
             .with_context(|| format!("D = {d}, L = {l}: a stored height map"))?;
         local.extend(SizeLocal::of(l, &maps));
-        // the largest size's: the last one of the ascending map
-        difference_distributions = super::local::difference_distributions(l, &maps);
+        if Some(l) == largest {
+            difference_distributions = super::local::difference_distributions(l, &maps);
+        }
         let summaries: Vec<&SampleSummary> = samples.iter().map(|r| &r.summary).collect();
         fracture.push(SizeFracture::of(l, &summaries));
     }

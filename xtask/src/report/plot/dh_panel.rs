@@ -11,7 +11,7 @@ use super::{fail, log_ticks};
 use crate::report::model::DisorderReport;
 
 /// Colour of the `i`-th of `n` sizes, from blue (smallest) to red (largest).
-fn size_colour(i: usize, n: usize) -> RGBColor {
+pub(super) fn size_colour(i: usize, n: usize) -> RGBColor {
     let t = if n > 1 {
         i as f64 / (n - 1) as f64
     } else {

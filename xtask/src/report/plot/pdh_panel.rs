@@ -6,6 +6,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::dh_panel::size_colour;
 use super::{fail, log_ticks};
 use crate::report::model::DisorderReport;
 
@@ -63,12 +64,7 @@ where
         .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], BLACK.stroke_width(1)));
     let n = d.difference_distributions.len();
     for (i, p) in d.difference_distributions.iter().enumerate() {
-        let t = if n > 1 {
-            i as f64 / (n - 1) as f64
-        } else {
-            0.0
-        };
-        let c = RGBColor((40.0 + 200.0 * t) as u8, 60, (220.0 - 190.0 * t) as u8);
+        let c = size_colour(i, n);
         let points: Vec<(f64, f64)> = p
             .density
             .iter()
