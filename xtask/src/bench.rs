@@ -10,7 +10,8 @@
 //! 4. CG iterations per solve along real fracture runs, per preconditioner;
 //! 5. whole-sample time and breaks per second;
 //! 6. campaign throughput on one core and on all cores;
-//! 7. cost of the connectivity check after a break, against one operator apply.
+//! 7. cost of the connectivity check after a break, against one operator apply;
+//! 8. the model variants (criteria, notch) against the paper's model, per break.
 
 mod cg;
 mod connectivity;
@@ -20,6 +21,7 @@ mod operator;
 mod samples;
 mod table;
 mod timing;
+mod variants;
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -46,8 +48,8 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub run_sizes: Option<Vec<usize>>,
     /// Sections to run (1 machine, 2 operator, 3 CG, 4 iterations vs damage, 5 samples,
-    /// 6 campaign, 7 connectivity).
-    #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7])]
+    /// 6 campaign, 7 connectivity, 8 model variants).
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7, 8])]
     pub sections: Vec<u8>,
     /// Where to write the Markdown report [default: docs/benchmarks.md in the workspace root].
     #[arg(long)]
@@ -155,8 +157,8 @@ impl Config {
 pub fn run(args: BenchArgs) -> Result<()> {
     let config = Config::from_args(&args)?;
     let sections: BTreeSet<u8> = args.sections.iter().copied().collect();
-    if let Some(bad) = sections.iter().find(|&&s| !(1..=7).contains(&s)) {
-        bail!("--sections: there is no section {bad} (sections are 1 to 7)");
+    if let Some(bad) = sections.iter().find(|&&s| !(1..=8).contains(&s)) {
+        bail!("--sections: there is no section {bad} (sections are 1 to 8)");
     }
     let clock = Instant::now();
     let mut report = machine::header(&config)?;
@@ -173,6 +175,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             5 => samples::throughput_section(&config, &mut cache)?,
             6 => samples::campaign_section(&config)?,
             7 => connectivity::section(&config)?,
+            8 => variants::section(&config)?,
             _ => unreachable!("checked above"),
         };
         eprintln!(

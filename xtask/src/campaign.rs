@@ -21,6 +21,7 @@
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
 
+mod clock;
 pub mod spec;
 pub mod store;
 mod tally;
@@ -371,7 +372,13 @@ fn run_sample(
         Control::Continue
     };
     let clock = Instant::now();
-    let result = pool.install(|| simulation.run(&mut observer))?;
+    let (result, cpu) = pool.install(|| {
+        let t0 = clock::thread_cpu_seconds();
+        let result = simulation.run(&mut observer);
+        let cpu = t0.zip(clock::thread_cpu_seconds()).map(|(a, b)| b - a);
+        (result, cpu)
+    });
+    let result = result?;
     let wall = clock.elapsed().as_secs_f64();
     ensure!(
         result.ending == Ending::Split,
@@ -398,6 +405,7 @@ fn run_sample(
             version: env!("CARGO_PKG_VERSION").into(),
             git_commit: ctx.git_commit.clone(),
             wall_time_s: wall,
+            cpu_time_s: cpu,
             threads: 1,
             solver_iterations: iterations,
             host: ctx.host.clone(),

@@ -33,6 +33,8 @@ enum Command {
     Report(report::ReportArgs),
     /// Write a Slurm job-array script for a campaign.
     Slurm(slurm::SlurmArgs),
+    /// Model variants side by side: ζ per failure criterion (and notch) over a common window.
+    Variants(report::variants::VariantsArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -42,6 +44,7 @@ fn main() -> std::process::ExitCode {
         Command::Campaign(a) => campaign::run(a),
         Command::Report(a) => report::run(a),
         Command::Slurm(a) => slurm::run(a),
+        Command::Variants(a) => report::variants::run(a),
     };
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,

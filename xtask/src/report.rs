@@ -28,7 +28,8 @@
 //!   directory).
 //! - The paper's values come from `data/reference/skjetne-2014.json` (compiled in; `--reference`
 //!   reads another file).
-//! - Total CPU time is the sum of the samples' wall times (each sample runs on one thread).
+//! - Total CPU time is the sum of the samples' CPU times (each sample runs on one thread);
+//!   samples that predate its recording count their wall time.
 //!
 //! ```text
 //! cargo xtask report data/results/d4 --out /tmp/r4
@@ -48,6 +49,7 @@ mod markdown;
 mod model;
 mod plot;
 mod slopes;
+pub mod variants;
 mod windows;
 
 use std::path::PathBuf;

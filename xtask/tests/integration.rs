@@ -6,4 +6,5 @@ mod integration {
     pub mod common;
     mod report;
     mod slurm;
+    mod variants;
 }

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Result, anyhow};
 use fracture::{
-    BreakEvent, Control, Ending, Observer, PreconditionerKind, Progress, RunSettings, Silent,
-    Simulation, SolverSettings, ThresholdSet,
+    BreakEvent, Control, CriterionKind, Ending, Observer, PreconditionerKind, Progress,
+    RunSettings, Silent, Simulation, SolverSettings, ThresholdSet,
 };
 use lattice::Lattice;
 
@@ -85,6 +85,15 @@ impl Window {
     }
 }
 
+/// The model variant of a benchmark run (SPEC "Model variants"); the default is the paper's.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Model {
+    /// Failure criterion.
+    pub criterion: CriterionKind,
+    /// Edge notch depth (0: none).
+    pub notch: usize,
+}
+
 /// One fracture sample as run by the benchmark.
 #[derive(Debug, Clone)]
 pub struct SampleRecord {
@@ -101,7 +110,7 @@ pub struct SampleRecord {
 }
 
 impl SampleRecord {
-    fn status(&self) -> &'static str {
+    pub(super) fn status(&self) -> &'static str {
         if self.complete {
             "complete"
         } else {
@@ -134,7 +143,15 @@ impl RunCache {
             return Ok(r.clone());
         }
         let solver = cg_settings_with(kind, l);
-        let r = run_sample(l, d, seed, solver, config, &preconditioner_label(kind))?;
+        let r = run_sample(
+            l,
+            d,
+            seed,
+            solver,
+            Model::default(),
+            config,
+            &preconditioner_label(kind),
+        )?;
         self.runs.insert(key, r.clone());
         Ok(r)
     }
@@ -177,11 +194,12 @@ const SAMPLE_THREADS: usize = 1;
 
 /// Runs one sample inside a rayon pool of [`SAMPLE_THREADS`] threads (as the CLI does),
 /// timing `Simulation::run`, stopped past `config.budget`.
-fn run_sample(
+pub(super) fn run_sample(
     l: usize,
     d: f64,
     seed: u64,
     solver: SolverSettings,
+    model: Model,
     config: &Config,
     solver_label: &str,
 ) -> Result<SampleRecord> {
@@ -189,6 +207,7 @@ fn run_sample(
     let thresholds = ThresholdSet::generate(&lattice, d, seed)?;
     let settings = RunSettings {
         solver,
+        notch: model.notch,
         ..RunSettings::for_size(l)
     };
     let label = format!("L={l} D={d} seed={seed} {solver_label}");
@@ -202,7 +221,10 @@ fn run_sample(
         iterations: Vec::new(),
     };
     let result = with_threads(SAMPLE_THREADS, || {
-        Simulation::new(&thresholds, settings)?.run(&mut observer)
+        model
+            .criterion
+            .simulation(&thresholds, settings)?
+            .run(&mut observer)
     })??;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(

@@ -38,6 +38,11 @@ pub struct Provenance {
     pub git_commit: Option<String>,
     /// Wall time of the sample (one thread), seconds.
     pub wall_time_s: f64,
+    /// CPU time of the sample's thread, seconds ([`super::clock`]; absent in samples run
+    /// before 2026-12-20 and where it cannot be read). Unlike the wall time it does not grow
+    /// when a busy machine keeps the sample waiting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu_time_s: Option<f64>,
     /// Threads the sample ran on (always 1: samples run in parallel, not inside).
     pub threads: usize,
     /// Total CG iterations over all solves (0 for the direct solver).

@@ -47,21 +47,31 @@ fn fit_window(loaded: &Loaded, d: f64) -> Result<FitWindow> {
     }
 }
 
+/// The stored height maps of one size's samples.
+fn height_maps(d: f64, l: usize, samples: &[&SampleRecord]) -> Result<Vec<HeightMap>> {
+    samples
+        .iter()
+        .map(|r| {
+            HeightMap::from_nested(&r.summary.heights)
+                .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))
+        })
+        .collect()
+}
+
 /// One size: its table row and the analysis input.
 fn size(
     loaded: &Loaded,
     d: f64,
     l: usize,
     samples: &[&SampleRecord],
+    maps: &[HeightMap],
     settings: &Settings,
 ) -> Result<(SizeRow, SizeStats)> {
     let mut ensemble = RoughnessEnsemble::new();
     let mut w2 = Vec::with_capacity(samples.len());
-    let (mut breaks, mut wall) = (0.0, 0.0);
-    for r in samples {
-        let map = HeightMap::from_nested(&r.summary.heights)
-            .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))?;
-        let rough = Roughness::of(&map);
+    let (mut breaks, mut wall, mut cpu) = (0.0, 0.0, 0.0);
+    for (r, map) in samples.iter().zip(maps) {
+        let rough = Roughness::of(map);
         if (rough.w - r.summary.w).abs() > 1e-9 * r.summary.w.max(1.0) {
             bail!(
                 "D = {d} L = {l} sample {}: stored W = {} but its height map gives {}",
@@ -74,6 +84,7 @@ fn size(
         w2.push(rough.w_squared());
         breaks += r.summary.broken as f64;
         wall += r.provenance.wall_time_s;
+        cpu += r.provenance.cpu_time_s.unwrap_or(r.provenance.wall_time_s);
     }
     let n = samples.len();
     let point = ensemble.combined().size_point(l as f64)?;
@@ -95,7 +106,7 @@ fn size(
         w_y: ensemble.y().w().unwrap_or(0.0),
         breaks_mean: breaks / n as f64,
         wall_mean_s: wall / n as f64,
-        cpu_time_s: wall,
+        cpu_time_s: cpu,
         in_fit: false,
     };
     Ok((row, stats))
@@ -113,10 +124,14 @@ fn disorder(
     for r in records {
         by_size.entry(r.l).or_default().push(r);
     }
+    let maps: BTreeMap<usize, Vec<HeightMap>> = by_size
+        .iter()
+        .map(|(&l, samples)| Ok((l, height_maps(d, l, samples)?)))
+        .collect::<Result<_>>()?;
     let mut rows = Vec::new();
     let mut stats = Vec::new();
     for (&l, samples) in &by_size {
-        let (row, s) = size(loaded, d, l, samples, settings)?;
+        let (row, s) = size(loaded, d, l, samples, &maps[&l], settings)?;
         rows.push(row);
         stats.push(s);
     }
@@ -145,14 +160,10 @@ fn disorder(
     let largest = by_size.keys().next_back().copied();
     let mut difference_distributions = Vec::new();
     for (&l, samples) in &by_size {
-        let maps: Vec<HeightMap> = samples
-            .iter()
-            .map(|r| HeightMap::from_nested(&r.summary.heights))
-            .collect::<Result<_, _>>()
-            .with_context(|| format!("D = {d}, L = {l}: a stored height map"))?;
-        local.extend(SizeLocal::of(l, &maps));
+        let maps = &maps[&l];
+        local.extend(SizeLocal::of(l, maps));
         if Some(l) == largest {
-            difference_distributions = super::local::difference_distributions(l, &maps);
+            difference_distributions = super::local::difference_distributions(l, maps);
         }
         let summaries: Vec<&SampleSummary> = samples.iter().map(|r| &r.summary).collect();
         fracture.push(SizeFracture::of(l, &summaries));
@@ -227,6 +238,30 @@ fn pictures(d: f64, by_size: &BTreeMap<usize, Vec<&SampleRecord>>) -> Vec<Surfac
         .collect()
 }
 
+/// Refuses samples of one disorder from campaigns of different physics (different hashes:
+/// another criterion, notch, tolerance or seed rule), which would merge into one ensemble.
+fn one_model(d: f64, records: &[&SampleRecord]) -> Result<()> {
+    let mut campaigns: Vec<(&str, &str)> = Vec::new();
+    for r in records {
+        if !campaigns.iter().any(|(h, _)| *h == r.campaign_hash) {
+            campaigns.push((&r.campaign_hash, &r.campaign));
+        }
+    }
+    if campaigns.len() > 1 {
+        bail!(
+            "D = {d} has samples of campaigns with different physics ({}): one report merges \
+             one model per disorder; report them separately or side by side with \
+             `cargo xtask variants`",
+            campaigns
+                .iter()
+                .map(|(h, n)| format!("{n} {}", &h[..h.len().min(12)]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(())
+}
+
 /// Aggregates the loaded samples per disorder and size, fits ζ and runs the analysis.
 pub fn aggregate(loaded: &Loaded, reference: &Reference, settings: &Settings) -> Result<Report> {
     let mut by_disorder: BTreeMap<u64, Vec<&SampleRecord>> = BTreeMap::new();
@@ -235,6 +270,9 @@ pub fn aggregate(loaded: &Loaded, reference: &Reference, settings: &Settings) ->
     }
     let mut disorders: Vec<f64> = by_disorder.keys().map(|&b| f64::from_bits(b)).collect();
     disorders.sort_by(f64::total_cmp);
+    for &d in &disorders {
+        one_model(d, &by_disorder[&d.to_bits()])?;
+    }
     let out = disorders
         .into_iter()
         .map(|d| disorder(loaded, reference, d, &by_disorder[&d.to_bits()], settings))

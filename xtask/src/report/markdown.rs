@@ -12,7 +12,7 @@ pub fn markdown(report: &Report) -> String {
     let _ = writeln!(md, "# Crack roughness W(L) and ζ\n");
     let _ = writeln!(
         md,
-        "{} distinct samples, total CPU time {} (sum of per-sample wall times, one thread per sample).\n",
+        "{} distinct samples, total CPU time {} (sum of per-sample CPU times — wall times for samples that predate their recording — one thread per sample).\n",
         report.samples,
         duration(report.cpu_time_s)
     );

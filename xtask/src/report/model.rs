@@ -77,7 +77,7 @@ pub struct SizeRow {
     pub breaks_mean: f64,
     /// Mean wall time per sample, seconds.
     pub wall_mean_s: f64,
-    /// Sum of the wall times, seconds.
+    /// Sum of the samples' CPU times (their wall times where no CPU time is recorded), seconds.
     pub cpu_time_s: f64,
     /// Whether this size entered the ζ fit.
     pub in_fit: bool,
@@ -283,7 +283,7 @@ pub struct Report {
     pub samples: usize,
     /// Duplicate sample files merged.
     pub duplicates: usize,
-    /// Total CPU time (sum of sample wall times), seconds.
+    /// Total CPU time (sum of the samples' CPU times, or wall times where none is recorded), seconds.
     pub cpu_time_s: f64,
     /// Bootstrap settings.
     pub bootstrap: BootstrapInfo,

@@ -111,6 +111,7 @@ fn write_sized(
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     ds: &[&DisorderReport],
+    labels: &[String],
     title: &str,
 ) -> Result<()>
 where
@@ -119,7 +120,7 @@ where
     root.fill(&WHITE).map_err(fail(title))?;
     let (upper, lower) = root.split_vertically(UPPER);
     let x_range = x_range(ds);
-    w_panel::draw(&upper, ds, title, x_range.clone())?;
+    w_panel::draw(&upper, ds, labels, title, x_range.clone())?;
     slope_panel::draw(&lower, ds, title, x_range)
 }
 
@@ -135,8 +136,8 @@ pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
     };
     write_both(
         stem,
-        |root| draw(root, &[d], &title),
-        |root| draw(root, &[d], &title),
+        |root| draw(root, &[d], &[], &title),
+        |root| draw(root, &[d], &[], &title),
     )
 }
 
@@ -182,11 +183,31 @@ pub fn plot_differences(d: &DisorderReport, stem: &Path) -> Result<()> {
 /// Writes `{stem}.svg` and `{stem}.png` with every disorder.
 pub fn plot_all(ds: &[DisorderReport], stem: &Path) -> Result<()> {
     let refs: Vec<&DisorderReport> = ds.iter().collect();
-    let title = "W(L), all disorders";
+    let labels: Vec<String> = ds
+        .iter()
+        .map(|d| {
+            format!(
+                "D = {}: ζ = {}",
+                d.disorder,
+                super::format::pm(d.zeta, d.zeta_err_quoted, 3)
+            )
+        })
+        .collect();
+    plot_series(&refs, &labels, "W(L), all disorders", stem)
+}
+
+/// Writes `{stem}.svg` and `{stem}.png` with several series in one figure, `labels[i]`
+/// naming `ds[i]` (e.g. one disorder under several model variants).
+pub fn plot_series(
+    ds: &[&DisorderReport],
+    labels: &[String],
+    title: &str,
+    stem: &Path,
+) -> Result<()> {
     write_both(
         stem,
-        |root| draw(root, &refs, title),
-        |root| draw(root, &refs, title),
+        |root| draw(root, ds, labels, title),
+        |root| draw(root, ds, labels, title),
     )
 }
 

@@ -179,6 +179,23 @@ fn committed() -> Vec<std::path::PathBuf> {
     dirs
 }
 
+/// The committed directories of the paper's model (criterion `hhr`, no notch, open sides):
+/// one per disorder, so they report together.
+fn committed_paper_model() -> Vec<std::path::PathBuf> {
+    let default = fracture::CriterionKind::default().name();
+    committed()
+        .into_iter()
+        .filter(|d| {
+            let m: Value =
+                serde_json::from_slice(&std::fs::read(d.join("campaign.json")).unwrap()).unwrap();
+            let c = &m["compat"];
+            c["criterion"] == default
+                && c["notch"].as_u64().unwrap_or(0) == 0
+                && c["sides"].as_str().unwrap_or("open") == "open"
+        })
+        .collect()
+}
+
 /// Issue 21, "Done when": W recomputed from the stored heights of every committed sample
 /// equals the W stored in the sample, and W(L) = √⟨W²⟩ of those equals the report's W.
 #[test]
@@ -229,7 +246,7 @@ fn committed_w_from_heights_equals_stored_and_report() {
 /// another seed changes the bootstrap errors and nothing else.
 #[test]
 fn committed_report_is_reproducible() {
-    let dir = committed().pop().unwrap();
+    let dir = committed_paper_model().pop().unwrap();
     let out = tmp("reproducible");
     let a = report(&[dir.as_path()], &out.join("a"));
     let b = report(&[dir.as_path()], &out.join("b"));
@@ -257,11 +274,12 @@ fn committed_report_is_reproducible() {
     );
 }
 
-/// The committed directories reported together (their campaigns share a hash: the hash covers
-/// the physics, not the disorders) give each disorder the numbers of its own report.
+/// The committed directories of the paper's model reported together (their campaigns share a
+/// hash: the hash covers the physics, not the disorders) give each disorder the numbers of
+/// its own report.
 #[test]
 fn committed_dirs_report_together() {
-    let dirs = committed();
+    let dirs = committed_paper_model();
     let out = tmp("together");
     let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
     let all = report(&paths, &out.join("all"));

@@ -1,5 +1,6 @@
 //! The upper panel: W against L on log-log axes with error bars, the headline fit and, for a
-//! single disorder, the correction-to-scaling fit and the paper's slope.
+//! single disorder, the correction-to-scaling fit and the paper's slope. With several
+//! series, each is labelled by the caller (a disorder, or a model variant).
 
 use std::ops::Range;
 
@@ -27,6 +28,7 @@ fn bar_ends(r: &SizeRow) -> (f64, f64) {
 pub fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     ds: &[&DisorderReport],
+    labels: &[String],
     title: &str,
     x_range: Range<f64>,
 ) -> Result<()>
@@ -89,11 +91,7 @@ where
         let label = if single {
             "W(L) ± se (filled: fitted)".to_string()
         } else {
-            format!(
-                "D = {}: ζ = {}",
-                d.disorder,
-                crate::report::format::pm(d.zeta, d.zeta_err_quoted, 3)
-            )
+            labels.get(i).cloned().unwrap_or_default()
         };
         chart
             .draw_series(d.sizes.iter().map(|r| {
