@@ -26,7 +26,6 @@ use std::ops::Range;
 use nalgebra_sparse::CsrMatrix;
 
 use super::blocks::Blocks;
-use super::group_f32::sum6;
 use super::par::for_block_groups;
 use super::share::{Shared, share_tail};
 
@@ -184,9 +183,17 @@ impl GroupedRows {
         );
         for g in 0..self.rows.len() {
             let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
-            let acc = sum6(cols, &self.vals[self.val_start[g]..], x);
+            let start = self.val_start[g];
+            let vals = &self.vals[start..start + 6 * cols.len()];
+            let mut acc = [0.0f64; 6];
+            for (&j, v) in cols.iter().zip(vals.chunks_exact(6)) {
+                let xj = x[j as usize];
+                for a in 0..6 {
+                    acc[a] += f64::from(v[a]) * xj;
+                }
+            }
             for (a, &v) in acc.iter().enumerate() {
-                y[a * stride + g] += v;
+                y[a * stride + g] += v as f32;
             }
         }
     }
@@ -225,16 +232,10 @@ impl GroupedRows {
                 let b = if M == RESIDUAL { &b[dofs] } else { &[][..] };
                 let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
                 let start = self.val_start[g];
-                if out.len() == 6 {
-                    let acc = sum6(cols, &self.vals[start..], x);
-                    for (r, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
-                        *o = combine::<M>(*o, f64::from(a), b, r);
-                    }
-                    continue;
-                }
                 let vals = &self.vals[start..start + out.len() * cols.len()];
                 match out.len() {
                     0 => {}
+                    6 => group::<6, M, T>(cols, vals, x, b, out),
                     3 => group::<3, M, T>(cols, vals, x, b, out),
                     s => group_any::<M, T>(s, cols, vals, x, b, out),
                 }
@@ -244,24 +245,11 @@ impl GroupedRows {
 }
 
 /// The vector entries a product reads (`f64`, or `f32` on a single-precision fine level).
-pub(crate) trait Entry: Copy + Into<f64> + Sync {
-    /// The entry rounded to `f32`.
-    fn single(self) -> f32;
-}
+pub(crate) trait Entry: Copy + Into<f64> + Sync {}
 
-impl Entry for f64 {
-    #[inline(always)]
-    fn single(self) -> f32 {
-        self as f32
-    }
-}
+impl Entry for f64 {}
 
-impl Entry for f32 {
-    #[inline(always)]
-    fn single(self) -> f32 {
-        self
-    }
-}
+impl Entry for f32 {}
 
 /// The new value of output entry `r`.
 #[inline(always)]
@@ -348,31 +336,6 @@ mod tests {
         assert_eq!(y[1], 2.0);
     }
 
-    /// Groups of six rows sum in `f32`, other groups in `f64`: rows `1, 2⁻²⁴, 2⁻²⁴` times
-    /// ones give 1 in `f32` (each `1 + 2⁻²⁴` rounds to even) and `1 + 2⁻²³` in `f64`.
-    #[test]
-    fn six_row_groups_sum_in_single_precision() {
-        let tiny = 2f64.powi(-24);
-        let rows = |m: usize| {
-            let mut coo = CooMatrix::new(m, 3);
-            for i in 0..m {
-                for (j, v) in [1.0, tiny, tiny].into_iter().enumerate() {
-                    coo.push(i, j, v);
-                }
-            }
-            CsrMatrix::from(&coo)
-        };
-        let g = GroupedRows::new(&rows(7), &Blocks::from_sizes([6, 1]));
-        let mut y = vec![0.0; 7];
-        g.apply::<false>(&[1.0; 3], &mut y);
-        assert_eq!(y[..6], [1.0; 6]);
-        assert_eq!(y[6], 1.0 + 2.0 * tiny);
-        let p = GroupedRows::fixed(&rows(6), &Blocks::uniform(1, 6));
-        let mut y_single = vec![0.0f32; 6];
-        p.add_to_single(&[1.0; 3], &mut y_single, 1);
-        assert_eq!(y_single, [1.0f32; 6]);
-    }
-
     /// A fixed matrix keeps one copy of the value blocks its row groups repeat (bit for
     /// bit), and its products are still the CSR products; a refreshable one keeps them all.
     #[test]
@@ -434,16 +397,13 @@ mod tests {
         for i in 0..m {
             for j in 0..n {
                 if next() < 0.4 {
-                    // multiples of 1/8 in [-4, 4], so that the stored copy is the matrix
-                    // itself and every product and sum is exact in `f32` as in `f64`
-                    coo.push(i, j, ((next() * 64.0) as i32 - 32) as f64 / 8.0);
+                    // values exact in f32, so that the stored copy is the matrix itself
+                    coo.push(i, j, f64::from((next() - 0.5) as f32));
                 }
             }
         }
         let a = CsrMatrix::from(&coo);
-        let x: Vec<f64> = (0..n)
-            .map(|_| ((next() * 64.0) as i32 - 32) as f64 / 8.0)
-            .collect();
+        let x: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
         for blocks in [
             Blocks::uniform(7, 2),
             Blocks::from_sizes([6, 0, 3, 5]),

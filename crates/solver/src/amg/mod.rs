@@ -16,7 +16,6 @@ mod coarse;
 mod cycle;
 mod eigen;
 mod galerkin;
-mod group_f32;
 mod grouped;
 mod hierarchy;
 mod low_rank;
