@@ -9,6 +9,12 @@ pub enum LatticeError {
     /// The cube is so large that indices overflow 32 bits.
     #[error("lattice size L = {0} is too large (3L³ must fit in u32)")]
     TooLarge(usize),
+    /// Periodic sides on a cube too small for them.
+    #[error("periodic sides need L ≥ 3, the lattice has L = {0}")]
+    PeriodicTooSmall(usize),
+    /// A name that is not one of [`Sides`](crate::Sides)'.
+    #[error("unknown sides `{0}`: valid names are open, periodic")]
+    UnknownSides(String),
     /// The beam slot does not hold a beam (it would leave the cube) or is out of range.
     #[error("beam slot {0} does not hold a beam of this lattice")]
     NoSuchBeam(usize),

@@ -1,4 +1,8 @@
-//! Node, beam and DOF indexing of the L×L×L cube (SPEC "Indexing").
+//! Node, beam and DOF indexing of the L×L×L cube (SPEC "Indexing"), with open or periodic
+//! side faces (SPEC "Model variants").
+
+use std::fmt;
+use std::str::FromStr;
 
 use crate::LatticeError;
 
@@ -33,30 +37,114 @@ impl Axis {
     }
 }
 
-/// The geometry of an `L×L×L` cube of nodes.
+/// The side faces of the cube (`--sides`, SPEC "Model variants").
+///
+/// `Periodic`: the X and Y beam slots of the last column (`x = L−1`, resp. `y = L−1`) hold a
+/// beam too, which joins that node to the one at `x = 0` (resp. `y = 0`) of the same row: the
+/// same element as every other X (Y) beam, its far end topologically at `x = L`. The wrap
+/// changes which nodes a beam joins, never its geometry. Z beams never wrap: the loaded
+/// planes stay where they are.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Sides {
+    /// Free side faces, the paper's (default): `3L²(L−1)` beams.
+    #[default]
+    Open,
+    /// X and Y beams wrap around: `2L³ + L²(L−1)` beams; needs `L ≥ 3`.
+    Periodic,
+}
+
+impl Sides {
+    /// Both, the default first.
+    pub const ALL: [Sides; 2] = [Sides::Open, Sides::Periodic];
+
+    /// The name in `--sides`, campaign files and `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sides::Open => "open",
+            Sides::Periodic => "periodic",
+        }
+    }
+
+    /// Whether the X and Y beams wrap around.
+    pub fn is_periodic(self) -> bool {
+        self == Sides::Periodic
+    }
+}
+
+impl fmt::Display for Sides {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Sides {
+    type Err = LatticeError;
+
+    /// `open` or `periodic`.
+    fn from_str(s: &str) -> Result<Self, LatticeError> {
+        Sides::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| LatticeError::UnknownSides(s.to_string()))
+    }
+}
+
+/// The geometry of an `L×L×L` cube of nodes with open or periodic side faces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Lattice {
     l: usize,
+    sides: Sides,
 }
 
 impl Lattice {
     /// DOFs per node: three translations and three rotations.
     pub const DOF_PER_NODE: usize = 6;
 
-    /// A cube of `l³` nodes; `l ≥ 2`.
+    /// A cube of `l³` nodes with open sides; `l ≥ 2`.
     pub fn new(l: usize) -> Result<Self, LatticeError> {
+        Self::with_sides(l, Sides::Open)
+    }
+
+    /// A cube of `l³` nodes with the given side faces; `l ≥ 2`, and `l ≥ 3` for periodic
+    /// sides (with `L = 2` a wrap beam would join the same two nodes as the beam inside).
+    pub fn with_sides(l: usize, sides: Sides) -> Result<Self, LatticeError> {
         if l < 2 {
             return Err(LatticeError::TooSmall(l));
         }
         if l > 1000 {
             return Err(LatticeError::TooLarge(l));
         }
-        Ok(Self { l })
+        if sides == Sides::Periodic && l < 3 {
+            return Err(LatticeError::PeriodicTooSmall(l));
+        }
+        Ok(Self { l, sides })
     }
 
     /// Edge length L in nodes.
     pub fn size(&self) -> usize {
         self.l
+    }
+
+    /// The side faces.
+    pub fn sides(&self) -> Sides {
+        self.sides
+    }
+
+    /// Whether beams along `axis` wrap around (X and Y with periodic sides).
+    #[inline]
+    pub fn wraps(&self, axis: Axis) -> bool {
+        self.sides == Sides::Periodic && axis != Axis::Z
+    }
+
+    /// Whether slot `b` holds a wrap beam: an X (Y) beam of a periodic lattice from
+    /// `x = L−1` (`y = L−1`) to `x = 0` (`y = 0`).
+    pub fn is_wrap_beam(&self, b: BeamId) -> bool {
+        let (n, a) = self.beam_origin(b);
+        let (x, y, z) = self.coords(n);
+        b < self.slot_count() && self.wraps(a) && [x, y, z][a.index()] + 1 == self.l
     }
 
     /// Number of nodes, L³.
@@ -69,9 +157,13 @@ impl Lattice {
         3 * self.node_count()
     }
 
-    /// Number of beams, 3L²(L−1).
+    /// Number of beams: 3L²(L−1) with open sides, 2L³ + L²(L−1) with periodic ones.
     pub fn beam_count(&self) -> usize {
-        3 * self.l * self.l * (self.l - 1)
+        let l = self.l;
+        match self.sides {
+            Sides::Open => 3 * l * l * (l - 1),
+            Sides::Periodic => 2 * l * l * l + l * l * (l - 1),
+        }
     }
 
     /// Number of DOFs, 6L³.
@@ -95,11 +187,12 @@ impl Lattice {
         Self::DOF_PER_NODE * n + c
     }
 
-    /// Beam slot from node `n` along `+axis`, if that beam exists.
+    /// Beam slot from node `n` along `+axis`, if that beam exists (with periodic sides every
+    /// X and Y slot holds one).
     pub fn beam(&self, n: NodeId, axis: Axis) -> Option<BeamId> {
         let (x, y, z) = self.coords(n);
         let c = [x, y, z][axis.index()];
-        (c + 1 < self.l).then_some(3 * n + axis.index())
+        (c + 1 < self.l || self.wraps(axis)).then_some(3 * n + axis.index())
     }
 
     /// Whether slot `b` holds a beam of this lattice.
@@ -119,17 +212,30 @@ impl Lattice {
         (x, y, z, a)
     }
 
-    /// Node reached from `n` one step along `+axis`. The step must stay in the cube.
+    /// Node reached from `n` one step along `+axis`: the step must stay in the cube, or wrap
+    /// around along an axis that [`wraps`](Self::wraps) (from `x = L−1` to `x = 0`).
     pub fn step_up(&self, n: NodeId, axis: Axis) -> NodeId {
-        n + [1, self.l, self.l * self.l][axis.index()]
+        let s = [1, self.l, self.l * self.l][axis.index()];
+        if self.wraps(axis) && (n / s) % self.l + 1 == self.l {
+            n + s - self.l * s
+        } else {
+            n + s
+        }
     }
 
-    /// Node reached from `n` one step along `−axis`. The step must stay in the cube.
+    /// Node reached from `n` one step along `−axis`: the step must stay in the cube, or wrap
+    /// around along an axis that [`wraps`](Self::wraps) (from `x = 0` to `x = L−1`).
     pub fn step_down(&self, n: NodeId, axis: Axis) -> NodeId {
-        n - [1, self.l, self.l * self.l][axis.index()]
+        let s = [1, self.l, self.l * self.l][axis.index()];
+        if self.wraps(axis) && (n / s) % self.l == 0 {
+            n + (self.l - 1) * s
+        } else {
+            n - s
+        }
     }
 
-    /// `(lower, upper)` end nodes of beam `b`, which must exist.
+    /// `(lower, upper)` end nodes of beam `b`, which must exist: its origin and the node one
+    /// step along `+axis` (for a wrap beam the node at `x = 0` or `y = 0` of its row).
     pub fn beam_ends(&self, b: BeamId) -> (NodeId, NodeId) {
         let (n, a) = self.beam_origin(b);
         (n, self.step_up(n, a))
@@ -140,13 +246,16 @@ impl Lattice {
         (0..self.slot_count()).filter(move |&b| self.beam_exists(b))
     }
 
-    /// The (up to six) beams incident on node `n`, with the node at their other end.
+    /// The (up to six) beams incident on node `n`, with the node at their other end: per
+    /// axis X, Y, Z the `+axis` beam, then the `−axis` one (wrap beams in the same places).
     pub fn incident_beams(&self, n: NodeId) -> impl Iterator<Item = (BeamId, NodeId)> + '_ {
         let (x, y, z) = self.coords(n);
         let c = [x, y, z];
         Axis::ALL.into_iter().flat_map(move |a| {
-            let up = (c[a.index()] + 1 < self.l).then(|| (3 * n + a.index(), self.step_up(n, a)));
-            let down = (c[a.index()] > 0).then(|| {
+            let wraps = self.wraps(a);
+            let up = (c[a.index()] + 1 < self.l || wraps)
+                .then(|| (3 * n + a.index(), self.step_up(n, a)));
+            let down = (c[a.index()] > 0 || wraps).then(|| {
                 let m = self.step_down(n, a);
                 (3 * m + a.index(), m)
             });

@@ -70,12 +70,15 @@ pub struct HangingPieces {
     ground_beams: Vec<(BeamId, NodeId)>,
     /// Per vertex of this search: whether it hangs.
     hangs_now: Vec<bool>,
-    /// Per node: bit `i` set where a beam leaves it in direction `i` (`+x, +y, +z, −x, −y,
-    /// −z`), [`HELD`] for the nodes of the held planes.
-    sides: Vec<u8>,
+    /// Per node: bit `i` set where a beam slot leaves it in direction `i` (`+x, +y, +z, −x,
+    /// −y, −z`; wrap beams included), [`HELD`] for the nodes of the held planes.
+    dirs: Vec<u8>,
+    /// The lattice's size and whether its X and Y beams wrap around.
+    l: usize,
+    periodic: bool,
 }
 
-/// Flag of [`HangingPieces::sides`] for a node of a held plane.
+/// Flag of `HangingPieces::dirs` for a node of a held plane.
 const HELD: u8 = 1 << 6;
 
 impl HangingPieces {
@@ -92,22 +95,25 @@ impl HangingPieces {
             stack: Vec::new(),
             ground_beams: Vec::new(),
             hangs_now: vec![false; n + 1],
-            sides: (0..n)
+            dirs: (0..n)
                 .map(|v| {
                     let (x, y, z) = lattice.coords(v);
                     let l = lattice.size();
                     let mut m = if lattice.in_fixed_plane(v) { HELD } else { 0 };
                     for (a, c) in [x, y, z].into_iter().enumerate() {
-                        if c + 1 < l {
+                        let wraps = lattice.wraps(Axis::ALL[a]);
+                        if c + 1 < l || wraps {
                             m |= 1 << a;
                         }
-                        if c > 0 {
+                        if c > 0 || wraps {
                             m |= 1 << (3 + a);
                         }
                     }
                     m
                 })
                 .collect(),
+            l: lattice.size(),
+            periodic: lattice.sides().is_periodic(),
         }
     }
 
@@ -206,17 +212,33 @@ impl HangingPieces {
         if i >= 6 {
             return None;
         }
-        if self.sides[v] & (1 << i) == 0 {
+        if self.dirs[v] & (1 << i) == 0 {
             return Some(None);
         }
         let a = i % 3;
         let s = strides[a];
-        let (b, w) = if i < 3 {
-            (3 * v + a, v + s)
+        // the coordinate along `a` matters only where X and Y beams wrap around
+        let c = if self.periodic && a < 2 {
+            (v / s) % self.l
         } else {
-            (3 * (v - s) + a, v - s)
+            1
         };
-        let w = if self.sides[w] & HELD != 0 { ground } else { w };
+        let (b, w) = if i < 3 {
+            let w = if self.periodic && a < 2 && c + 1 == self.l {
+                v + s - self.l * s
+            } else {
+                v + s
+            };
+            (3 * v + a, w)
+        } else {
+            let w = if self.periodic && a < 2 && c == 0 {
+                v + (self.l - 1) * s
+            } else {
+                v - s
+            };
+            (3 * w + a, w)
+        };
+        let w = if self.dirs[w] & HELD != 0 { ground } else { w };
         Some(Some((b, w)))
     }
 

@@ -15,6 +15,10 @@
 //!   not in the lattice: `3L³` slots, `3L²(L−1)` beams.
 //! - DOF `6*n + c`, `c` = ux, uy, uz, rx, ry, rz.
 //! - The bottom plane is `z = 0`, the top plane `z = L−1`.
+//! - Sides ([`Sides`], SPEC "Model variants"): open by default; with periodic sides the X and
+//!   Y slots of the last column hold wrap beams to `x = 0` (`y = 0`), so every X and Y slot
+//!   holds a beam: `2L³ + L²(L−1)` beams, `L ≥ 3`. Every search here ([`Connectivity`],
+//!   [`HangingPieces`], [`lower_part`]) follows the lattice's beams, wrap beams included.
 //!
 //! # Example
 //! ```
@@ -30,6 +34,12 @@
 //! intact.remove(b).unwrap();
 //! // the middle node (1,1,1) is still held by its four lateral beams and the one above
 //! assert_eq!(conn.after_break(&lat, &intact, b), BreakOutcome::Connected);
+//!
+//! // periodic sides: the X beam of (2, 0, 0) wraps around to (0, 0, 0)
+//! let per = Lattice::with_sides(3, lattice::Sides::Periodic).unwrap();
+//! assert_eq!(per.beam_count(), 2 * 27 + 9 * 2);
+//! let w = per.beam(per.node(2, 0, 0), Axis::X).unwrap();
+//! assert_eq!(per.beam_ends(w), (per.node(2, 0, 0), per.node(0, 0, 0)));
 //! ```
 //!
 //! # Reference
@@ -45,6 +55,6 @@ mod intact;
 
 pub use connectivity::{BreakOutcome, Connectivity, floating_nodes, lower_part};
 pub use error::LatticeError;
-pub use geometry::{Axis, BeamId, Lattice, NodeId};
+pub use geometry::{Axis, BeamId, Lattice, NodeId, Sides};
 pub use hanging::{HangingPieces, NewlyHanging};
 pub use intact::IntactBeams;

@@ -2,9 +2,13 @@
 //! brute-force search.
 
 use lattice::{
-    Axis, BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, floating_nodes,
+    Axis, BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, Sides, floating_nodes,
     lower_part,
 };
+
+mod integration {
+    pub mod periodic;
+}
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -163,9 +167,9 @@ fn shuffled_beams(lat: &Lattice, seed: u64) -> Vec<usize> {
 
 #[test]
 fn incremental_connectivity_matches_brute_force() {
-    for seed in 0..12u64 {
+    for (seed, sides) in (0..12u64).flat_map(|s| Sides::ALL.map(|k| (s, k))) {
         let l = 3 + (seed as usize % 3);
-        let lat = Lattice::new(l).unwrap();
+        let lat = Lattice::with_sides(l, sides).unwrap();
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
         let order = shuffled_beams(&lat, seed);
@@ -178,7 +182,7 @@ fn incremental_connectivity_matches_brute_force() {
             let out = conn.after_break(&lat, &intact, b);
             let (floating, split) = brute_classes(&lat, &intact);
             if split {
-                assert_eq!(out, BreakOutcome::Split, "seed {seed}");
+                assert_eq!(out, BreakOutcome::Split, "seed {seed}, {sides}");
                 break;
             }
             assert_eq!(
@@ -233,10 +237,10 @@ fn brute_hanging(lat: &Lattice, intact: &IntactBeams) -> (Vec<bool>, Vec<usize>)
 
 #[test]
 fn hanging_pieces_match_brute_force() {
-    let mut seen_pieces = 0;
-    for seed in 0..12u64 {
+    let mut seen_pieces = [0; 2];
+    for (seed, sides) in (0..12u64).flat_map(|s| Sides::ALL.map(|k| (s, k))) {
         let l = 3 + (seed as usize % 3);
-        let lat = Lattice::new(l).unwrap();
+        let lat = Lattice::with_sides(l, sides).unwrap();
         let mut intact = IntactBeams::all(&lat);
         let mut conn = Connectivity::new(&lat);
         let mut pieces = HangingPieces::new(&lat);
@@ -275,7 +279,7 @@ fn hanging_pieces_match_brute_force() {
                 })
                 .collect();
             assert_eq!(new.bridges, expect_bridges, "seed {seed}");
-            seen_pieces += new.bridges.len();
+            seen_pieces[sides as usize] += new.bridges.len();
             for n in new.nodes {
                 was[n] = true;
             }
@@ -283,8 +287,8 @@ fn hanging_pieces_match_brute_force() {
         }
     }
     assert!(
-        seen_pieces > 20,
-        "the damage made too few pieces: {seen_pieces}"
+        seen_pieces.iter().all(|&p| p > 20),
+        "the damage made too few pieces (open, periodic): {seen_pieces:?}"
     );
 }
 
