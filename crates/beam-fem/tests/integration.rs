@@ -5,4 +5,5 @@ mod integration {
     mod element;
     mod equilibrium;
     mod lattice_operator;
+    mod periodic;
 }

@@ -88,6 +88,39 @@ impl Lanes for m256 {
     }
 }
 
+/// One `f32` lane: the arithmetic of the eight-lane sweep for a single beam (the wrap beams of
+/// periodic sides, `single::wrap_single`), the same operations in the same order.
+impl Lanes for f32 {
+    #[inline(always)]
+    fn add(self, other: Self) -> Self {
+        self + other
+    }
+    #[inline(always)]
+    fn sub(self, other: Self) -> Self {
+        self - other
+    }
+    #[inline(always)]
+    fn mul(self, other: Self) -> Self {
+        self * other
+    }
+    #[inline(always)]
+    fn and(self, mask: Self) -> Self {
+        f32::from_bits(self.to_bits() & mask.to_bits())
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        f32::from_bits(self.to_bits() ^ (-0.0f32).to_bits())
+    }
+    #[inline(always)]
+    fn zero() -> Self {
+        0.0
+    }
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v as f32
+    }
+}
+
 /// The element coefficients, one per lane.
 pub(super) struct Coefficients<V> {
     axial: V,

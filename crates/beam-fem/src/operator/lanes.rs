@@ -436,18 +436,22 @@ impl<'a> Ring<'a> {
 
 #[cfg(test)]
 pub(super) mod tests {
-    use lattice::{IntactBeams, Lattice};
+    use lattice::{IntactBeams, Lattice, Sides};
     use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     use super::*;
     use crate::BeamParams;
 
-    /// A damaged operator with some nodes constrained, wholly or in part, and a displacement
-    /// vector of random numbers.
-    pub(in crate::operator) fn case(l: usize, seed: u64) -> (LatticeOperator, Vec<f64>) {
+    /// A damaged operator (open or periodic sides) with some nodes constrained, wholly or in
+    /// part, and a displacement vector of random numbers.
+    pub(in crate::operator) fn case_with(
+        l: usize,
+        seed: u64,
+        sides: Sides,
+    ) -> (LatticeOperator, Vec<f64>) {
         let mut r = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let lat = Lattice::new(l).unwrap();
+        let lat = Lattice::with_sides(l, sides).unwrap();
         let mut intact = IntactBeams::all(&lat);
         for b in lat.beams() {
             if r.random_bool(0.3) {
@@ -519,19 +523,25 @@ pub(super) mod tests {
 
     /// Every row of the sweep in lanes has the bits of the node-by-node sweep: masked or
     /// not, whole or in pieces, from any start (as the parallel sweeps begin), for lattice
-    /// sizes that are and are not multiples of 4, with stale rings from another lattice.
+    /// sizes that are and are not multiples of 4, with stale rings from another lattice; on
+    /// periodic lattices too (the wrap beams' bits left to `wrap_rows`).
     #[test]
     fn lanes_give_the_rows_of_the_node_by_node_sweep_bit_for_bit() {
         let mut stale = LaneRings::default();
-        for (l, seed) in [(4, 1), (5, 2), (6, 3), (7, 4), (9, 5), (12, 6)] {
-            let (op, x) = case(l, seed);
+        let cases = [(4, 1), (5, 2), (6, 3), (7, 4), (9, 5), (12, 6)]
+            .into_iter()
+            .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
+        for (l, seed, sides) in cases {
+            let (op, x) = case_with(l, seed, sides);
             let total = l * l * l;
             for (start, nodes) in [(0, total), (l * l, total - l * l), (2 * l * l, l * l + 3)] {
                 let nodes = nodes.min(total - start);
                 let masked = node_by_node::<true>(&op, &x, start, nodes);
                 let plain = node_by_node::<false>(&op, &x, start, nodes);
                 for piece in [4, 8, 64, nodes.next_multiple_of(4)] {
-                    let what = format!("L = {l}, start {start}, {nodes} nodes, pieces of {piece}");
+                    let what = format!(
+                        "L = {l}, {sides}, start {start}, {nodes} nodes, pieces of {piece}"
+                    );
                     let lanes = in_lanes::<true>(&op, &x, start, nodes, piece);
                     assert_eq!(first_difference(&lanes, &masked), None, "{what}, masked");
                     let lanes = in_lanes::<false>(&op, &x, start, nodes, piece);

@@ -18,6 +18,20 @@
 //! component-major vectors (`single`: the same sweep in `f32`, eight nodes at a time, no
 //! transposes), for the V-cycle's fine level; deterministic too, but not the rounded `f64` rows.
 //!
+//! # Periodic sides
+//! With periodic sides ([`lattice::Sides::Periodic`]) the X and Y beams of the last column
+//! wrap around to `x = 0` (`y = 0`). Their far node comes *before* them in the sweep, so the
+//! sweeps above (node by node, in lanes, in `f32`) leave them out: a wrap beam has a link bit
+//! of its own (`WRAP_X`, `WRAP_Y`) at both ends, and after the sweep of a piece its forces
+//! are added to the two rows (`wrap_rows`, `single::wrap_single`), each row as `sweep + x
+//! wrap + y wrap`, the same operations on every path. The forces are computed once, at the
+//! wrap beam's node at `x = 0` (`y = 0`), the one met first, and the other end's share waits
+//! in a slot until its turn (one slot along `x`, `L` along `y`); an end whose partner lies
+//! before the sweep computes them afresh from the same two displacements. So a sweep still
+//! never reads the displacements of a node it has handed out (streaming) and the rows have
+//! the same bits however the sweeps are split. The element is that of every other X (Y)
+//! beam: the wrap is topological.
+//!
 //! As a [`LinearOperator`] it is the *constrained* operator: rows and columns of DOFs that are
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
 //! on the full-length vector without any re-assembly. [`Stiffness::apply_stiffness`] is the
@@ -39,6 +53,10 @@ const STREAM_NODES: usize = 64;
 /// Fewest nodes per parallel work item of an apply.
 const MIN_SWEEP_NODES: usize = 256;
 const ALL_FREE: u8 = 0x3f;
+/// Link bit of an intact X wrap beam (periodic sides), at both its ends.
+const WRAP_X: u8 = 1 << 6;
+/// Link bit of an intact Y wrap beam (periodic sides), at both its ends.
+const WRAP_Y: u8 = 1 << 7;
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod beam_lanes;
@@ -56,6 +74,24 @@ struct Rings {
     lanes: lanes::LaneRings,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     single: single::SingleRings,
+    wrap: WrapSlots<f64>,
+}
+
+/// The shares of the wrap beams that wait for their node at `x = L−1` (`y = L−1`): one slot
+/// along `x`, one per `x` along `y` (module docs, "Periodic sides").
+#[derive(Debug, Default)]
+struct WrapSlots<T> {
+    x: [T; 6],
+    y: Vec<[T; 6]>,
+}
+
+impl<T: Copy + Default> WrapSlots<T> {
+    /// Slots for a lattice of size `l`.
+    fn fit(&mut self, l: usize) {
+        if self.y.len() != l {
+            self.y = vec![[T::default(); 6]; l];
+        }
+    }
 }
 
 thread_local! {
@@ -69,7 +105,8 @@ pub struct LatticeOperator {
     lattice: Lattice,
     k: ElementStiffness,
     blocks: ElementBlocks,
-    /// Per node: bit `2a` = intact beam to the `+a` neighbour, bit `2a+1` = to the `−a` one.
+    /// Per node: bit `2a` = intact beam to the `+a` neighbour, bit `2a+1` = to the `−a` one;
+    /// wrap beams (periodic sides) set [`WRAP_X`] or [`WRAP_Y`] at both ends instead.
     links: Vec<u8>,
     /// Per node: bit `c` set when DOF `c` is free.
     free: Vec<u8>,
@@ -89,8 +126,13 @@ impl LatticeOperator {
         for b in intact.iter() {
             let (lo, hi) = lattice.beam_ends(b);
             let a = b % 3;
-            links[lo] |= 1 << (2 * a);
-            links[hi] |= 1 << (2 * a + 1);
+            if lattice.is_wrap_beam(b) {
+                links[lo] |= WRAP_X << a;
+                links[hi] |= WRAP_X << a;
+            } else {
+                links[lo] |= 1 << (2 * a);
+                links[hi] |= 1 << (2 * a + 1);
+            }
         }
         Ok(Self {
             lattice: *lattice,
@@ -122,7 +164,85 @@ impl LatticeOperator {
     pub fn is_intact(&self, b: BeamId) -> bool {
         self.lattice.beam_exists(b) && {
             let (lo, a) = self.lattice.beam_origin(b);
-            self.links[lo] & (1 << (2 * a.index())) != 0
+            let bit = if self.lattice.is_wrap_beam(b) {
+                WRAP_X << a.index()
+            } else {
+                1 << (2 * a.index())
+            };
+            self.links[lo] & bit != 0
+        }
+    }
+
+    /// The link bits of node `n` with its wrap beams (if any) in the places of the beams
+    /// they stand for: `+a` at `x = L−1` (`y = L−1`), `−a` at `x = 0` (`y = 0`).
+    fn links_with_wraps(&self, n: NodeId) -> u8 {
+        let links = self.links[n];
+        let mut out = links & 0x3f;
+        let l = self.lattice.size();
+        for a in 0..2 {
+            if links & (WRAP_X << a) != 0 {
+                let c = (n / self.strides[a]) % l;
+                out |= if c == 0 { 2 << (2 * a) } else { 1 << (2 * a) };
+            }
+        }
+        out
+    }
+
+    /// Adds the forces of the wrap beams (periodic sides) to the rows `y` of the sweep's
+    /// nodes `from .. from + y.len() / 6` (the sweep from `start`, as in
+    /// [`sweep`](Self::sweep)): after the sweep, `x` wrap then `y` wrap, on free DOFs only
+    /// (module docs, "Periodic sides"). Nothing for open sides.
+    fn wrap_rows<const MASKED: bool>(
+        &self,
+        start: NodeId,
+        from: usize,
+        x: &[f64],
+        y: &mut [f64],
+        slots: &mut WrapSlots<f64>,
+    ) {
+        if !self.lattice.sides().is_periodic() {
+            return;
+        }
+        let l = self.lattice.size();
+        slots.fit(l);
+        for (j, row) in y.chunks_exact_mut(6).enumerate() {
+            let k = from + j;
+            let n = start + k;
+            let links = self.links[n];
+            if links & (WRAP_X | WRAP_Y) == 0 {
+                continue;
+            }
+            let fm = if MASKED { self.free[n] } else { ALL_FREE };
+            let xn = mask(load(x, n), fm);
+            let cx = n % l;
+            for a in 0..2 {
+                if links & (WRAP_X << a) == 0 {
+                    continue;
+                }
+                let s = self.strides[a];
+                let far = (l - 1) * s;
+                let slot = if a == 0 {
+                    &mut slots.x
+                } else {
+                    &mut slots.y[cx]
+                };
+                let f = if (n / s) % l == 0 {
+                    // the upper end: its lower node `n + far` comes later in the sweep
+                    let (lo, hi) =
+                        nodal_forces(&self.k, a, &self.neighbour::<MASKED>(x, n + far), &xn);
+                    *slot = lo;
+                    hi
+                } else if k >= far {
+                    *slot
+                } else {
+                    nodal_forces(&self.k, a, &xn, &self.neighbour::<MASKED>(x, n - far)).0
+                };
+                for c in 0..6 {
+                    if fm & (1 << c) != 0 {
+                        row[c] += f[c];
+                    }
+                }
+            }
         }
     }
 
@@ -231,12 +351,20 @@ impl LatticeOperator {
         let [_, sy, sz] = self.strides;
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         if sy >= 4 {
-            return self.sweep_lanes::<MASKED>(start, part, x, y, &mut rings.lanes);
+            self.sweep_lanes::<MASKED>(start, part, x, y, &mut rings.lanes);
+            return self.wrap_rows::<MASKED>(start, part.0, x, y, &mut rings.wrap);
         }
         if rings.nodes.len() < 1 + sy + sz {
             rings.nodes.resize(1 + sy + sz, [0.0; 6]);
         }
         self.sweep::<MASKED>(start, part, x, y, &mut rings.nodes);
+        self.wrap_rows::<MASKED>(start, part.0, x, y, &mut rings.wrap);
+    }
+
+    /// The row of `K x` of node `n` alone (a sweep of one node, wrap beams added).
+    fn stiffness_row(&self, x: &[f64], n: NodeId, y: &mut [f64]) {
+        self.sweep::<false>(n, (0, 1), x, y, &mut [[0.0; 6]; 3]);
+        self.wrap_rows::<false>(n, 0, x, y, &mut WrapSlots::default());
     }
 
     fn apply_impl<const MASKED: bool>(&self, x: &[f64], y: &mut [f64]) {
@@ -266,7 +394,7 @@ impl LatticeOperator {
     fn node_block(&self, n: NodeId) -> [f64; 36] {
         let fm = self.free[n];
         let mut d = [0.0; 36];
-        let links = self.links[n];
+        let links = self.links_with_wraps(n);
         for a in 0..3 {
             for end in 0..2 {
                 if links & (1 << (2 * a + end)) != 0 {
@@ -404,15 +532,19 @@ impl Stiffness for LatticeOperator {
         }
         let (lo, hi) = self.lattice.beam_ends(b);
         let a = b % 3;
-        self.links[lo] &= !(1 << (2 * a));
-        self.links[hi] &= !(2 << (2 * a));
+        if self.lattice.is_wrap_beam(b) {
+            self.links[lo] &= !(WRAP_X << a);
+            self.links[hi] &= !(WRAP_X << a);
+        } else {
+            self.links[lo] &= !(1 << (2 * a));
+            self.links[hi] &= !(2 << (2 * a));
+        }
         Ok(())
     }
 
     fn stiffness_rows(&self, x: &[f64], nodes: &[NodeId], y: &mut [f64]) {
         for &n in nodes {
-            let y = &mut y[6 * n..6 * n + 6];
-            self.sweep::<false>(n, (0, 1), x, y, &mut [[0.0; 6]; 3]);
+            self.stiffness_row(x, n, &mut y[6 * n..6 * n + 6]);
         }
     }
 
@@ -420,7 +552,7 @@ impl Stiffness for LatticeOperator {
         let mut row = [0.0; 6];
         dofs.iter()
             .map(|&d| {
-                self.sweep::<false>(d / 6, (0, 1), u, &mut row, &mut [[0.0; 6]; 3]);
+                self.stiffness_row(u, d / 6, &mut row);
                 row[d % 6]
             })
             .sum()

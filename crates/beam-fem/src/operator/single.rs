@@ -23,6 +23,10 @@
 //! the groups whose neighbours may lie past the lattice and the last group take the careful
 //! path (`EDGE`: loads lane by lane, zeros past the last node), every other group the
 //! straight one. Padding lanes come out zero (no free DOF: their row is their `x`, zero).
+//!
+//! Wrap beams (periodic sides) are added after the sweep of each piece, as in `f64`
+//! (`super` module docs, "Periodic sides"): in scalar `f32` with the lanes' arithmetic
+//! (`forces` on one `f32` lane), each row as `sweep + x wrap + y wrap`.
 
 use rayon::prelude::*;
 use safe_arch::{
@@ -36,7 +40,9 @@ use solver::{SingleOperator, SinglePiece, single_stride};
 use lattice::NodeId;
 
 use super::beam_lanes::{Coefficients, add_to, forces};
-use super::{ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES};
+use super::{
+    ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES, WRAP_X, WRAP_Y, WrapSlots,
+};
 
 /// Eight lanes of `f32`.
 type V = m256;
@@ -60,6 +66,8 @@ pub(super) struct SingleRings {
     len: [usize; 2],
     /// Along `y` and `z`: where the next piece of the sweep goes on (`Ring::at`, `Ring::below`).
     next: [(usize, usize); 2],
+    /// The shares of the wrap beams (periodic sides).
+    wrap: WrapSlots<f32>,
 }
 
 impl SingleRings {
@@ -306,6 +314,7 @@ impl LatticeOperator {
             ring,
             len,
             next,
+            ..
         } = rings;
         if from == 0 {
             *next = [(0, len[0] - sy), (0, len[1] - sz)];
@@ -566,6 +575,89 @@ impl LatticeOperator {
     }
 }
 
+impl LatticeOperator {
+    /// Adds the forces of the wrap beams (periodic sides) to the single-precision rows `out`
+    /// of the sweep's nodes `from ..` (the sweep from `start`), as
+    /// [`wrap_rows`](LatticeOperator::wrap_rows) does in `f64`: `x` wrap then `y` wrap, free
+    /// DOFs only, each beam's forces computed once at its node at `x = 0` (`y = 0`) unless
+    /// the partner lies before the sweep. Nothing for open sides.
+    fn wrap_single(
+        &self,
+        start: NodeId,
+        from: usize,
+        x: &[f32],
+        out: &mut [&mut [f32]; 6],
+        slots: &mut WrapSlots<f32>,
+    ) {
+        if !self.lattice.sides().is_periodic() {
+            return;
+        }
+        let l = self.lattice.size();
+        let stride = single_stride(self.lattice.node_count());
+        slots.fit(l);
+        let k = Coefficients::<f32>::new(&self.k);
+        let masked = |m: NodeId| -> [f32; 6] {
+            let fm = self.free[m];
+            std::array::from_fn(|c| {
+                if fm & (1 << c) != 0 {
+                    x[c * stride + m]
+                } else {
+                    0.0
+                }
+            })
+        };
+        let all = f32::from_bits(u32::MAX);
+        let total = self.lattice.node_count();
+        for j in 0..out[0].len() {
+            let kk = from + j;
+            let n = start + kk;
+            if n >= total {
+                break; // padding
+            }
+            let links = self.links[n];
+            if links & (WRAP_X | WRAP_Y) == 0 {
+                continue;
+            }
+            let fm = self.free[n];
+            let xn = masked(n);
+            let cx = n % l;
+            for a in 0..2 {
+                if links & (WRAP_X << a) == 0 {
+                    continue;
+                }
+                let s = self.strides[a];
+                let far = (l - 1) * s;
+                let pair = |ui: &[f32; 6], uj: &[f32; 6]| {
+                    if a == 0 {
+                        forces::<0, f32>(&k, ui, uj, all)
+                    } else {
+                        forces::<1, f32>(&k, ui, uj, all)
+                    }
+                };
+                let slot = if a == 0 {
+                    &mut slots.x
+                } else {
+                    &mut slots.y[cx]
+                };
+                let f = if (n / s) % l == 0 {
+                    let (lo, hi) = pair(&masked(n + far), &xn);
+                    *slot = lo;
+                    hi
+                } else if kk >= far {
+                    *slot
+                } else {
+                    pair(&xn, &masked(n - far)).0
+                };
+                for (c, o) in out.iter_mut().enumerate() {
+                    if fm & (1 << c) != 0 {
+                        o[j] += f[c];
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// The six components of a single-precision vector of `stride` numbers per component.
 fn components(v: &mut [f32], stride: usize) -> [&mut [f32]; 6] {
     assert_eq!(v.len(), 6 * stride, "vector of the wrong length");
@@ -610,8 +702,10 @@ impl SingleOperator for LatticeOperator {
             .enumerate()
             .for_each(|(ci, (y0, y1, y2, y3, y4, y5))| {
                 RINGS.with_borrow_mut(|rings| {
-                    let out = [y0, y1, y2, y3, y4, y5];
-                    self.sweep_single(ci * chunk, 0, x, out, &mut rings.single);
+                    let mut out = [y0, y1, y2, y3, y4, y5];
+                    let reborrow = out.each_mut().map(|o| &mut **o);
+                    self.sweep_single(ci * chunk, 0, x, reborrow, &mut rings.single);
+                    self.wrap_single(ci * chunk, 0, x, &mut out, &mut rings.single.wrap);
                 });
             });
     }
@@ -632,6 +726,8 @@ impl SingleOperator for LatticeOperator {
             let end = (from + STREAM_NODES).min(total);
             let rows = &mut rows[..6 * (end - from)];
             self.sweep_single(0, from, x, components(rows, end - from), &mut rings);
+            let mut out = components(rows, end - from);
+            self.wrap_single(0, from, x, &mut out, &mut rings.wrap);
             finish(from..end, x, rows);
         }
         RINGS.with_borrow_mut(|r| r.single = rings);
@@ -642,9 +738,9 @@ impl SingleOperator for LatticeOperator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::operator::lanes::tests::case;
+    use crate::operator::lanes::tests::case_with;
     use crate::{ElementStiffness, element::global_component};
-    use lattice::{IntactBeams, Lattice};
+    use lattice::{IntactBeams, Lattice, Sides};
     use solver::{LinearOperator, to_single};
 
     fn bits(v: &[f32]) -> Vec<u32> {
@@ -726,6 +822,21 @@ mod tests {
                     acc.iter_mut().zip(hi).for_each(|(r, f)| *r += f);
                 }
             }
+            // wrap beams (periodic sides) after the sweep, x then y (free DOFs: the others
+            // take their `x` below)
+            let l = op.lattice.size();
+            for a in 0..2 {
+                if op.links[n] & (WRAP_X << a) == 0 {
+                    continue;
+                }
+                let (s, c) = (op.strides[a], (n / op.strides[a]) % l);
+                let f = if c == 0 {
+                    forces32(&op.k, a, &masked(n + (l - 1) * s), &xn)[1]
+                } else {
+                    forces32(&op.k, a, &xn, &masked(n - (l - 1) * s))[0]
+                };
+                acc.iter_mut().zip(f).for_each(|(r, f)| *r += f);
+            }
             for (c, &r) in acc.iter().enumerate() {
                 let free = op.free[n] & (1 << c) != 0;
                 y[c * stride + n] = if free { r } else { x[c * stride + n] };
@@ -748,6 +859,7 @@ mod tests {
             let len = piece.min(nodes - from);
             let rows = &mut buf[..6 * len];
             op.sweep_single(start, from, x, components(rows, len), rings);
+            op.wrap_single(start, from, x, &mut components(rows, len), &mut rings.wrap);
             for c in 0..6 {
                 y[c * nodes + from..][..len].copy_from_slice(&rows[c * len..][..len]);
             }
@@ -775,8 +887,11 @@ mod tests {
     /// without a free DOF give exactly their `x`, padding exactly zero.
     #[test]
     fn single_product_is_the_f64_product_to_f32_accuracy() {
-        for (l, seed) in [(8, 1), (9, 2), (12, 3), (13, 4), (16, 5)] {
-            let (op, x) = case(l, seed);
+        let cases = [(8, 1), (9, 2), (12, 3), (13, 4), (16, 5)]
+            .into_iter()
+            .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
+        for (l, seed, sides) in cases {
+            let (op, x) = case_with(l, seed, sides);
             let total = l * l * l;
             let stride = single_stride(total);
             let mut y64 = vec![0.0; x.len()];
@@ -829,9 +944,12 @@ mod tests {
     #[test]
     fn single_rows_are_bit_identical_however_the_sweeps_are_split() {
         let mut stale = SingleRings::default();
-        for (l, seed) in [(8, 11), (9, 12), (12, 13), (13, 14), (16, 15)] {
-            let (op, x) = case(l, seed);
-            let (_, other) = case(l, seed + 100);
+        let cases = [(8, 11), (9, 12), (12, 13), (13, 14), (16, 15)]
+            .into_iter()
+            .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
+        for (l, seed, sides) in cases {
+            let (op, x) = case_with(l, seed, sides);
+            let (_, other) = case_with(l, seed + 100, sides);
             let total = l * l * l;
             let stride = single_stride(total);
             let (xs, other) = (to_single(&x), to_single(&other));
@@ -846,7 +964,7 @@ mod tests {
                 assert_eq!(
                     first_difference(&y, &expected, stride),
                     None,
-                    "L = {l}, {threads} threads"
+                    "L = {l}, {sides}, {threads} threads"
                 );
             }
             // streamed, every handed-out piece of x overwritten
@@ -875,7 +993,7 @@ mod tests {
             assert_eq!(
                 first_difference(&y, &expected, stride),
                 None,
-                "L = {l}, streamed"
+                "L = {l}, {sides}, streamed"
             );
             let mut untouched = xs.clone();
             assert!(!on_threads(2, || op
@@ -905,7 +1023,7 @@ mod tests {
                         assert_eq!(
                             first_difference(&got, &want, nodes),
                             None,
-                            "L = {l}, start {start}, {nodes} nodes, pieces of {piece}"
+                            "L = {l}, {sides}, start {start}, {nodes} nodes, pieces of {piece}"
                         );
                     }
                 }

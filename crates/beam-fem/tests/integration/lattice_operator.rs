@@ -1,15 +1,20 @@
 //! Assembled lattice: symmetry, rigid-body modes, matrix-free vs CSR, O(1) removal.
 
 use beam_fem::*;
-use lattice::{IntactBeams, Lattice};
+use lattice::{IntactBeams, Lattice, Sides};
 use solver::{LinearOperator, Masked};
 
 use super::common::*;
 
 /// A lattice with a fraction of its beams removed at random.
 pub fn damaged(l: usize, fraction: f64, seed: u64) -> (Lattice, IntactBeams) {
+    damaged_with(l, fraction, seed, Sides::Open)
+}
+
+/// [`damaged`] with the given sides.
+pub fn damaged_with(l: usize, fraction: f64, seed: u64, sides: Sides) -> (Lattice, IntactBeams) {
     use rand::RngExt;
-    let lat = Lattice::new(l).unwrap();
+    let lat = Lattice::with_sides(l, sides).unwrap();
     let mut intact = IntactBeams::all(&lat);
     let mut r = rng(seed);
     for b in lat.beams() {
@@ -20,7 +25,8 @@ pub fn damaged(l: usize, fraction: f64, seed: u64) -> (Lattice, IntactBeams) {
     (lat, intact)
 }
 
-fn rigid_modes(lat: &Lattice) -> Vec<Vec<f64>> {
+/// The three translations, then the three rotations `u = ω × r`, `θ = ω` about the axes.
+pub fn rigid_modes(lat: &Lattice) -> Vec<Vec<f64>> {
     let mut modes = Vec::new();
     for k in 0..6 {
         let (mut t, mut w) = ([0.0; 3], [0.0; 3]);
@@ -114,7 +120,16 @@ fn open_cube_operator(
     seed: u64,
     floating: (usize, usize, usize),
 ) -> (Lattice, LatticeOperator, Vec<bool>) {
-    let (lat, intact) = damaged(9, 0.3, seed);
+    loaded_operator(seed, floating, Sides::Open)
+}
+
+/// [`open_cube_operator`] with the given sides.
+pub fn loaded_operator(
+    seed: u64,
+    floating: (usize, usize, usize),
+    sides: Sides,
+) -> (Lattice, LatticeOperator, Vec<bool>) {
+    let (lat, intact) = damaged_with(9, 0.3, seed, sides);
     let mut op = LatticeOperator::new(&lat, &BeamParams::default(), &intact).unwrap();
     let mut floats = vec![false; lat.node_count()];
     floats[lat.node(floating.0, floating.1, floating.2)] = true;
@@ -124,7 +139,7 @@ fn open_cube_operator(
 }
 
 /// The bit patterns of `v`, for exact comparisons.
-fn bits(v: &[f64]) -> Vec<u64> {
+pub fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|a| a.to_bits()).collect()
 }
 
@@ -136,6 +151,15 @@ fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
     // L = 9: with several threads the sweeps start at planes 0, 4 and 8, so some nodes
     // find their −z forces in the sweep and others compute them
     let (lat, op, free) = open_cube_operator(17, (4, 4, 4));
+    rows_are_bit_for_bit_at_any_thread_count(&lat, &op, &free);
+}
+
+/// The body of [`sweeps_give_every_row_bit_for_bit_at_any_thread_count`], for any operator.
+pub fn rows_are_bit_for_bit_at_any_thread_count(
+    lat: &Lattice,
+    op: &LatticeOperator,
+    free: &[bool],
+) {
     let x = random_vec(&mut rng(8), lat.dof_count());
     let other = random_vec(&mut rng(9), lat.dof_count());
     let nodes: Vec<usize> = (0..lat.node_count()).collect();
@@ -143,7 +167,7 @@ fn sweeps_give_every_row_bit_for_bit_at_any_thread_count() {
     op.stiffness_rows(&x, &nodes, &mut rows);
     let masked_x: Vec<f64> = x
         .iter()
-        .zip(&free)
+        .zip(free)
         .map(|(&a, &f)| if f { a } else { 0.0 })
         .collect();
     let mut constrained = vec![0.0; x.len()];
@@ -190,7 +214,7 @@ fn streamed_rows_are_the_rows_of_apply_and_never_read_a_handed_out_x() {
     }
 }
 
-fn streams_without_reading_handed_out_entries(lat: &Lattice, op: &LatticeOperator) {
+pub fn streams_without_reading_handed_out_entries(lat: &Lattice, op: &LatticeOperator) {
     let x = random_vec(&mut rng(31), lat.dof_count());
     let mut expected = vec![0.0; x.len()];
     op.apply(&x, &mut expected);
@@ -243,6 +267,11 @@ fn streams_without_reading_handed_out_entries(lat: &Lattice, op: &LatticeOperato
 #[test]
 fn single_precision_product_is_the_constrained_product_in_f32() {
     let (lat, op, free) = open_cube_operator(5, (3, 5, 4));
+    single_is_the_product_in_f32(&lat, &op, &free);
+}
+
+/// The body of [`single_precision_product_is_the_constrained_product_in_f32`].
+pub fn single_is_the_product_in_f32(lat: &Lattice, op: &LatticeOperator, free: &[bool]) {
     assert_eq!(
         op.single().is_some(),
         cfg!(all(target_arch = "x86_64", target_feature = "avx2")),
