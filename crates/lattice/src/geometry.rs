@@ -227,7 +227,7 @@ impl Lattice {
     /// around along an axis that [`wraps`](Self::wraps) (from `x = 0` to `x = L−1`).
     pub fn step_down(&self, n: NodeId, axis: Axis) -> NodeId {
         let s = [1, self.l, self.l * self.l][axis.index()];
-        if self.wraps(axis) && (n / s) % self.l == 0 {
+        if self.wraps(axis) && (n / s).is_multiple_of(self.l) {
             n + (self.l - 1) * s
         } else {
             n - s

@@ -226,7 +226,7 @@ impl LatticeOperator {
                 } else {
                     &mut slots.y[cx]
                 };
-                let f = if (n / s) % l == 0 {
+                let f = if (n / s).is_multiple_of(l) {
                     // the upper end: its lower node `n + far` comes later in the sweep
                     let (lo, hi) =
                         nodal_forces(&self.k, a, &self.neighbour::<MASKED>(x, n + far), &xn);

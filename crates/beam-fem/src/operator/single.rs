@@ -639,7 +639,7 @@ impl LatticeOperator {
                 } else {
                     &mut slots.y[cx]
                 };
-                let f = if (n / s) % l == 0 {
+                let f = if (n / s).is_multiple_of(l) {
                     let (lo, hi) = pair(&masked(n + far), &xn);
                     *slot = lo;
                     hi
