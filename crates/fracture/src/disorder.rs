@@ -30,6 +30,12 @@
 //! `shear` and `torsion` are NaN (so a misuse shows as a NaN, never as a number), and it is
 //! written back with two arrays.
 //!
+//! A periodic lattice's wrap beams (SPEC "Model variants") draw their thresholds from their
+//! slot like every other beam, so the beams an open lattice has get the same thresholds on
+//! both. The file records `"sides": "periodic"` (left out for open sides, so that files of
+//! open samples stay as they were and old files read as open); its `null` slots follow the
+//! sides.
+//!
 //! ```
 //! use fracture::ThresholdSet;
 //! use lattice::Lattice;
@@ -40,7 +46,7 @@
 //! assert!(set.has_shear_torsion());
 //! ```
 
-use lattice::{BeamId, Lattice};
+use lattice::{BeamId, Lattice, Sides};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -106,6 +112,13 @@ pub struct ThresholdsFile {
     /// Torsion thresholds per beam slot (`null` where no beam); absent in old files.
     #[serde(rename = "t_T", default, skip_serializing_if = "Option::is_none")]
     pub t_t: Option<Vec<Option<f64>>>,
+    /// Side faces of the lattice; left out (and read as open) for open sides.
+    #[serde(default, skip_serializing_if = "is_open")]
+    pub sides: Sides,
+}
+
+fn is_open(s: &Sides) -> bool {
+    *s == Sides::Open
 }
 
 /// The SplitMix64 finaliser (a bijection on u64).
@@ -219,6 +232,7 @@ impl ThresholdSet {
             t_t: self
                 .shear_torsion
                 .then(|| self.values.iter().map(|t| t.map(|t| t.torsion)).collect()),
+            sides: self.lattice.sides(),
         }
     }
 
@@ -226,7 +240,7 @@ impl ThresholdSet {
     /// have finite positive thresholds and every slot without a beam `null`; `t_V` and `t_T`
     /// come both or neither (module docs, "Files").
     pub fn from_file(file: &ThresholdsFile) -> Result<Self, FractureError> {
-        let lattice = Lattice::new(file.l)?;
+        let lattice = Lattice::with_sides(file.l, file.sides)?;
         check_disorder(file.d)?;
         let slots = lattice.slot_count();
         let (t_v, t_t) = match (&file.t_v, &file.t_t) {

@@ -50,6 +50,17 @@ pub enum FractureError {
         "criterion {0} needs the shear and torsion thresholds t_V and t_T, which these thresholds do not have (a file written before they existed)"
     )]
     MissingShearTorsion(String),
+    /// Run settings whose sides differ from those of the thresholds' lattice (e.g. a
+    /// `thresholds.json` of an open sample replayed with `--sides periodic`).
+    #[error(
+        "the thresholds belong to a lattice with {thresholds} sides, the run asks for {settings} sides"
+    )]
+    SidesMismatch {
+        /// Sides of the thresholds' lattice.
+        thresholds: lattice::Sides,
+        /// Sides of the run settings.
+        settings: lattice::Sides,
+    },
     /// A notch that does not fit the lattice.
     #[error("invalid notch: {0}")]
     BadNotch(String),

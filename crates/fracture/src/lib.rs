@@ -5,7 +5,9 @@
 //! - A [`FailureCriterion`] turns a beam's unit-load end forces into its critical load λ_c;
 //!   [`AxialBending`] is the paper's (Eqs. 23–24), the default; [`CriterionKind`] names it
 //!   and the variants of SPEC "Model variants".
-//! - [`RunSettings::notch`] removes an edge notch before loading ([`notch_beams`]).
+//! - [`RunSettings::notch`] removes an edge notch before loading ([`notch_beams`]);
+//!   [`RunSettings::sides`] says whether the side faces are open or periodic (the lattice of
+//!   the thresholds must agree); periodic crack traces lose only their mean ([`trace_boundary`]).
 //! - [`Simulation::run`] breaks beams one at a time until the cube splits, reporting each
 //!   break as a [`BreakEvent`] to an [`Observer`], and returns a [`RunResult`] with the crack
 //!   surface and its [`Roughness`](roughness::Roughness).
@@ -56,7 +58,7 @@ pub use settings::{
 };
 pub use simulation::{
     Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
-    crack_surface, pick_weakest,
+    crack_surface, pick_weakest, trace_boundary,
 };
 pub use statistics::{DamageProfile, FractureStatistics, burst_sizes};
 pub use summary::SampleSummary;

@@ -57,9 +57,9 @@ use beam_fem::{
     BeamParams, BoundaryConditions, ElementStiffness, beam_end_forces, end_forces, load_vector,
     reaction_force, total_displacement,
 };
-use lattice::{BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, lower_part};
+use lattice::{BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, Sides, lower_part};
 use rayon::prelude::*;
-use roughness::{HeightMap, Roughness};
+use roughness::{Boundary, HeightMap, Roughness};
 use solver::Checkpoint;
 
 use crate::{
@@ -90,15 +90,19 @@ pub struct RunSettings {
     /// Depth of the edge notch removed before loading ([`notch_beams`]); 0 (the default)
     /// for none.
     pub notch: usize,
+    /// Side faces (SPEC "Model variants"): open (the default, the paper's) or periodic. The
+    /// thresholds' lattice must have the same ([`FractureError::SidesMismatch`]).
+    pub sides: Sides,
 }
 
 impl RunSettings {
-    /// The paper's beam constants and [`SolverSettings::for_size`]`(l)`, no notch.
+    /// The paper's beam constants and [`SolverSettings::for_size`]`(l)`, no notch, open sides.
     pub fn for_size(l: usize) -> Self {
         RunSettings {
             params: BeamParams::default(),
             solver: SolverSettings::for_size(l),
             notch: 0,
+            sides: Sides::Open,
         }
     }
 }
@@ -158,6 +162,13 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
     ) -> Result<Self, FractureError> {
         settings.params.validate()?;
         settings.solver.validate()?;
+        let sides = thresholds.lattice().sides();
+        if sides != settings.sides {
+            return Err(FractureError::SidesMismatch {
+                thresholds: sides,
+                settings: settings.sides,
+            });
+        }
         notch_beams(thresholds.lattice(), settings.notch)?;
         if criterion.uses_shear_torsion() && !thresholds.has_shear_torsion() {
             return Err(FractureError::MissingShearTorsion(criterion.name().into()));
@@ -323,7 +334,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
         let lower = lower_part(&lat, &intact);
         let (heights, roughness) = if ending == Ending::Split {
             let map = crack_surface(&lat, &lower)?;
-            let r = Roughness::of(&map);
+            let r = Roughness::of_traces(&map, trace_boundary(lat.sides()));
             (Some(map), Some(r))
         } else {
             (None, None)
@@ -340,7 +351,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
 
 impl<C: FailureCriterion> Simulation<'_, C> {
     /// λ_c of every beam slot (∞ for missing, broken and unloaded beams: in a held plane or
-    /// with an `unloaded` end, floating or hanging), in
+    /// with an `unloaded` end, floating or hanging; wrap beams of periodic sides included), in
     /// parallel over rows of nodes along x; each entry depends only on its own beam, so the
     /// result is thread-independent. The sweep walks the nodes in index order with their
     /// coordinates known, so it needs no index arithmetic per beam, and gives each axis its
@@ -355,6 +366,7 @@ impl<C: FailureCriterion> Simulation<'_, C> {
     ) {
         let l = self.lattice.size();
         let stride = [1, l, l * l];
+        let periodic = self.lattice.sides().is_periodic();
         let node =
             |n: usize| -> [f64; 6] { u[6 * n..6 * n + 6].try_into().expect("6 DOFs per node") };
         let rows_per_task = (4096 / (3 * l)).max(1);
@@ -365,18 +377,28 @@ impl<C: FailureCriterion> Simulation<'_, C> {
             .for_each(|(row, out)| {
                 let (y, z) = (row % l, row / l);
                 let in_fixed_plane = z == 0 || z + 1 == l;
-                let has_upper = [true, y + 1 < l, z + 1 < l];
+                let has_upper = [true, y + 1 < l || periodic, z + 1 < l];
                 for (x, slots) in out.chunks_exact_mut(3).enumerate() {
                     let lo = row * l + x;
                     let ui = node(lo);
+                    // the upper ends; those of wrap beams (periodic sides) one row back
+                    let up = [
+                        if x + 1 < l { lo + 1 } else { lo + 1 - l },
+                        if y + 1 < l { lo + l } else { lo + l - l * l },
+                        lo + stride[2],
+                    ];
                     for (a, lc) in slots.iter_mut().enumerate() {
                         let b = 3 * lo + a;
-                        let exists = if a == 0 { x + 1 < l } else { has_upper[a] };
+                        let exists = if a == 0 {
+                            x + 1 < l || periodic
+                        } else {
+                            has_upper[a]
+                        };
                         *lc = if !exists
                             || !intact.is_intact(b)
                             || (a != 2 && in_fixed_plane)
                             || unloaded[lo]
-                            || unloaded[lo + stride[a]]
+                            || unloaded[up[a]]
                         {
                             f64::INFINITY
                         } else {
@@ -384,7 +406,7 @@ impl<C: FailureCriterion> Simulation<'_, C> {
                                 .thresholds
                                 .get(b)
                                 .expect("intact beams have thresholds");
-                            let uj = node(lo + stride[a]);
+                            let uj = node(up[a]);
                             let f = match a {
                                 0 => end_forces(k, 0, &ui, &uj),
                                 1 => end_forces(k, 1, &ui, &uj),
@@ -444,6 +466,15 @@ pub fn pick_weakest(lambda_c: &[f64]) -> Option<usize> {
     }
     let limit = min * (1.0 + TIE_TOLERANCE);
     lambda_c.iter().position(|&l| l <= limit)
+}
+
+/// How the traces of a crack surface are detrended (SPEC "Model variants"): their
+/// least-squares line removed on a lattice with open sides, only their mean on a periodic one.
+pub fn trace_boundary(sides: Sides) -> Boundary {
+    match sides {
+        Sides::Open => Boundary::Open,
+        Sides::Periodic => Boundary::Periodic,
+    }
 }
 
 /// `h(x, y)`: the largest z of a lower-part node in each column (SPEC "Crack surface"); the

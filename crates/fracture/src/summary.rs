@@ -2,11 +2,13 @@
 //!
 //! The model variants (SPEC "Model variants") are recorded too: the failure criterion by
 //! its name (`criterion`, for the default the name it always had) and the notch depth
-//! (`notch`). A variant at its default is left out of the file (`notch` appears only when
+//! (`notch`), and the sides (`sides`, only when periodic; a periodic sample's `w_x`, `w_y`,
+//! `w` come from traces with only their mean removed). A variant at its default is left out of the file (`notch` appears only when
 //! it is not 0), so that the summaries of default runs stay byte for byte as they were and
 //! old files read as default runs.
 
 use beam_fem::BeamParams;
+use lattice::Sides;
 use serde::{Deserialize, Serialize};
 
 use crate::{FractureStatistics, RunResult, SolverSettings, ThresholdSet};
@@ -50,6 +52,9 @@ pub struct SampleSummary {
     /// none).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub notch: usize,
+    /// Side faces of the lattice (open, and left out of the file, by default).
+    #[serde(default, skip_serializing_if = "is_open")]
+    pub sides: Sides,
     /// Program version.
     pub version: String,
 }
@@ -82,6 +87,7 @@ impl SampleSummary {
             solver,
             criterion: criterion.to_string(),
             notch: 0,
+            sides: thresholds.lattice().sides(),
             version: env!("CARGO_PKG_VERSION").to_string(),
         })
     }
@@ -91,6 +97,10 @@ impl SampleSummary {
     pub fn with_notch(self, notch: usize) -> Self {
         Self { notch, ..self }
     }
+}
+
+fn is_open(s: &Sides) -> bool {
+    *s == Sides::Open
 }
 
 fn is_zero(n: &usize) -> bool {

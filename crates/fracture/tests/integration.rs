@@ -7,6 +7,7 @@ mod integration {
     mod disorder;
     mod multigrid;
     mod notch;
+    mod periodic;
     mod statistics;
     mod variants;
 }

@@ -9,8 +9,8 @@
 //! | a CSV/JSON file or text (e.g. a beamfrac `summary.json`) | [`read_height_map`], [`parse_height_map`] ([`parse_csv`], [`parse_json`] to force a format) |
 //! | heights in memory, `heights[x][y]` or x-major flat | [`HeightMap::from_nested`], [`HeightMap::new`], [`HeightMap::from_fn`] |
 //! | a column-wise occupancy that may have overhangs | [`HeightMap::from_occupancy`] (top-most occupied site per column) |
-//! | one surface, want `W_x`, `W_y`, `W` | [`Roughness::of`] |
-//! | one 1-D profile | [`detrended_variance`], [`trace_width`], [`detrend`] |
+//! | one surface, want `W_x`, `W_y`, `W` | [`Roughness::of`]; periodic traces (mean removed): [`Roughness::of_traces`] |
+//! | one 1-D profile | [`detrended_variance`], [`trace_width`], [`detrend`]; periodic: [`periodic_variance`] |
 //! | many samples at one size `L` | [`RoughnessEnsemble`] (all three widths) or [`Ensemble`] (one), then [`Ensemble::size_point`] |
 //! | `W(L)` at several sizes, want ζ | [`fit_power_law`] (weighted when errors are known), [`fit_power_law_weighted`], [`fit_power_law_unweighted`] |
 //! | one surface or a set of 1-D profiles, want Δh(ℓ), w(ℓ), kurtosis of p(Δh), S(k) | [`LocalEnsemble::of`] (choose traces with [`Along`], [`Boundary`]), [`LocalEnsemble::of_profiles`], then [`LocalEnsemble::curves`] |
@@ -169,5 +169,7 @@ pub use height_map::HeightMap;
 pub use io::{
     Format, detect_format, parse_csv, parse_height_map, parse_json, read_height_map, to_csv,
 };
-pub use trace::{Line, detrend, detrended_variance, least_squares_line, trace_width};
+pub use trace::{
+    Line, detrend, detrended_variance, least_squares_line, periodic_variance, trace_width,
+};
 pub use width::{Roughness, w_x_squared, w_y_squared};

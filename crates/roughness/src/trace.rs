@@ -94,6 +94,28 @@ fn mean_of(n: usize, h: &impl Fn(usize) -> f64) -> f64 {
     first + correction
 }
 
+/// Population variance (divided by `n`) of a periodic profile: only its mean
+/// removed (SPEC "Model variants": periodic traces). Empty and one-point
+/// profiles give `0.0`.
+pub fn periodic_variance(profile: &[f64]) -> f64 {
+    periodic_variance_by(profile.len(), |i| profile[i])
+}
+
+/// [`periodic_variance`] for a profile given by an index function.
+pub(crate) fn periodic_variance_by(n: usize, h: impl Fn(usize) -> f64) -> f64 {
+    if n < 2 {
+        return 0.0;
+    }
+    let mean = mean_of(n, &h);
+    let ss: f64 = (0..n)
+        .map(|i| {
+            let r = h(i) - mean;
+            r * r
+        })
+        .sum();
+    ss / n as f64
+}
+
 /// [`detrended_variance`] for a profile given by an index function.
 pub(crate) fn detrended_variance_by(n: usize, h: impl Fn(usize) -> f64) -> f64 {
     if n < 3 {

@@ -2,8 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::along::Boundary;
 use crate::height_map::HeightMap;
-use crate::trace::detrended_variance_by;
+use crate::trace::{detrended_variance_by, periodic_variance_by};
 
 /// Widths of one crack surface.
 ///
@@ -24,9 +25,42 @@ pub struct Roughness {
 }
 
 impl Roughness {
-    /// Computes the widths of a height map.
+    /// Computes the widths of a height map (open traces: least-squares line removed).
     pub fn of(map: &HeightMap) -> Roughness {
         Roughness::from_squares(w_x_squared(map), w_y_squared(map))
+    }
+
+    /// The widths with the traces detrended as `boundary` says: [`Roughness::of`] for
+    /// [`Boundary::Open`]; for [`Boundary::Periodic`] (a crack surface of a lattice with
+    /// periodic sides) each trace has only its mean removed (SPEC "Model variants").
+    ///
+    /// ```
+    /// use roughness::{Boundary, HeightMap, Roughness};
+    /// // a tilted plane h = x: open traces along x have no width, periodic ones do
+    /// let map = HeightMap::from_fn(4, 4, |x, _| x as f64).unwrap();
+    /// assert_eq!(Roughness::of_traces(&map, Boundary::Open).w_x, 0.0);
+    /// assert_eq!(Roughness::of_traces(&map, Boundary::Periodic).w_x, 1.25f64.sqrt());
+    /// ```
+    pub fn of_traces(map: &HeightMap, boundary: Boundary) -> Roughness {
+        match boundary {
+            Boundary::Open => Roughness::of(map),
+            Boundary::Periodic => {
+                let (lx, ly) = (map.lx(), map.ly());
+                let v = map.values();
+                let wx2 = (0..ly)
+                    .map(|y| periodic_variance_by(lx, |x| v[x * ly + y]))
+                    .sum::<f64>()
+                    / ly as f64;
+                let wy2 = (0..lx)
+                    .map(|x| {
+                        let t = map.y_trace(x);
+                        periodic_variance_by(t.len(), |y| t[y])
+                    })
+                    .sum::<f64>()
+                    / lx as f64;
+                Roughness::from_squares(wx2, wy2)
+            }
+        }
     }
 
     /// Builds the widths from the squared directional widths `W_x²`, `W_y²`.

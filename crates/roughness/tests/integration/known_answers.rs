@@ -2,8 +2,8 @@
 //! `HeightMap` contract.
 
 use roughness::{
-    HeightMap, Roughness, RoughnessError, detrend, detrended_variance, least_squares_line,
-    trace_width, w_x_squared, w_y_squared,
+    Boundary, HeightMap, Roughness, RoughnessError, detrend, detrended_variance,
+    least_squares_line, periodic_variance, trace_width, w_x_squared, w_y_squared,
 };
 
 use crate::common::{assert_close, brute_force_detrended_variance, gaussian, rng};
@@ -283,4 +283,29 @@ fn invalid_maps_are_rejected() {
 fn get_out_of_bounds_panics_with_a_message() {
     let map = HeightMap::new(2, 2, vec![0.0; 4]).unwrap();
     let _ = map.get(0, 2);
+}
+
+/// Periodic traces lose only their mean: a ramp 0..n−1 keeps its variance (n² − 1)/12 (a
+/// uniform distribution over n sites) where the open detrending leaves nothing; a step of
+/// height 1 over half an even trace has variance 1/4; each direction on its own.
+#[test]
+fn periodic_traces_remove_only_their_mean() {
+    for n in [4usize, 5, 8, 13] {
+        let ramp: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let nf = n as f64;
+        assert_close(periodic_variance(&ramp), (nf * nf - 1.0) / 12.0, 1e-12);
+        assert!(detrended_variance(&ramp).abs() < 1e-12);
+    }
+    assert_eq!(periodic_variance(&[0.0, 0.0, 1.0, 1.0]), 0.25);
+    assert_eq!(periodic_variance(&[3.0]), 0.0);
+    // h(x, y) = x on 6 × 4: X traces are ramps of 6, Y traces constant
+    let map = HeightMap::from_fn(6, 4, |x, _| x as f64).unwrap();
+    let r = Roughness::of_traces(&map, Boundary::Periodic);
+    assert_close(r.w_x * r.w_x, 35.0 / 12.0, 1e-12);
+    assert_eq!(r.w_y, 0.0);
+    assert_close(r.w * r.w, 35.0 / 24.0, 1e-12);
+    assert_eq!(
+        Roughness::of_traces(&map, Boundary::Open),
+        Roughness::of(&map)
+    );
 }
