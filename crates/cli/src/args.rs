@@ -137,6 +137,11 @@ pub struct RunArgs {
     /// loading (0 = none; N < L).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub notch: usize,
+    /// Side faces (SPEC "Model variants"): open (the paper's, default) or periodic (X and Y
+    /// beams wrap around from x = L−1 to x = 0 and y = L−1 to y = 0; needs L ≥ 3). Taken
+    /// from the file with --thresholds.
+    #[arg(long, value_name = "open|periodic")]
+    pub sides: Option<lattice::Sides>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -156,9 +161,10 @@ pub struct RoughnessArgs {
     /// profiles. `both`: all of them.
     #[arg(long, value_enum, default_value_t = AlongChoice::Both, requires = "local")]
     pub along: AlongChoice,
-    /// Traces of the local measures are open (least-squares line removed) or periodic
-    /// (mean removed, lags and windows wrap), as the sample's `--sides`.
-    #[arg(long, value_enum, default_value_t = SidesChoice::Open, requires = "local")]
+    /// Traces are open (least-squares line removed) or periodic (mean removed; in the local
+    /// measures lags and windows wrap), as the sample's `--sides`: W_x, W_y, W and the local
+    /// measures follow it.
+    #[arg(long, value_enum, default_value_t = SidesChoice::Open)]
     pub sides: SidesChoice,
     /// One fit window LMIN:LMAX (in ℓ; 2π/k for the spectrum) for all three ζ. Default: each
     /// measure's own window (roughness::FitWindow::default_for), printed with the result.

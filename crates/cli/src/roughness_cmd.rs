@@ -26,7 +26,11 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
     let text =
         std::fs::read_to_string(&args.file).with_context(|| format!("cannot read {file}"))?;
     let map = parse_height_map(&text).with_context(|| format!("in {file}"))?;
-    let r = Roughness::of(&map);
+    let boundary = match args.sides {
+        SidesChoice::Open => Boundary::Open,
+        SidesChoice::Periodic => Boundary::Periodic,
+    };
+    let r = Roughness::of_traces(&map, boundary);
     if !args.local {
         if args.json {
             println!("{}", serde_json::to_string(&r)?);
@@ -41,10 +45,7 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
             AlongChoice::Y => Along::Y,
             AlongChoice::Both => Along::Both,
         },
-        boundary: match args.sides {
-            SidesChoice::Open => Boundary::Open,
-            SidesChoice::Periodic => Boundary::Periodic,
-        },
+        boundary,
         ..LocalOptions::default()
     };
     let local = local_report(&map, options, args.window).with_context(|| format!("in {file}"))?;

@@ -43,6 +43,13 @@ fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
                 set.seed()
             );
         }
+        let sides = set.lattice().sides();
+        if let Some(asked) = args.sides.filter(|&s| s != sides) {
+            bail!(
+                "--sides {asked} contradicts {} (a lattice with {sides} sides)",
+                path.display()
+            );
+        }
         return Ok(set);
     }
     let l = args.size.unwrap_or(DEFAULT_SIZE);
@@ -55,7 +62,7 @@ fn thresholds(args: &RunArgs) -> Result<ThresholdSet> {
     if !d.is_finite() {
         bail!("--disorder must be a finite number, not {d}");
     }
-    let lattice = Lattice::new(l)?;
+    let lattice = Lattice::with_sides(l, args.sides.unwrap_or_default())?;
     Ok(ThresholdSet::generate(
         &lattice,
         d,
@@ -100,6 +107,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let settings = RunSettings {
         solver: solver_settings(&args, thresholds.lattice().size()),
         notch: args.notch,
+        sides: thresholds.lattice().sides(),
         ..RunSettings::default()
     };
     let simulation = args

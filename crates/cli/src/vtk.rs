@@ -11,6 +11,11 @@
 //!   ([`lattice::lower_part`], the set the crack surface is read from), floating = joined to
 //!   neither plane ([`lattice::floating_nodes`]), upper = the rest (joined to the top plane;
 //!   after the split no node is joined to both).
+//!   Periodic sides (SPEC "Model variants"): a wrap beam is drawn where it sits topologically,
+//!   from its node at `x = L−1` (`y = L−1`) to an image point one step further, at `x = L`
+//!   (`y = L`), not across the cube to the node at `x = 0` it joins. The image points follow
+//!   the `L³` nodes, one per wrap beam in slot order, each with the `part` of the node it
+//!   images; `2L³ + L²(L−1)` cells.
 //! - `crack_surface.vtu` (UnstructuredGrid): point `x + L·y` at `(x, y, h(x, y))` with point
 //!   data `height` = `h(x, y)` (SPEC "Crack surface"), and one quad cell per grid square,
 //!   corners `(x, y), (x+1, y), (x+1, y+1), (x, y+1)`, x fastest. An unstructured grid
@@ -142,13 +147,20 @@ impl<'a> RunPicture<'a> {
     pub fn lattice_vtu(&self) -> String {
         let lat = self.lattice();
         let beams: Vec<usize> = lat.beams().collect();
+        // periodic sides: an image point per wrap beam, one step past its origin
+        let wraps: Vec<usize> = beams
+            .iter()
+            .copied()
+            .filter(|&b| lat.is_wrap_beam(b))
+            .collect();
+        let points = lat.node_count() + wraps.len();
         let mut s = String::new();
         header(&mut s, "UnstructuredGrid");
         s.push_str("  <UnstructuredGrid>\n");
         let _ = writeln!(
             s,
             "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-            lat.node_count(),
+            points,
             beams.len()
         );
         s.push_str("      <PointData Scalars=\"part\">\n");
@@ -157,7 +169,10 @@ impl<'a> RunPicture<'a> {
             "Int32",
             "part",
             1,
-            self.part.iter().map(|p| p.to_string()),
+            self.part
+                .iter()
+                .chain(wraps.iter().map(|&b| &self.part[lat.beam_ends(b).1]))
+                .map(|p| p.to_string()),
         );
         s.push_str("      </PointData>\n");
         s.push_str("      <CellData Scalars=\"broken_step\">\n");
@@ -210,10 +225,16 @@ impl<'a> RunPicture<'a> {
             "Float64",
             "position",
             3,
-            (0..lat.node_count()).map(|n| {
-                let (x, y, z) = lat.coords(n);
-                format!("{x} {y} {z}")
-            }),
+            (0..lat.node_count())
+                .map(|n| lat.coords(n))
+                .chain(wraps.iter().map(|&b| {
+                    let (x, y, z, axis) = lat.beam_coords(b);
+                    match axis {
+                        lattice::Axis::X => (x + 1, y, z),
+                        _ => (x, y + 1, z),
+                    }
+                }))
+                .map(|(x, y, z)| format!("{x} {y} {z}")),
         );
         s.push_str("      </Points>\n");
         s.push_str("      <Cells>\n");
@@ -224,6 +245,10 @@ impl<'a> RunPicture<'a> {
             1,
             beams.iter().map(|&b| {
                 let (i, j) = lat.beam_ends(b);
+                let j = match wraps.binary_search(&b) {
+                    Ok(k) => lat.node_count() + k,
+                    Err(_) => j,
+                };
                 format!("{i} {j}")
             }),
         );

@@ -373,6 +373,94 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `--sides periodic` (SPEC "Model variants"): recorded in summary.json and thresholds.json
+/// (left out when open), replayed from the file, and refused where it does not fit, with
+/// nothing written.
+#[test]
+fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
+    let dir = scratch("periodic");
+    let first = dir.join("first");
+    let args = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["run", "-q", "--solver", "direct", "--out"];
+        a.push(out.to_str().unwrap());
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| beamfrac(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let out = run(args(
+        &first,
+        &["-L", "5", "-D", "2", "-s", "6", "--sides", "periodic"],
+    ));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = json(&first.join("summary.json"));
+    assert_eq!(s["sides"], "periodic");
+    let t = json(&first.join("thresholds.json"));
+    assert_eq!(t["sides"], "periodic");
+    // every X and Y slot holds a beam: only the Z slots of the top plane are null
+    let nulls = t["t_A"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|v| v.is_null())
+        .count();
+    assert_eq!(nulls, 25);
+    // `beamfrac roughness --sides periodic` gives the summary's widths (mean removed)
+    let summary = first.join("summary.json");
+    let summary = summary.to_str().unwrap();
+    let out = beamfrac(&["roughness", summary, "--sides", "periodic", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (&w["w_x"], &w["w_y"], &w["w"]),
+        (&s["w_x"], &s["w_y"], &s["w"])
+    );
+    let file = first.join("thresholds.json");
+    let file = file.to_str().unwrap();
+    // the replay takes the sides from the file
+    let replay = dir.join("replay");
+    let out = run(args(&replay, &["--thresholds", file]));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(events(&first), events(&replay));
+    let again = dir.join("again");
+    let out = run(args(&again, &["--thresholds", file, "--sides", "periodic"]));
+    assert!(out.status.success());
+    let bad = dir.join("bad");
+    assert_clean_error(
+        &run(args(&bad, &["--thresholds", file, "--sides", "open"])),
+        "--sides open contradicts",
+    );
+    assert_clean_error(
+        &run(args(&bad, &["-L", "4", "--sides", "twisted"])),
+        "valid names are open, periodic",
+    );
+    assert_clean_error(
+        &run(args(&bad, &["-L", "2", "--sides", "periodic"])),
+        "need L ≥ 3",
+    );
+    assert!(!bad.exists(), "nothing written");
+    // open runs have no `sides` anywhere
+    let open = dir.join("open");
+    let out = run(args(&open, &["-L", "4", "--sides", "open"]));
+    assert!(out.status.success());
+    for f in ["summary.json", "thresholds.json"] {
+        let text = std::fs::read_to_string(open.join(f)).unwrap();
+        assert!(!text.contains("sides"), "{f}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 mod integration {
     mod export;
     mod render;

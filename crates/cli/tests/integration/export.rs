@@ -483,3 +483,69 @@ fn notch_beams_are_marked_in_the_lattice_file() {
     assert_eq!(broken, events(&run).len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A periodic run: every wrap beam is a cell from its node at `x = L−1` (`y = L−1`) to an
+/// image point one unit further, at `x = L` (`y = L`), with the part of the node at `x = 0`
+/// (`y = 0`) it joins; every cell is one unit long along its axis.
+#[test]
+fn wrap_beams_are_drawn_to_image_points() {
+    let dir = scratch("vtk-periodic");
+    let run = dir.join("run");
+    let l = 4usize;
+    run_ok(&[
+        "run",
+        "-L",
+        "4",
+        "-D",
+        "2",
+        "-s",
+        "5",
+        "-q",
+        "--sides",
+        "periodic",
+        "--solver",
+        "direct",
+        "--vtk",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let grid = unstructured(&run.join("lattice.vtu"));
+    let n_nodes = l * l * l;
+    let points = buffer(&grid.points);
+    assert_eq!(points.len(), 3 * (n_nodes + 2 * l * l));
+    assert_eq!(grid.cells.types.len(), 2 * l * l * l + l * l * (l - 1));
+    let VertexNumbers::XML {
+        connectivity,
+        offsets,
+    } = &grid.cells.cell_verts
+    else {
+        panic!("XML cells expected")
+    };
+    let part = values(&grid.data.point, "part");
+    let beams = values(&grid.data.cell, "beam");
+    let mut images = 0;
+    for (k, &o) in offsets.iter().enumerate() {
+        let (a, b) = (
+            connectivity[o as usize - 2] as usize,
+            connectivity[o as usize - 1] as usize,
+        );
+        let beam = beams[k] as usize;
+        let axis = beam % 3;
+        assert_eq!(a, beam / 3, "cell {k} starts at its beam's node");
+        let (pa, pb) = (&points[3 * a..3 * a + 3], &points[3 * b..3 * b + 3]);
+        for c in 0..3 {
+            let step = if c == axis { 1.0 } else { 0.0 };
+            assert_eq!(pb[c] - pa[c], step, "cell {k}: one unit along its axis");
+        }
+        if b >= n_nodes {
+            images += 1;
+            assert_eq!(pb[axis], l as f64, "image point at x = L or y = L");
+            let mut far = [pb[0] as usize, pb[1] as usize, pb[2] as usize];
+            far[axis] = 0;
+            let node = far[0] + l * (far[1] + l * far[2]);
+            assert_eq!(part[b], part[node], "image of node {node}");
+        }
+    }
+    assert_eq!(images, 2 * l * l);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
