@@ -356,11 +356,13 @@ fn run_sample(
     breaks: &AtomicU64,
 ) -> Result<SampleRecord> {
     let compat = &ctx.campaign.compat;
-    let thresholds = ThresholdSet::generate(&Lattice::new(s.l)?, s.d, s.seed)?;
+    let lattice = Lattice::with_sides(s.l, compat.sides)?;
+    let thresholds = ThresholdSet::generate(&lattice, s.d, s.seed)?;
     let settings = RunSettings {
         params: compat.params,
         solver: compat.solver,
         notch: compat.notch,
+        sides: compat.sides,
     };
     let criterion = compat.criterion_kind()?;
     let simulation = criterion.simulation(&thresholds, settings)?;

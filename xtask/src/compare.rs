@@ -5,7 +5,7 @@ use fracture::{
     CriterionKind, Ending, PreconditionerKind, RunResult, RunSettings, Silent, SolverSettings,
     ThresholdSet,
 };
-use lattice::Lattice;
+use lattice::{Lattice, Sides};
 use rayon::prelude::*;
 
 #[derive(Debug, clap::Args)]
@@ -37,6 +37,9 @@ pub struct CompareArgs {
     /// Edge notch depths (each less than every size); 0 = none.
     #[arg(long, value_delimiter = ',', default_values_t = [0])]
     pub notch: Vec<usize>,
+    /// Side faces (`open`, `periodic`); every one is checked with every criterion and notch.
+    #[arg(long, value_delimiter = ',', default_values_t = [Sides::Open])]
+    pub sides: Vec<Sides>,
 }
 
 /// Preconditioner choices of `--preconditioner`.
@@ -90,19 +93,24 @@ pub fn run(args: CompareArgs) -> Result<()> {
     };
     for &l in &args.sizes {
         println!("CG at L = {l}: {:?}", cg(l));
+        for &sides in &args.sides {
+            Lattice::with_sides(l, sides)?;
+        }
         for &n in &args.notch {
             if n > 0 {
                 fracture::notch_beams(&Lattice::new(l)?, n)?;
             }
         }
     }
-    let mut cases: Vec<(usize, f64, u64, CriterionKind, usize)> = Vec::new();
-    for &criterion in &args.criteria {
-        for &notch in &args.notch {
-            for &l in &args.sizes {
-                for &d in &args.disorders {
-                    for seed in 1..=args.seeds {
-                        cases.push((l, d, seed, criterion, notch));
+    let mut cases: Vec<(usize, f64, u64, CriterionKind, usize, Sides)> = Vec::new();
+    for &sides in &args.sides {
+        for &criterion in &args.criteria {
+            for &notch in &args.notch {
+                for &l in &args.sizes {
+                    for &d in &args.disorders {
+                        for seed in 1..=args.seeds {
+                            cases.push((l, d, seed, criterion, notch, sides));
+                        }
                     }
                 }
             }
@@ -110,22 +118,25 @@ pub fn run(args: CompareArgs) -> Result<()> {
     }
     let rows: Vec<Result<String>> = cases
         .par_iter()
-        .map(|&(l, d, seed, criterion, notch)| {
-            let t = ThresholdSet::generate(&Lattice::new(l)?, d, seed)?;
+        .map(|&(l, d, seed, criterion, notch, sides)| {
+            let t = ThresholdSet::generate(&Lattice::with_sides(l, sides)?, d, seed)?;
             // No timings: a worker waiting in `install` runs other cases meanwhile, so wall
             // times here would mix samples (`cargo xtask bench` measures speed).
             let run = |solver| -> Result<RunResult> {
-                let settings = RunSettings { solver, notch, ..RunSettings::for_size(l) };
+                let settings = RunSettings { solver, notch, sides, ..RunSettings::for_size(l) };
                 Ok(rayon::ThreadPoolBuilder::new()
                     .num_threads(1)
                     .build()?
                     .install(|| criterion.simulation(&t, settings)?.run(&mut Silent))?)
             };
-            let variant = if args.criteria.len() > 1 || args.notch.len() > 1 || notch > 0 {
+            let mut variant = if args.criteria.len() > 1 || args.notch.len() > 1 || notch > 0 {
                 format!(" {criterion} notch={notch}")
             } else {
                 String::new()
             };
+            if args.sides.len() > 1 || sides != Sides::Open {
+                variant.push_str(&format!(" sides={sides}"));
+            }
             let direct = run(SolverSettings::Direct)?;
             let iterative = run(cg(l))?;
             let iters: usize = iterative.events.iter().filter_map(|e| e.iterations).sum();

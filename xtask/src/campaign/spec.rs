@@ -34,15 +34,16 @@
 //!
 //! Model variants (SPEC "Model variants"; optional top-level keys, before any table):
 //! `criterion = "principal"` (a name of `beamfrac run --criterion`, default `"hhr"`) and
-//! `notch = 2` (edge notch depth, default 0; less than every size). An unknown criterion
-//! or a notch that does not fit a size is refused.
+//! `notch = 2` (edge notch depth, default 0; less than every size) and `sides = "periodic"`
+//! (default `"open"`; every size at least 3). An unknown criterion or sides name, a notch
+//! that does not fit a size, or periodic sides on a size below 3 is refused.
 //!
 //! # Compatibility
 //! Only what changes a sample's physics makes results incompatible: `base_seed` (hence every
 //! seed), the solver settings (tolerances, not the CG preconditioner), the beam constants,
-//! the failure criterion, the notch and the seed rule. At their defaults the variants leave
-//! the hash as it was before they existed: the default criterion's name is the one always
-//! hashed, and a notch of 0 is left out of the record.
+//! the failure criterion, the notch, the sides and the seed rule. At their defaults the
+//! variants leave the hash as it was before they existed: the default criterion's name is the
+//! one always hashed, and a notch of 0 and open sides are left out of the record.
 //! Their canonical JSON is hashed (SHA-256) into the campaign hash stored in every result.
 //! `name`, `disorders`, `sizes`, `samples`, `samples_per_size` and the fit window can change
 //! freely: seeds depend on (D, L, index) only, so a campaign can grow.
@@ -96,6 +97,8 @@ struct CampaignFile {
     criterion: Option<String>,
     #[serde(default)]
     notch: usize,
+    #[serde(default)]
+    sides: Option<String>,
 }
 
 /// The ζ fit window: every size `min_l ≤ L ≤ max_l` that has data.
@@ -133,6 +136,13 @@ pub struct Compat {
     /// Edge notch depth (0, and left out of the record and so of the hash, for none).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub notch: usize,
+    /// Side faces (open, and left out of the record and so of the hash, by default).
+    #[serde(default, skip_serializing_if = "is_open")]
+    pub sides: lattice::Sides,
+}
+
+fn is_open(s: &lattice::Sides) -> bool {
+    *s == lattice::Sides::Open
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -195,6 +205,9 @@ impl Compat {
         }
         if self.notch != other.notch {
             out.push(format!("notch {} vs {}", self.notch, other.notch));
+        }
+        if self.sides != other.sides {
+            out.push(format!("sides {} vs {}", self.sides, other.sides));
         }
         out
     }
@@ -462,6 +475,17 @@ impl Campaign {
                 file.notch
             );
         }
+        let sides = match &file.sides {
+            None => lattice::Sides::Open,
+            Some(name) => name.parse::<lattice::Sides>()?,
+        };
+        if sides.is_periodic() {
+            let smallest = file.sizes.iter().copied().min().unwrap_or(0);
+            ensure!(
+                smallest >= 3,
+                "periodic sides need every size ≥ 3, the campaign has size {smallest}"
+            );
+        }
         let compat = Compat {
             format: COMPAT_FORMAT.into(),
             seed_rule: SEED_RULE.into(),
@@ -470,6 +494,7 @@ impl Campaign {
             params,
             criterion: criterion.name().into(),
             notch: file.notch,
+            sides,
         };
         Ok(Self {
             name: file.name,
@@ -739,6 +764,33 @@ mod tests {
         );
         let err = format!("{:#}", named("notch = 4").unwrap_err());
         assert!(err.contains("notch 4 does not fit size 4"), "{err}");
+        assert!(!err.contains('\n'));
+    }
+
+    /// `sides`: open written out keeps the hash (and d4.toml's pinned one, above); periodic
+    /// changes it and is named as the difference; an unknown name is refused in one line.
+    #[test]
+    fn sides_key() {
+        let plain = Campaign::parse(BASIC, String::new()).unwrap();
+        let named = |extra: &str| Campaign::parse(&format!("{extra}\n{BASIC}"), String::new());
+        let open = named("sides = \"open\"").unwrap();
+        assert_eq!(open.hash(), plain.hash());
+        assert!(
+            !serde_json::to_string(&open.compat)
+                .unwrap()
+                .contains("sides")
+        );
+        let periodic = named("sides = \"periodic\"").unwrap();
+        assert_eq!(periodic.compat.sides, lattice::Sides::Periodic);
+        assert_ne!(periodic.hash(), plain.hash());
+        assert_eq!(
+            periodic.compat.differences(&plain.compat),
+            vec!["sides periodic vs open".to_string()]
+        );
+        let both = named("sides = \"periodic\"\nnotch = 2\ncriterion = \"mises\"").unwrap();
+        assert_eq!(both.compat.differences(&plain.compat).len(), 3);
+        let err = format!("{:#}", named("sides = \"twisted\"").unwrap_err());
+        assert!(err.contains("valid names are open, periodic"), "{err}");
         assert!(!err.contains('\n'));
     }
 

@@ -1,8 +1,10 @@
 //! From loaded samples to the report: per disorder and size W(L) (recomputed from the stored
 //! height maps), the headline ζ over the campaign file's window, and the finite-size analysis.
 //!
-//! Contract: every sample's W is recomputed with [`roughness::Roughness::of`] from its stored
-//! height map and must equal the stored W (relative 1e-9), or the report is refused. The fit
+//! Contract: every sample's W is recomputed with [`roughness::Roughness::of_traces`] from its
+//! stored height map (traces detrended as its sides say: [`fracture::trace_boundary`]) and
+//! must equal the stored W (relative 1e-9), or the report is refused. The samples of one
+//! size must share their sides (the pooled local measures detrend them alike). The fit
 //! window of a disorder must be the same in every campaign that has it.
 
 use std::collections::BTreeMap;
@@ -61,7 +63,7 @@ fn size(
     for r in samples {
         let map = HeightMap::from_nested(&r.summary.heights)
             .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))?;
-        let rough = Roughness::of(&map);
+        let rough = Roughness::of_traces(&map, fracture::trace_boundary(r.summary.sides));
         if (rough.w - r.summary.w).abs() > 1e-9 * r.summary.w.max(1.0) {
             bail!(
                 "D = {d} L = {l} sample {}: stored W = {} but its height map gives {}",
@@ -150,9 +152,14 @@ fn disorder(
             .map(|r| HeightMap::from_nested(&r.summary.heights))
             .collect::<Result<_, _>>()
             .with_context(|| format!("D = {d}, L = {l}: a stored height map"))?;
-        local.extend(SizeLocal::of(l, &maps));
+        let sides = samples[0].summary.sides;
+        if samples.iter().any(|r| r.summary.sides != sides) {
+            bail!("D = {d}, L = {l}: samples with open and periodic sides; report them separately");
+        }
+        let boundary = fracture::trace_boundary(sides);
+        local.extend(SizeLocal::of(l, &maps, boundary));
         if Some(l) == largest {
-            difference_distributions = super::local::difference_distributions(l, &maps);
+            difference_distributions = super::local::difference_distributions(l, &maps, boundary);
         }
         let summaries: Vec<&SampleSummary> = samples.iter().map(|r| &r.summary).collect();
         fracture.push(SizeFracture::of(l, &summaries));

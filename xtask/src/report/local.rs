@@ -38,10 +38,15 @@ pub struct SizeLocal {
 }
 
 impl SizeLocal {
-    /// The local roughness of the crack surfaces `maps` of size `l`; `None` if they are too
+    /// The local roughness of the crack surfaces `maps` of size `l`, traces detrended as
+    /// `boundary` says (periodic for samples with periodic sides); `None` if they are too
     /// small for any local measure (L < 4).
-    pub fn of(l: usize, maps: &[HeightMap]) -> Option<Self> {
-        let mut ensemble = LocalEnsemble::new(LocalOptions::along(Along::Both));
+    pub fn of(l: usize, maps: &[HeightMap], boundary: Boundary) -> Option<Self> {
+        let options = LocalOptions {
+            boundary,
+            ..LocalOptions::along(Along::Both)
+        };
+        let mut ensemble = LocalEnsemble::new(options);
         for m in maps {
             ensemble.push_map(m).ok()?;
         }
@@ -146,8 +151,13 @@ pub struct DifferenceDistribution {
     pub density: Vec<(f64, f64)>,
 }
 
-/// p(Δh(ℓ)) of the maps of one size at ℓ = 1, 2, 4 and L/4 (those with ℓ ≤ L/2).
-pub fn difference_distributions(l: usize, maps: &[HeightMap]) -> Vec<DifferenceDistribution> {
+/// p(Δh(ℓ)) of the maps of one size at ℓ = 1, 2, 4 and L/4 (those with ℓ ≤ L/2), lags
+/// wrapping around for periodic traces.
+pub fn difference_distributions(
+    l: usize,
+    maps: &[HeightMap],
+    boundary: Boundary,
+) -> Vec<DifferenceDistribution> {
     let mut lags = vec![1, 2, 4, l / 4];
     lags.retain(|&x| x >= 1 && x <= l / 2);
     lags.sort_unstable();
@@ -156,7 +166,7 @@ pub fn difference_distributions(l: usize, maps: &[HeightMap]) -> Vec<DifferenceD
         .filter_map(|lag| {
             let mut deltas = Vec::new();
             for m in maps {
-                deltas.extend(height_differences(m, Along::Both, Boundary::Open, lag).ok()?);
+                deltas.extend(height_differences(m, Along::Both, boundary, lag).ok()?);
             }
             let n = deltas.len();
             let dh = (deltas.iter().map(|d| d * d).sum::<f64>() / n as f64).sqrt();
@@ -192,7 +202,7 @@ mod tests {
         let maps: Vec<HeightMap> = (0..8)
             .map(|_| HeightMap::from_fn(8, 8, |x, y| (x + 2 * y) as f64).unwrap())
             .collect();
-        let s = SizeLocal::of(8, &maps).unwrap();
+        let s = SizeLocal::of(8, &maps, Boundary::Open).unwrap();
         assert_eq!(s.samples, 8);
         assert!((at(&s.curves.dh, 3.0).unwrap() - 3.0 * 2.5f64.sqrt()).abs() < 1e-12);
         let z = s.zeta_dh.unwrap();
@@ -206,7 +216,7 @@ mod tests {
     fn difference_densities_integrate_to_one_in_units_of_dh() {
         // h = x mod 3 along X, constant along Y: δ at ℓ = 1 along X is +1 or −2.
         let maps = vec![HeightMap::from_fn(8, 8, |x, _| (x % 3) as f64).unwrap()];
-        let p = difference_distributions(8, &maps);
+        let p = difference_distributions(8, &maps, Boundary::Open);
         assert_eq!(p.iter().map(|d| d.l).collect::<Vec<_>>(), vec![1, 2, 4]);
         let d1 = &p[0];
         // X pairs: 7 per trace (δ = 1, 1, −2, 1, 1, −2, 1), Y pairs: 7 zeros per trace.
@@ -222,8 +232,15 @@ mod tests {
     #[test]
     fn too_few_samples_give_no_headline() {
         let maps = vec![HeightMap::from_fn(8, 8, |x, y| ((x * y) % 3) as f64).unwrap()];
-        let s = SizeLocal::of(8, &maps).unwrap();
+        let s = SizeLocal::of(8, &maps, Boundary::Open).unwrap();
         assert!(headline(&[s]).is_none());
-        assert!(SizeLocal::of(3, &[HeightMap::from_fn(3, 3, |_, _| 0.0).unwrap()]).is_none());
+        assert!(
+            SizeLocal::of(
+                3,
+                &[HeightMap::from_fn(3, 3, |_, _| 0.0).unwrap()],
+                Boundary::Open
+            )
+            .is_none()
+        );
     }
 }
