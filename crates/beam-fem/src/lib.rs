@@ -8,6 +8,9 @@
 //!   [`StiffnessCsr`] the assembled nalgebra-sparse matrix, for the direct solver and as a
 //!   reference. Both implement [`Stiffness`] (plain `K`, O(1) beam removal).
 //!   [`StiffnessEntries`] gives single entries of `K` without storing it.
+//! - Periodic sides ([`lattice::Sides::Periodic`]): every operator takes the wrap beams from
+//!   the lattice, as the same element as the other beams of their axis (the wrap is
+//!   topological); `K` then annihilates the translations but not the rotations.
 //! - [`BoundaryConditions`] says which DOFs are prescribed (default:
 //!   [`open_cube`](BoundaryConditions::open_cube)); [`load_vector`], [`total_displacement`] and
 //!   [`reaction_force`] turn it into a solve and back.

@@ -1,4 +1,7 @@
 //! `beamfrac render DIR --out FILE.png`: a picture of a finished run (crate `render`).
+//!
+//! `--broken` on a run with periodic sides leaves the broken wrap beams out (the picture's
+//! cube has no room for a beam from `x = L−1` to `x = L`); `lattice.vtu` draws them.
 
 use anyhow::{Context, Result, bail};
 use render::{BrokenBeam, View};
@@ -30,9 +33,11 @@ pub fn render(args: RenderArgs) -> Result<()> {
         title: format!("L = {}, D = {}, seed {}: {what}", s.l, s.d, s.seed),
     };
     let image = if args.broken {
+        let lattice = run.thresholds.lattice();
         let beams: Vec<BrokenBeam> = run
             .events
             .iter()
+            .filter(|e| !lattice.is_wrap_beam(e.beam))
             .map(|e| BrokenBeam {
                 x: e.x,
                 y: e.y,

@@ -422,6 +422,20 @@ fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
         (&w["w_x"], &w["w_y"], &w["w"]),
         (&s["w_x"], &s["w_y"], &s["w"])
     );
+    // the broken beams draw, wrap beams left out
+    let png = dir.join("broken.png");
+    let out = beamfrac(&[
+        "render",
+        first.to_str().unwrap(),
+        "--broken",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let file = first.join("thresholds.json");
     let file = file.to_str().unwrap();
     // the replay takes the sides from the file

@@ -49,6 +49,14 @@
 //! and the break sequences agree (tests, `cargo xtask compare`). It saves CG iterations late
 //! in a run, where such pieces are many (`docs/benchmarks.md` 5g).
 //!
+//! # Periodic sides
+//! With [`RunSettings::sides`] periodic (SPEC "Model variants") the loop runs on the lattice
+//! of the thresholds, whose X and Y beams wrap around; every step above is unchanged: the
+//! loading, the intact state (uniform tension) and the first break are those of the open
+//! cube, wrap beams get λ_c like all others, and the crack traces are detrended by their mean
+//! only ([`trace_boundary`]). The settings' sides must be the thresholds' (a replayed file
+//! carries its own), so that a sample cannot silently run on the other lattice.
+//!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Section 2 (Eq. 1 solved at each stage, Eq. 23 to pick the
 //! next beam) and Eq. 25 for the roughness.
