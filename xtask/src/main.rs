@@ -33,7 +33,7 @@ enum Command {
     Report(report::ReportArgs),
     /// Write a Slurm job-array script for a campaign.
     Slurm(slurm::SlurmArgs),
-    /// Model variants side by side: ζ per failure criterion (and notch) over a common window.
+    /// Model variants side by side: ζ per criterion, sides and notch over a common window.
     Variants(report::variants::VariantsArgs),
 }
 

@@ -92,6 +92,8 @@ pub struct Model {
     pub criterion: CriterionKind,
     /// Edge notch depth (0: none).
     pub notch: usize,
+    /// Open or periodic sides.
+    pub sides: lattice::Sides,
 }
 
 /// One fracture sample as run by the benchmark.
@@ -203,11 +205,12 @@ pub(super) fn run_sample(
     config: &Config,
     solver_label: &str,
 ) -> Result<SampleRecord> {
-    let lattice = Lattice::new(l)?;
+    let lattice = Lattice::with_sides(l, model.sides)?;
     let thresholds = ThresholdSet::generate(&lattice, d, seed)?;
     let settings = RunSettings {
         solver,
         notch: model.notch,
+        sides: model.sides,
         ..RunSettings::for_size(l)
     };
     let label = format!("L={l} D={d} seed={seed} {solver_label}");

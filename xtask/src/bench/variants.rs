@@ -1,5 +1,5 @@
 //! Section 8: the model variants at the default's speed? Whole samples under every failure
-//! criterion and with an edge notch, beside the paper's model on the same seed (issue #23).
+//! criterion, with an edge notch and with periodic sides, beside the paper's model on the same seed (issue #23).
 //!
 //! The thresholds t_A and t_M are the same under every criterion (t_V and t_T come from
 //! streams of their own), so the samples differ only in which beams the criterion picks; a
@@ -20,7 +20,7 @@ const SEED: u64 = 1;
 const MANY_ITERATIONS: usize = 30;
 
 /// The variants measured at size `l`: every criterion, then the paper's criterion with a
-/// notch of ⌊L/4⌋.
+/// notch of ⌊L/4⌋ and with periodic sides.
 fn models(l: usize) -> Vec<(String, Model)> {
     let mut out: Vec<(String, Model)> = CriterionKind::ALL
         .into_iter()
@@ -29,7 +29,7 @@ fn models(l: usize) -> Vec<(String, Model)> {
                 criterion.flag().to_string(),
                 Model {
                     criterion,
-                    notch: 0,
+                    ..Model::default()
                 },
             )
         })
@@ -37,8 +37,15 @@ fn models(l: usize) -> Vec<(String, Model)> {
     out.push((
         format!("hhr, notch {}", l / 4),
         Model {
-            criterion: CriterionKind::Hhr,
             notch: l / 4,
+            ..Model::default()
+        },
+    ));
+    out.push((
+        "hhr, periodic".into(),
+        Model {
+            sides: lattice::Sides::Periodic,
+            ..Model::default()
         },
     ));
     out

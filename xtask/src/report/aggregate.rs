@@ -1,8 +1,10 @@
 //! From loaded samples to the report: per disorder and size W(L) (recomputed from the stored
 //! height maps), the headline ζ over the campaign file's window, and the finite-size analysis.
 //!
-//! Contract: every sample's W is recomputed with [`roughness::Roughness::of`] from its stored
-//! height map and must equal the stored W (relative 1e-9), or the report is refused. The fit
+//! Contract: every sample's W is recomputed with [`roughness::Roughness::of_traces`] from its
+//! stored height map (traces detrended as its sides say: [`fracture::trace_boundary`]) and
+//! must equal the stored W (relative 1e-9), or the report is refused. The samples of one
+//! disorder must come from one campaign hash, hence one model (criterion, notch, sides). The fit
 //! window of a disorder must be the same in every campaign that has it.
 
 use std::collections::BTreeMap;
@@ -71,7 +73,7 @@ fn size(
     let mut w2 = Vec::with_capacity(samples.len());
     let (mut breaks, mut wall, mut cpu) = (0.0, 0.0, 0.0);
     for (r, map) in samples.iter().zip(maps) {
-        let rough = Roughness::of(map);
+        let rough = Roughness::of_traces(map, fracture::trace_boundary(r.summary.sides));
         if (rough.w - r.summary.w).abs() > 1e-9 * r.summary.w.max(1.0) {
             bail!(
                 "D = {d} L = {l} sample {}: stored W = {} but its height map gives {}",
@@ -161,9 +163,12 @@ fn disorder(
     let mut difference_distributions = Vec::new();
     for (&l, samples) in &by_size {
         let maps = &maps[&l];
-        local.extend(SizeLocal::of(l, maps));
+        // One campaign hash per disorder (`one_model`), and the hash records the sides: the
+        // samples of a size share their sides, so their traces are detrended alike.
+        let boundary = fracture::trace_boundary(samples[0].summary.sides);
+        local.extend(SizeLocal::of(l, maps, boundary));
         if Some(l) == largest {
-            difference_distributions = super::local::difference_distributions(l, maps);
+            difference_distributions = super::local::difference_distributions(l, maps, boundary);
         }
         let summaries: Vec<&SampleSummary> = samples.iter().map(|r| &r.summary).collect();
         fracture.push(SizeFracture::of(l, &summaries));

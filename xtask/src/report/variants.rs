@@ -1,9 +1,9 @@
 //! `cargo xtask variants RESULTS_DIR... --out DIR`: model variants side by side (issue #23):
-//! ζ of each failure criterion (and notch) per disorder over one common window, its
+//! ζ of each failure criterion, sides and notch per disorder over one common window, its
 //! difference from the paper's model, and W(L) of every variant in one figure per disorder.
 //!
-//! - A *model* is what a campaign's hash records beyond its tolerances: the criterion and
-//!   the notch ([`model_label`]). The directories are grouped by model; each group is
+//! - A *model* is what a campaign's hash records beyond its tolerances: the criterion, the
+//!   sides and the notch ([`model_label`]). The directories are grouped by model; each group is
 //!   aggregated exactly as `cargo xtask report` does ([`super::aggregate`]: W recomputed from
 //!   the stored heights, one campaign hash per disorder).
 //! - **Window rule** (fixed in `data/campaigns/principal.toml` before its samples ran): per
@@ -55,19 +55,24 @@ pub struct VariantsArgs {
     pub quiet: bool,
 }
 
-/// The model a campaign simulates, in words: the criterion's `--criterion` name, then the
-/// notch when there is one.
+/// The model a campaign simulates, in words: the criterion's `--criterion` name, then
+/// periodic sides and the notch when there are.
 fn model_label(compat: &Compat) -> Result<String> {
     let mut label = compat.criterion_kind()?.flag().to_string();
+    if compat.sides.is_periodic() {
+        label.push_str(", periodic");
+    }
     if compat.notch > 0 {
         write!(label, ", notch {}", compat.notch).ok();
     }
     Ok(label)
 }
 
-/// Whether `compat` is the paper's model (criterion `hhr`, no notch).
+/// Whether `compat` is the paper's model (criterion `hhr`, open sides, no notch).
 fn is_paper_model(compat: &Compat) -> bool {
-    compat.criterion == fracture::CriterionKind::default().name() && compat.notch == 0
+    compat.criterion == fracture::CriterionKind::default().name()
+        && compat.notch == 0
+        && !compat.sides.is_periodic()
 }
 
 /// One model: its label, its directories and its report.
@@ -260,7 +265,7 @@ pub fn run(args: VariantsArgs) -> Result<()> {
         super::plot::plot_series(
             &series,
             &labels,
-            &format!("D = {d}: W(L) per failure criterion"),
+            &format!("D = {d}: W(L) per model variant"),
             &args.out.join(format!("W_L_variants_D{d}")),
         )?;
     }
