@@ -170,6 +170,21 @@ pub struct RoughnessArgs {
     /// measure's own window (roughness::FitWindow::default_for), printed with the result.
     #[arg(long, value_name = "LMIN:LMAX", value_parser = parse_window, requires = "local")]
     pub window: Option<(f64, f64)>,
+    /// How open traces are detrended before their spectrum S(k): `least-squares` (SPEC: the
+    /// least-squares line) or `end-points` (the line through the first and last point, so
+    /// the periodic continuation has no jump; not SPEC's S(k), but the one that recovers
+    /// ζ > 1/2: see the roughness crate's bias table). Periodic traces ignore it.
+    #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::LeastSquares, requires = "local")]
+    pub spectrum_detrend: SpectrumDetrendChoice,
+}
+
+/// Detrending of open traces before S(k) (`roughness::SpectrumDetrend`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SpectrumDetrendChoice {
+    /// SPEC: the least-squares line removed.
+    LeastSquares,
+    /// The line through the end points removed.
+    EndPoints,
 }
 
 /// Traces of `beamfrac roughness --local`.

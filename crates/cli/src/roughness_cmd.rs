@@ -15,11 +15,11 @@
 use anyhow::{Context, Result};
 use roughness::{
     Along, Boundary, FitWindow, HeightMap, LocalCurves, LocalEnsemble, LocalOptions, Measure,
-    Roughness, ZetaFit, parse_height_map,
+    Roughness, SpectrumDetrend, ZetaFit, parse_height_map,
 };
 use serde::Serialize;
 
-use crate::args::{AlongChoice, RoughnessArgs, SidesChoice};
+use crate::args::{AlongChoice, RoughnessArgs, SidesChoice, SpectrumDetrendChoice};
 
 pub fn roughness(args: RoughnessArgs) -> Result<()> {
     let file = args.file.display().to_string();
@@ -46,7 +46,10 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
             AlongChoice::Both => Along::Both,
         },
         boundary,
-        ..LocalOptions::default()
+        spectrum_detrend: match args.spectrum_detrend {
+            SpectrumDetrendChoice::LeastSquares => SpectrumDetrend::LeastSquares,
+            SpectrumDetrendChoice::EndPoints => SpectrumDetrend::EndPoints,
+        },
     };
     let local = local_report(&map, options, args.window).with_context(|| format!("in {file}"))?;
     if args.json {

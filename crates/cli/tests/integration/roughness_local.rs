@@ -126,6 +126,27 @@ fn local_json_holds_the_library_figures() {
     assert_eq!(v["local"]["zeta"]["dh"]["value"].as_f64().unwrap(), f.value);
     assert_eq!(v["local"]["zeta"]["dh"]["l_max"].as_f64().unwrap(), 9.0);
 
+    // S(k) of open traces with the end points' line removed instead of SPEC's line
+    let v = run_json(&[
+        "roughness",
+        &file,
+        "--local",
+        "--json",
+        "--spectrum-detrend",
+        "end-points",
+    ]);
+    let options = LocalOptions {
+        spectrum_detrend: roughness::SpectrumDetrend::EndPoints,
+        ..LocalOptions::default()
+    };
+    let e = LocalEnsemble::of(&map, options).unwrap();
+    assert_local_matches(&v["local"], &e);
+    let spec = LocalEnsemble::of(&map, LocalOptions::default()).unwrap();
+    assert_ne!(
+        e.curves().unwrap().spectrum.value,
+        spec.curves().unwrap().spectrum.value
+    );
+
     // without --local the output is the old one: the three widths only
     let v = run_json(&["roughness", &file, "--json"]);
     assert_eq!(v.as_object().unwrap().len(), 3, "{v}");
