@@ -21,7 +21,7 @@
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
 
-mod clock;
+pub mod clock;
 pub mod spec;
 pub mod store;
 mod tally;

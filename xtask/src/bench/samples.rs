@@ -13,6 +13,7 @@ use fracture::{
 use lattice::Lattice;
 
 use super::Config;
+use crate::campaign::clock::thread_cpu_seconds;
 use super::fixtures::{
     cg_settings_with, default_preconditioner, preconditioner_kinds, preconditioner_label,
 };
@@ -105,6 +106,9 @@ pub struct SampleRecord {
     pub beams: usize,
     /// Wall time of `Simulation::run` (seconds).
     pub seconds: f64,
+    /// CPU time of the thread that ran it (seconds; `None` where it cannot be read): with
+    /// one thread per sample, the figure a loaded machine disturbs least.
+    pub cpu_seconds: Option<f64>,
     /// CG iterations of each break's solve, decision-check refinements included.
     pub iterations: Vec<usize>,
     /// Whether the cube split (false: stopped by the time budget).
@@ -223,12 +227,15 @@ pub(super) fn run_sample(
         last_report: start,
         iterations: Vec::new(),
     };
-    let result = with_threads(SAMPLE_THREADS, || {
-        model
+    let (result, cpu_seconds) = with_threads(SAMPLE_THREADS, || {
+        let t0 = thread_cpu_seconds();
+        let result = model
             .criterion
-            .simulation(&thresholds, settings)?
-            .run(&mut observer)
-    })??;
+            .simulation(&thresholds, settings)
+            .and_then(|s| s.run(&mut observer));
+        (result, t0.zip(thread_cpu_seconds()).map(|(a, b)| b - a))
+    })?;
+    let result = result?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
         "[bench]   sample {label}: {} breaks in {seconds:.1} s",
@@ -238,6 +245,7 @@ pub(super) fn run_sample(
         breaks: result.events.len(),
         beams: lattice.beam_count(),
         seconds,
+        cpu_seconds,
         iterations: observer.iterations,
         complete: result.ending == Ending::Split,
     })

@@ -58,7 +58,8 @@ pub fn section(config: &Config) -> Result<String> {
         ("breaks", Align::Right),
         ("status", Align::Left),
         ("wall (s)", Align::Right),
-        ("ms/break", Align::Right),
+        ("CPU (s)", Align::Right),
+        ("CPU ms/break", Align::Right),
         ("× hhr per break", Align::Right),
         ("mean CG it./break", Align::Right),
         ("max it.", Align::Right),
@@ -69,7 +70,7 @@ pub fn section(config: &Config) -> Result<String> {
         let mut baseline: Option<f64> = None;
         for (label, model) in models(l) {
             let r: SampleRecord = run_sample(l, D, SEED, solver, model, config, &label)?;
-            let per_break = r.seconds / r.breaks.max(1) as f64;
+            let per_break = r.cpu_seconds.unwrap_or(r.seconds) / r.breaks.max(1) as f64;
             let base = *baseline.get_or_insert(per_break);
             let total: usize = r.iterations.iter().sum();
             table.push(vec![
@@ -78,6 +79,7 @@ pub fn section(config: &Config) -> Result<String> {
                 r.breaks.to_string(),
                 r.status().into(),
                 num(r.seconds),
+                r.cpu_seconds.map_or("–".into(), num),
                 num(1e3 * per_break),
                 ratio(per_break / base),
                 num(total as f64 / r.breaks.max(1) as f64),
@@ -92,9 +94,11 @@ pub fn section(config: &Config) -> Result<String> {
     }
     Ok(format!(
         "{}One sample (D = {D}, seed {SEED}) per size and model variant, with the default run \
-         settings of its size, one thread, timed like section 5 (budget: {}). The first row of \
-         each size is the paper's model (`hhr`); `× hhr per break` divides each row's time \
-         per break by it (same run, same machine). The criteria see the same t_A and t_M; \
+         settings of its size, one thread, timed like section 5 (budget: {}), and the CPU time \
+         of its thread (where it can be read; else the wall time), which other processes on \
+         the machine disturb less. The first row of each size is the paper's model (`hhr`); \
+         `× hhr per break` divides each row's CPU time per break by it (same run, same \
+         machine). The criteria see the same t_A and t_M; \
          they differ in the beams they break, hence in the number of breaks.\n\n{}",
         heading("8. Model variants"),
         config
