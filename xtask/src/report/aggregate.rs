@@ -10,7 +10,9 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result, bail};
-use roughness::{HeightMap, Roughness, RoughnessEnsemble, SizePoint, fit_power_law};
+use roughness::{
+    HeightMap, PowerLawFit, Roughness, RoughnessEnsemble, SizePoint, fit_power_law,
+};
 
 use super::analysis::{Settings, correction_report, size_stats};
 use super::errors::error_notes;
@@ -58,6 +60,15 @@ fn height_maps(d: f64, l: usize, samples: &[&SampleRecord]) -> Result<Vec<Height
                 .with_context(|| format!("D = {d} L = {l} sample {}: bad height map", r.index))
         })
         .collect()
+}
+
+/// The error quoted for a fit's ζ: the larger of the fit's and the one scaled by
+/// √(χ²/dof), whichever exist.
+pub fn quoted_error(fit: &PowerLawFit) -> Option<f64> {
+    match (fit.zeta_err, fit.zeta_err_scaled()) {
+        (Some(e), Some(s)) => Some(e.max(s)),
+        (e, s) => e.or(s),
+    }
 }
 
 /// One size: its table row and the analysis input.
@@ -179,12 +190,7 @@ fn disorder(
         zeta: fit.as_ref().map(|f| f.zeta),
         zeta_err: fit.as_ref().and_then(|f| f.zeta_err),
         zeta_err_scaled: fit.as_ref().and_then(|f| f.zeta_err_scaled()),
-        zeta_err_quoted: fit
-            .as_ref()
-            .and_then(|f| match (f.zeta_err, f.zeta_err_scaled()) {
-                (Some(e), Some(s)) => Some(e.max(s)),
-                (e, s) => e.or(s),
-            }),
+        zeta_err_quoted: fit.as_ref().and_then(quoted_error),
         zeta_err_bootstrap: windows
             .iter()
             .find(|w| w.headline && w.sizes == fitted)

@@ -31,7 +31,7 @@ use roughness::{SizePoint, fit_power_law};
 use serde::Serialize;
 
 use super::REFERENCE;
-use super::aggregate::aggregate;
+use super::aggregate::{aggregate, quoted_error};
 use super::analysis::Settings;
 use super::format::{duration, list, pm};
 use super::load::load;
@@ -150,10 +150,7 @@ fn refit(d: &DisorderReport, window: FitWindow) -> (DisorderReport, Option<Strin
     out.zeta = fit.as_ref().map(|f| f.zeta);
     out.zeta_err = fit.as_ref().and_then(|f| f.zeta_err);
     out.zeta_err_scaled = fit.as_ref().and_then(|f| f.zeta_err_scaled());
-    out.zeta_err_quoted = match (out.zeta_err, out.zeta_err_scaled) {
-        (Some(e), Some(s)) => Some(e.max(s)),
-        (e, s) => e.or(s),
-    };
+    out.zeta_err_quoted = fit.as_ref().and_then(quoted_error);
     out.chi2_per_dof = fit.as_ref().and_then(|f| f.chi2_per_dof);
     out.intercept = fit.as_ref().map(|f| f.intercept);
     out.window = fit.as_ref().map_or(Vec::new(), |f| {
