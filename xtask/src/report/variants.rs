@@ -16,6 +16,8 @@
 //!   added in quadrature. The campaigns share their seeds (t_A and t_M of sample i of (D, L)
 //!   are the same under every criterion), so the two ζ are positively correlated and the
 //!   quadrature error overstates the error of Δζ: a |Δζ| beyond it is significant.
+//! - ζ_loc from Δh(ℓ) is compared at one size per disorder: the largest at which every model
+//!   has its headline ζ_loc (enough samples).
 //! - Writes `variants.md`, `variants.json` and `W_L_variants_D{D}.svg`/`.png` into `--out`.
 //!
 //! ```text
@@ -96,7 +98,8 @@ pub struct VariantRow {
     /// ζ − ζ of the paper's model at this disorder, same window.
     pub delta_zeta: Option<f64>,
     pub delta_zeta_err: Option<f64>,
-    /// ζ_loc from Δh(ℓ) of the largest size with enough samples, and that size.
+    /// ζ_loc from Δh(ℓ) at the largest size at which every model of this disorder has one
+    /// (enough samples), and that size.
     pub zeta_local_dh: Option<f64>,
     pub zeta_local_dh_err: Option<f64>,
     pub zeta_local_l: Option<usize>,
@@ -218,6 +221,12 @@ pub fn run(args: VariantsArgs) -> Result<()> {
                 refits.push((m, refit, error));
             }
         }
+        // ζ_loc compared at one size: the largest every model has a headline ζ_loc at.
+        let local_l = refits
+            .iter()
+            .map(|(_, r, _)| r.zeta_local.as_ref().map(|h| h.l))
+            .collect::<Option<Vec<usize>>>()
+            .and_then(|ls| ls.into_iter().min());
         let baseline = refits
             .iter()
             .find(|(m, _, _)| m.paper)
@@ -227,7 +236,13 @@ pub fn run(args: VariantsArgs) -> Result<()> {
                 (Some((Some(z0), e0)), false) => r.zeta.map(|z| (z - z0, e0)),
                 _ => None,
             };
-            let dh = r.zeta_local.as_ref().and_then(|h| h.dh.map(|f| (f, h.l)));
+            let dh = local_l.and_then(|l| {
+                r.local
+                    .iter()
+                    .find(|s| s.l == l)
+                    .and_then(|s| s.zeta_dh)
+                    .map(|f| (f, l))
+            });
             rows.push(VariantRow {
                 disorder: d,
                 model: m.label.clone(),
@@ -339,8 +354,8 @@ fn markdown(rows: &[VariantRow]) -> String {
          errors added in quadrature. The campaigns share their seeds (the same t_A and t_M \
          per sample), so the two ζ are positively correlated and this error is an upper \
          bound: a |Δζ| beyond it is significant.\n\
-         - ζ_loc (Δh): the local exponent of the Δh(ℓ) fit of the largest size with enough \
-         samples (see the per-model reports).\n\
+         - ζ_loc (Δh): the local exponent of the Δh(ℓ) fit at one size per disorder, the \
+         largest at which every model has enough samples (see the per-model reports).\n\
          - Figures: `W_L_variants_D*.png` (one series per model; filled circles are the \
          window's sizes).\n",
     );
