@@ -208,7 +208,13 @@ fn committed_w_from_heights_equals_stored_and_report() {
             let v: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
             let heights: Vec<Vec<f64>> =
                 serde_json::from_value(v["summary"]["heights"].clone()).unwrap();
-            let rough = Roughness::of(&HeightMap::from_nested(&heights).unwrap());
+            // Periodic samples detrend their traces by the mean only (SPEC "Model variants").
+            let boundary = match v["summary"]["sides"].as_str() {
+                Some("periodic") => roughness::Boundary::Periodic,
+                _ => roughness::Boundary::Open,
+            };
+            let rough =
+                Roughness::of_traces(&HeightMap::from_nested(&heights).unwrap(), boundary);
             let stored = v["summary"]["w"].as_f64().unwrap();
             assert!(
                 (rough.w - stored).abs() <= 1e-12 * stored,
