@@ -13,12 +13,12 @@ use fracture::{
 use lattice::Lattice;
 
 use super::Config;
-use crate::campaign::clock::thread_cpu_seconds;
 use super::fixtures::{
     cg_settings_with, default_preconditioner, preconditioner_kinds, preconditioner_label,
 };
 use super::table::{Align, Table, heading, num, opt_num, ratio};
 use super::timing::{median_usize, with_threads};
+use crate::campaign::clock::thread_cpu_seconds;
 
 /// Disorders of the fracture runs.
 const DISORDERS: [f64; 2] = [2.0, 4.0];

@@ -101,9 +101,10 @@ pub fn section(config: &Config) -> Result<String> {
          machine). The criteria see the same t_A and t_M; \
          they differ in the beams they break, hence in the number of breaks.\n\n{}",
         heading("8. Model variants"),
-        config
-            .budget
-            .map_or("none".into(), |b| format!("{} s per sample", b.as_secs_f64())),
+        config.budget.map_or("none".into(), |b| format!(
+            "{} s per sample",
+            b.as_secs_f64()
+        )),
         table.markdown()
     ))
 }

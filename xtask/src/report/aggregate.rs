@@ -10,9 +10,7 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result, bail};
-use roughness::{
-    HeightMap, PowerLawFit, Roughness, RoughnessEnsemble, SizePoint, fit_power_law,
-};
+use roughness::{HeightMap, PowerLawFit, Roughness, RoughnessEnsemble, SizePoint, fit_power_law};
 
 use super::analysis::{Settings, correction_report, size_stats};
 use super::errors::error_notes;

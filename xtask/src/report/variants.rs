@@ -117,10 +117,13 @@ struct Comparison {
 
 /// The common window of disorder `d`: the intersection of every model's window.
 fn common_window(models: &[Model], d: f64) -> Option<FitWindow> {
-    let windows = models.iter().filter_map(|m| disorder_of(m, d)).map(|r| FitWindow {
-        min_l: r.fit_min_l,
-        max_l: r.fit_max_l,
-    });
+    let windows = models
+        .iter()
+        .filter_map(|m| disorder_of(m, d))
+        .map(|r| FitWindow {
+            min_l: r.fit_min_l,
+            max_l: r.fit_max_l,
+        });
     windows.reduce(|a, b| FitWindow {
         min_l: a.min_l.max(b.min_l),
         max_l: a.max_l.min(b.max_l),
@@ -175,11 +178,9 @@ pub fn run(args: VariantsArgs) -> Result<()> {
     // Group the directories by model, in the order given (the paper's model first).
     let mut groups: Vec<(String, bool, Vec<PathBuf>)> = Vec::new();
     for dir in &args.dirs {
-        let manifest = store::Manifest::read(dir)?.with_context(|| {
-            format!("{} has no {}", dir.display(), store::MANIFEST_FILE)
-        })?;
-        let label = model_label(&manifest.compat)
-            .with_context(|| format!("{}", dir.display()))?;
+        let manifest = store::Manifest::read(dir)?
+            .with_context(|| format!("{} has no {}", dir.display(), store::MANIFEST_FILE))?;
+        let label = model_label(&manifest.compat).with_context(|| format!("{}", dir.display()))?;
         match groups.iter_mut().find(|(l, _, _)| *l == label) {
             Some((_, _, dirs)) => dirs.push(dir.clone()),
             None => groups.push((label, is_paper_model(&manifest.compat), vec![dir.clone()])),
@@ -192,8 +193,8 @@ pub fn run(args: VariantsArgs) -> Result<()> {
     let mut models = Vec::new();
     for (label, paper, dirs) in groups {
         let loaded = load(&dirs, args.quiet)?;
-        let report = aggregate(&loaded, &reference, &settings)
-            .with_context(|| format!("model {label}"))?;
+        let report =
+            aggregate(&loaded, &reference, &settings).with_context(|| format!("model {label}"))?;
         models.push(Model {
             label,
             paper,
@@ -253,9 +254,8 @@ pub fn run(args: VariantsArgs) -> Result<()> {
                 chi2_per_dof: r.chi2_per_dof,
                 fit_error: error.clone(),
                 delta_zeta: delta.map(|(v, _)| v),
-                delta_zeta_err: delta.and_then(|(_, e0)| {
-                    Some((e0?.powi(2) + r.zeta_err_quoted?.powi(2)).sqrt())
-                }),
+                delta_zeta_err: delta
+                    .and_then(|(_, e0)| Some((e0?.powi(2) + r.zeta_err_quoted?.powi(2)).sqrt())),
                 zeta_local_dh: dh.map(|(f, _)| f.value),
                 zeta_local_dh_err: dh.and_then(|(f, _)| f.error),
                 zeta_local_l: dh.map(|(_, l)| l),
@@ -316,10 +316,7 @@ fn table(rows: &[VariantRow]) -> String {
             _ => "—".into(),
         };
         let local = match r.zeta_local_l {
-            Some(l) => format!(
-                "{} (L = {l})",
-                pm(r.zeta_local_dh, r.zeta_local_dh_err, 2)
-            ),
+            Some(l) => format!("{} (L = {l})", pm(r.zeta_local_dh, r.zeta_local_dh_err, 2)),
             None => "—".into(),
         };
         let zeta = match &r.fit_error {
@@ -331,7 +328,11 @@ fn table(rows: &[VariantRow]) -> String {
             "| {} | {} | {} | {zeta} | {delta} | {local} | {} | {} |",
             r.disorder,
             r.model,
-            if r.window.is_empty() { "—".into() } else { list(&r.window) },
+            if r.window.is_empty() {
+                "—".into()
+            } else {
+                list(&r.window)
+            },
             r.samples_in_window,
             duration(r.cpu_time_s)
         )

@@ -213,8 +213,7 @@ fn committed_w_from_heights_equals_stored_and_report() {
                 Some("periodic") => roughness::Boundary::Periodic,
                 _ => roughness::Boundary::Open,
             };
-            let rough =
-                Roughness::of_traces(&HeightMap::from_nested(&heights).unwrap(), boundary);
+            let rough = Roughness::of_traces(&HeightMap::from_nested(&heights).unwrap(), boundary);
             let stored = v["summary"]["w"].as_f64().unwrap();
             assert!(
                 (rough.w - stored).abs() <= 1e-12 * stored,

@@ -39,7 +39,10 @@ fn criteria_side_by_side_and_never_merged() {
             p["cpu_time_s"].as_f64().unwrap(),
             p["wall_time_s"].as_f64().unwrap(),
         );
-        assert!(cpu > 0.0 && cpu <= wall * 1.05 + 0.01, "cpu {cpu} wall {wall}");
+        assert!(
+            cpu > 0.0 && cpu <= wall * 1.05 + 0.01,
+            "cpu {cpu} wall {wall}"
+        );
     }
 
     // One report holds one model per disorder.
@@ -54,7 +57,10 @@ fn criteria_side_by_side_and_never_merged() {
         .unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("different physics") && err.contains("xtask variants"), "{err}");
+    assert!(
+        err.contains("different physics") && err.contains("xtask variants"),
+        "{err}"
+    );
     assert!(!dir.join("mixed/report.json").exists());
 
     // Side by side: the paper's model first whatever the order given, each ζ the one of
@@ -70,7 +76,10 @@ fn criteria_side_by_side_and_never_merged() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let rows = json(&out.join("variants.json"))["rows"].as_array().unwrap().clone();
+    let rows = json(&out.join("variants.json"))["rows"]
+        .as_array()
+        .unwrap()
+        .clone();
     assert_eq!(rows.len(), 4);
     let own = [
         report(hhr, &dir.join("r_hhr")),
@@ -78,8 +87,14 @@ fn criteria_side_by_side_and_never_merged() {
     ];
     for (i, d) in [-4.0, 2.0].into_iter().enumerate() {
         let (h, p) = (&rows[2 * i], &rows[2 * i + 1]);
-        assert_eq!((h["disorder"].as_f64(), p["disorder"].as_f64()), (Some(d), Some(d)));
-        assert_eq!((&h["model"], &p["model"]), (&"hhr".into(), &"principal".into()));
+        assert_eq!(
+            (h["disorder"].as_f64(), p["disorder"].as_f64()),
+            (Some(d), Some(d))
+        );
+        assert_eq!(
+            (&h["model"], &p["model"]),
+            (&"hhr".into(), &"principal".into())
+        );
         assert_eq!(h["paper_model"], true);
         assert!(h["delta_zeta"].is_null());
         for (row, rep) in [(h, &own[0]), (p, &own[1])] {
@@ -91,7 +106,10 @@ fn criteria_side_by_side_and_never_merged() {
         }
         let (zh, zp) = (h["zeta"].as_f64().unwrap(), p["zeta"].as_f64().unwrap());
         assert_eq!(p["delta_zeta"].as_f64(), Some(zp - zh));
-        let (eh, ep) = (h["zeta_err"].as_f64().unwrap(), p["zeta_err"].as_f64().unwrap());
+        let (eh, ep) = (
+            h["zeta_err"].as_f64().unwrap(),
+            p["zeta_err"].as_f64().unwrap(),
+        );
         let e = p["delta_zeta_err"].as_f64().unwrap();
         assert!((e - eh.hypot(ep)).abs() < 1e-12 * e);
         assert_eq!(
