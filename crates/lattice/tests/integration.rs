@@ -88,27 +88,31 @@ fn isolated_node_floats() {
     assert_eq!(conn.floating_count(), 1);
 }
 
+/// Cutting every vertical beam of one layer splits the cube at the last cut, open or
+/// periodic; the lower part is the planes below the cut (joined across the wrap when periodic).
 #[test]
 fn cutting_a_layer_splits() {
-    let lat = Lattice::new(4).unwrap();
-    let mut intact = IntactBeams::all(&lat);
-    let mut conn = Connectivity::new(&lat);
-    let layer: Vec<_> = lat
-        .plane(1)
-        .map(|n| lat.beam(n, Axis::Z).unwrap())
-        .collect();
-    for (i, &b) in layer.iter().enumerate() {
-        intact.remove(b).unwrap();
-        let out = conn.after_break(&lat, &intact, b);
-        assert_eq!(
-            out == BreakOutcome::Split,
-            i + 1 == layer.len(),
-            "break {i}: {out:?}"
-        );
-    }
-    let lower = lower_part(&lat, &intact);
-    for n in 0..lat.node_count() {
-        assert_eq!(lower[n], lat.coords(n).2 <= 1);
+    for sides in [Sides::Open, Sides::Periodic] {
+        let lat = Lattice::with_sides(4, sides).unwrap();
+        let mut intact = IntactBeams::all(&lat);
+        let mut conn = Connectivity::new(&lat);
+        let layer: Vec<_> = lat
+            .plane(1)
+            .map(|n| lat.beam(n, Axis::Z).unwrap())
+            .collect();
+        for (i, &b) in layer.iter().enumerate() {
+            intact.remove(b).unwrap();
+            let out = conn.after_break(&lat, &intact, b);
+            assert_eq!(
+                out == BreakOutcome::Split,
+                i + 1 == layer.len(),
+                "{sides:?} break {i}: {out:?}"
+            );
+        }
+        let lower = lower_part(&lat, &intact);
+        for n in 0..lat.node_count() {
+            assert_eq!(lower[n], lat.coords(n).2 <= 1, "{sides:?}");
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use beam_fem::{
 use fracture::{
     Control, Ending, PreconditionerKind, RunSettings, Simulation, SolverSettings, ThresholdSet,
 };
-use lattice::{Axis, HangingPieces, IntactBeams, Lattice};
+use lattice::{Axis, HangingPieces, IntactBeams, Lattice, Sides};
 use solver::DirectSolver;
 
 use super::common::*;
@@ -20,11 +20,23 @@ fn cg(preconditioner: PreconditionerKind) -> SolverSettings {
     }
 }
 
+/// The intact cube is in uniform tension with open and with periodic sides, so the first
+/// break is the vertical beam with the smallest t_A, at λ = t_A (L − 1), force λ L²/(L − 1),
+/// A = 1/(L − 1), no bending.
 #[test]
 fn first_break_is_the_weakest_vertical_beam() {
-    for (l, d, seed) in [(4, 2.0, 1), (5, -4.0, 2), (6, 4.0, 3), (4, 1.0, 4)] {
-        let t = thresholds(l, d, seed);
-        let lat = *t.lattice();
+    let cases = [
+        (Sides::Open, 4, 2.0, 1),
+        (Sides::Open, 5, -4.0, 2),
+        (Sides::Open, 6, 4.0, 3),
+        (Sides::Open, 4, 1.0, 4),
+        (Sides::Periodic, 3, 2.0, 1),
+        (Sides::Periodic, 5, -4.0, 2),
+        (Sides::Periodic, 6, 4.0, 3),
+    ];
+    for (sides, l, d, seed) in cases {
+        let lat = Lattice::with_sides(l, sides).unwrap();
+        let t = ThresholdSet::generate(&lat, d, seed).unwrap();
         let weakest = lat
             .beams()
             .filter(|&b| b % 3 == Axis::Z.index())
@@ -35,21 +47,26 @@ fn first_break_is_the_weakest_vertical_beam() {
             first = Some(e.clone());
             Control::Stop
         };
-        let result = Simulation::new(&t, RunSettings::default())
+        let settings = RunSettings {
+            sides,
+            ..RunSettings::default()
+        };
+        let result = Simulation::new(&t, settings)
             .unwrap()
             .run(&mut stop_after_one)
             .unwrap();
         assert_eq!(result.ending, Ending::Interrupted);
         let e = first.unwrap();
-        assert_eq!(e.beam, weakest, "L={l} D={d}");
-        let expect = t.get(weakest).unwrap().axial * (l - 1) as f64;
+        assert_eq!(e.beam, weakest, "{sides:?} L={l} D={d}");
+        let h = (l - 1) as f64;
+        let expect = t.get(weakest).unwrap().axial * h;
         assert!(
             (e.lambda - expect).abs() < 1e-9 * expect,
-            "λ = {} vs t_A(L−1) = {expect}",
+            "{sides:?} L={l}: λ = {} vs t_A(L−1) = {expect}",
             e.lambda
         );
-        assert!((e.force - e.lambda * (l * l) as f64 / (l - 1) as f64).abs() < 1e-9 * e.force);
-        assert!((e.a - 1.0 / (l - 1) as f64).abs() < 1e-10 && e.m < 1e-10);
+        assert!((e.force - e.lambda * (l * l) as f64 / h).abs() < 1e-9 * e.force);
+        assert!((e.a - 1.0 / h).abs() < 1e-10 && e.m < 1e-10);
     }
 }
 

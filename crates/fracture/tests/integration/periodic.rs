@@ -1,12 +1,13 @@
-//! Periodic sides (SPEC "Model variants") in the breaking loop: the first break, CG against
-//! the direct solver for every criterion with and without a notch, thresholds of the wrap
-//! beams and their replay, and the summary.
+//! Periodic sides (SPEC "Model variants") in the breaking loop: CG against the direct solver
+//! for every criterion with and without a notch, thresholds of the wrap beams and their
+//! replay, and the summary (the first break is tested in `breaking_loop`, beside the open
+//! cube's).
 
 use fracture::{
-    Control, CriterionKind, Ending, FractureError, PreconditionerKind, RunResult, RunSettings,
+    CriterionKind, Ending, FractureError, PreconditionerKind, RunResult, RunSettings,
     SampleSummary, Silent, SolverSettings, ThresholdSet,
 };
-use lattice::{Axis, Lattice, Sides};
+use lattice::{Lattice, Sides};
 use roughness::{Boundary, HeightMap, Roughness};
 
 use super::common::assert_same_sequence;
@@ -26,47 +27,6 @@ fn settings(solver: SolverSettings, notch: usize) -> RunSettings {
 
 fn run_with(t: &ThresholdSet, kind: CriterionKind, s: RunSettings) -> RunResult {
     kind.simulation(t, s).unwrap().run(&mut Silent).unwrap()
-}
-
-/// The intact periodic cube is in uniform tension, so the first break is the vertical beam
-/// with the smallest t_A, at λ = t_A (L − 1), force λ L²/(L − 1), A = 1/(L − 1), no bending.
-#[test]
-fn first_periodic_break_is_the_weakest_vertical_beam() {
-    for (l, d, seed) in [(3, 2.0, 1), (5, -4.0, 2), (6, 4.0, 3)] {
-        let t = periodic(l, d, seed);
-        let lat = *t.lattice();
-        let weakest = lat
-            .beams()
-            .filter(|&b| b % 3 == Axis::Z.index())
-            .min_by(|&a, &b| t.get(a).unwrap().axial.total_cmp(&t.get(b).unwrap().axial))
-            .unwrap();
-        let mut first = None;
-        let mut stop = |e: &fracture::BreakEvent, _: &fracture::Progress| {
-            first = Some(e.clone());
-            Control::Stop
-        };
-        let s = RunSettings {
-            sides: Sides::Periodic,
-            ..RunSettings::default()
-        };
-        let r = CriterionKind::Hhr
-            .simulation(&t, s)
-            .unwrap()
-            .run(&mut stop)
-            .unwrap();
-        assert_eq!(r.ending, Ending::Interrupted);
-        let e = first.unwrap();
-        assert_eq!(e.beam, weakest, "L = {l}");
-        let h = (l - 1) as f64;
-        let expect = t.get(weakest).unwrap().axial * h;
-        assert!(
-            (e.lambda - expect).abs() < 1e-9 * expect,
-            "L = {l}: {}",
-            e.lambda
-        );
-        assert!((e.force - e.lambda * (l * l) as f64 / h).abs() < 1e-9 * e.force);
-        assert!((e.a - 1.0 / h).abs() < 1e-10 && e.m < 1e-10);
-    }
 }
 
 /// AMG-CG breaks the same beams as the direct solver on periodic lattices, for every

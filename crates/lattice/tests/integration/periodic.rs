@@ -3,7 +3,6 @@
 
 use lattice::{
     Axis, BreakOutcome, Connectivity, HangingPieces, IntactBeams, Lattice, LatticeError, Sides,
-    lower_part,
 };
 
 /// The upper end of slot `(x, y, z, axis)` on a periodic lattice, by modular arithmetic.
@@ -130,30 +129,4 @@ fn a_node_on_the_face_floats_only_once_its_wrap_beam_is_gone() {
         conn.after_break(&lat, &intact, wrap),
         BreakOutcome::Floating(vec![n])
     );
-}
-
-/// Cutting every vertical beam of one layer splits a periodic cube too; the lower part is
-/// the planes below the cut, joined across the wrap.
-#[test]
-fn cutting_a_layer_splits_a_periodic_cube() {
-    let lat = Lattice::with_sides(4, Sides::Periodic).unwrap();
-    let mut intact = IntactBeams::all(&lat);
-    let mut conn = Connectivity::new(&lat);
-    let layer: Vec<_> = lat
-        .plane(1)
-        .map(|n| lat.beam(n, Axis::Z).unwrap())
-        .collect();
-    for (i, &b) in layer.iter().enumerate() {
-        intact.remove(b).unwrap();
-        let out = conn.after_break(&lat, &intact, b);
-        assert_eq!(
-            out == BreakOutcome::Split,
-            i + 1 == layer.len(),
-            "break {i}: {out:?}"
-        );
-    }
-    let lower = lower_part(&lat, &intact);
-    for n in 0..lat.node_count() {
-        assert_eq!(lower[n], lat.coords(n).2 <= 1);
-    }
 }
