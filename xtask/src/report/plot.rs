@@ -111,7 +111,7 @@ fn write_sized(
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     ds: &[&DisorderReport],
-    labels: &[String],
+    names: &[String],
     title: &str,
 ) -> Result<()>
 where
@@ -120,8 +120,8 @@ where
     root.fill(&WHITE).map_err(fail(title))?;
     let (upper, lower) = root.split_vertically(UPPER);
     let x_range = x_range(ds);
-    w_panel::draw(&upper, ds, labels, title, x_range.clone())?;
-    slope_panel::draw(&lower, ds, title, x_range)
+    w_panel::draw(&upper, ds, names, title, x_range.clone())?;
+    slope_panel::draw(&lower, ds, names, title, x_range)
 }
 
 /// Writes `{stem}.svg` and `{stem}.png` for one disorder.
@@ -183,31 +183,22 @@ pub fn plot_differences(d: &DisorderReport, stem: &Path) -> Result<()> {
 /// Writes `{stem}.svg` and `{stem}.png` with every disorder.
 pub fn plot_all(ds: &[DisorderReport], stem: &Path) -> Result<()> {
     let refs: Vec<&DisorderReport> = ds.iter().collect();
-    let labels: Vec<String> = ds
-        .iter()
-        .map(|d| {
-            format!(
-                "D = {}: ζ = {}",
-                d.disorder,
-                super::format::pm(d.zeta, d.zeta_err_quoted, 3)
-            )
-        })
-        .collect();
-    plot_series(&refs, &labels, "W(L), all disorders", stem)
+    let names: Vec<String> = ds.iter().map(|d| format!("D = {}", d.disorder)).collect();
+    plot_series(&refs, &names, "W(L), all disorders", stem)
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with several series in one figure, `labels[i]`
-/// naming `ds[i]` (e.g. one disorder under several model variants).
+/// Writes `{stem}.svg` and `{stem}.png` with several series in one figure, `names[i]`
+/// naming `ds[i]` in both panels' legends (a disorder, or one disorder's model variant).
 pub fn plot_series(
     ds: &[&DisorderReport],
-    labels: &[String],
+    names: &[String],
     title: &str,
     stem: &Path,
 ) -> Result<()> {
     write_both(
         stem,
-        |root| draw(root, ds, labels, title),
-        |root| draw(root, ds, labels, title),
+        |root| draw(root, ds, names, title),
+        |root| draw(root, ds, names, title),
     )
 }
 

@@ -270,13 +270,10 @@ pub fn run(args: VariantsArgs) -> Result<()> {
             });
         }
         let series: Vec<&DisorderReport> = refits.iter().map(|(_, r, _)| r).collect();
-        let labels: Vec<String> = refits
-            .iter()
-            .map(|(m, r, _)| format!("{}: ζ = {}", m.label, pm(r.zeta, r.zeta_err_quoted, 3)))
-            .collect();
+        let names: Vec<String> = refits.iter().map(|(m, _, _)| m.label.clone()).collect();
         super::plot::plot_series(
             &series,
-            &labels,
+            &names,
             &format!("D = {d}: W(L) per model variant"),
             &args.out.join(format!("W_L_variants_D{d}")),
         )?;

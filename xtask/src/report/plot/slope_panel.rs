@@ -48,6 +48,7 @@ fn y_range(ds: &[&DisorderReport]) -> Range<f64> {
 pub fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     ds: &[&DisorderReport],
+    names: &[String],
     title: &str,
     x_range: Range<f64>,
 ) -> Result<()>
@@ -152,7 +153,11 @@ where
         let label = if single {
             "local slope ± bootstrap error".to_string()
         } else {
-            format!("D = {} (dashed: paper)", d.disorder)
+            let name = names.get(i).map_or("", String::as_str);
+            match d.paper {
+                Some(_) => format!("{name} (dashed: paper)"),
+                None => name.to_string(),
+            }
         };
         chart
             .draw_series(

@@ -1,6 +1,6 @@
 //! The upper panel: W against L on log-log axes with error bars, the headline fit and, for a
 //! single disorder, the correction-to-scaling fit and the paper's slope. With several
-//! series, each is labelled by the caller (a disorder, or a model variant).
+//! series, each is named by the caller (a disorder, or a model variant) and labelled with its ζ.
 
 use std::ops::Range;
 
@@ -28,7 +28,7 @@ fn bar_ends(r: &SizeRow) -> (f64, f64) {
 pub fn draw<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     ds: &[&DisorderReport],
-    labels: &[String],
+    names: &[String],
     title: &str,
     x_range: Range<f64>,
 ) -> Result<()>
@@ -91,7 +91,11 @@ where
         let label = if single {
             "W(L) ± se (filled: fitted)".to_string()
         } else {
-            labels.get(i).cloned().unwrap_or_default()
+            format!(
+                "{}: ζ = {}",
+                names.get(i).map_or("", String::as_str),
+                crate::report::format::pm(d.zeta, d.zeta_err_quoted, 3)
+            )
         };
         chart
             .draw_series(d.sizes.iter().map(|r| {
