@@ -1,6 +1,8 @@
 //! `cargo xtask bench`: machine, operator, solver and whole-sample benchmarks.
 //!
-//! Prints a report and writes it as Markdown (default `docs/benchmarks.md`). Every speed in
+//! Prints a report and writes it as Markdown (default `target/bench/benchmarks.md`; the
+//! curated log `docs/benchmarks.md` takes its tables by hand, with the host's state and the
+//! decision they led to, so a run never overwrites it unless `--out` names it). Every speed in
 //! the report is measured in this run; ratios compare figures measured in the same run on the
 //! same machine. Sections (select with `--sections`):
 //!
@@ -51,7 +53,8 @@ pub struct BenchArgs {
     /// 6 campaign, 7 connectivity, 8 model variants).
     #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7, 8])]
     pub sections: Vec<u8>,
-    /// Where to write the Markdown report [default: docs/benchmarks.md in the workspace root].
+    /// Where to write the Markdown report [default: target/bench/benchmarks.md in the
+    /// workspace root; `docs/benchmarks.md` is the curated log, written only when named here].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Wall-clock budget per fracture sample in seconds (sections 4 and 5): a sample that
@@ -193,7 +196,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| workspace_root().join("docs/benchmarks.md"));
+        .unwrap_or_else(|| workspace_root().join("target/bench/benchmarks.md"));
     write_report(&out, &report)?;
     eprintln!("[bench] report written to {}", out.display());
     Ok(())

@@ -1,6 +1,7 @@
 //! `cargo xtask …`: developer tasks of the beamfrac workspace.
 //!
-//! - `bench`: operator, solver and whole-sample benchmarks; writes `docs/benchmarks.md`.
+//! - `bench`: operator, solver and whole-sample benchmarks; writes a Markdown report
+//!   (default `target/bench/benchmarks.md`) whose tables go into `docs/benchmarks.md` by hand.
 //! - `compare`: break sequences of the iterative solver against the direct one.
 //! - `campaign`: many samples over sizes and disorders, resumable and shardable.
 //! - `report`: W(L), ζ fits, tables and plots from campaign results.

@@ -10,8 +10,14 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use crate::RenderError;
 use crate::colormap::viridis;
 
-/// Registers the bundled font as "sans-serif" once.
-fn register_font() -> Result<(), RenderError> {
+/// Registers the bundled font (Ubuntu Light) as plotters' "sans-serif" family, once per
+/// process; later calls return the first call's outcome. Call it before drawing text with
+/// plotters outside this crate (`cargo xtask report`'s figures do), so that no system font is
+/// needed.
+///
+/// # Errors
+/// [`RenderError::Font`] when plotters rejects the font.
+pub fn register_font() -> Result<(), RenderError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(

@@ -47,6 +47,7 @@ mod scene;
 
 use thiserror::Error;
 
+pub use annotate::register_font;
 pub use colormap::viridis;
 pub use scene::{broken_beams, crack_surface};
 

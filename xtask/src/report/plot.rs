@@ -9,8 +9,8 @@
 //! the geometric middle of the fitted sizes so the two slopes compare by eye. In the lower
 //! panel each local slope sits at the geometric mean of its two sizes, with its bootstrap
 //! error (the delta-method one when there is no bootstrap); horizontal lines mark our ζ, the
-//! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font
-//! (`epaint_default_fonts`), registered with plotters' `ab_glyph` backend: no system fonts.
+//! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font that
+//! [`render::register_font`] registers with plotters' `ab_glyph` backend: no system fonts.
 
 mod burst_panel;
 mod dh_panel;
@@ -19,12 +19,10 @@ mod slope_panel;
 mod w_panel;
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use super::model::DisorderReport;
 
@@ -32,24 +30,6 @@ use super::model::DisorderReport;
 const SIZE: (u32, u32) = (820, 1000);
 /// Height of the upper panel.
 const UPPER: u32 = 620;
-
-/// Registers the bundled font as "sans-serif" once.
-fn register_font() -> Result<()> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        )
-        .is_ok()
-    });
-    if ok {
-        Ok(())
-    } else {
-        Err(anyhow!("cannot load the bundled font"))
-    }
-}
 
 /// A drawing error as an [`anyhow::Error`].
 fn fail<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> anyhow::Error + '_ {
@@ -89,7 +69,7 @@ fn write_sized(
     draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
     draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
 ) -> Result<()> {
-    register_font()?;
+    render::register_font()?;
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     {
