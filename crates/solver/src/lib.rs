@@ -85,6 +85,8 @@ mod single;
 mod solve;
 pub mod vector;
 
+#[doc(hidden)]
+pub use amg::probe;
 pub use amg::{
     Amg, AmgLevelInfo, AmgSettings, AmgWithFine, MatrixRows, NOT_AGGREGATED, RebuildPolicy,
     box_aggregates, rigid_body_modes_3d,

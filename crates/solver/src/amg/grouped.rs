@@ -445,3 +445,39 @@ mod tests {
         }
     }
 }
+
+/// Size figures of a grouped matrix (the transfer probe of `docs/benchmarks.md` 5m).
+#[derive(Debug, Clone, Copy)]
+pub struct Footprint {
+    /// Row groups.
+    pub groups: usize,
+    /// Sum over the groups of their column counts.
+    pub group_columns: usize,
+    /// Bytes of column indices.
+    pub index_bytes: usize,
+    /// Bytes of the per-group pointers (`col_ptr`, `val_start`, the row blocks).
+    pub meta_bytes: usize,
+    /// Bytes of the distinct value blocks.
+    pub value_bytes: usize,
+}
+
+impl GroupedRows {
+    /// Size figures.
+    pub(crate) fn footprint(&self) -> Footprint {
+        let mut distinct = std::collections::HashSet::new();
+        let mut value_bytes = 0;
+        for g in 0..self.rows.len() {
+            let n = self.col_ptr[g + 1] - self.col_ptr[g];
+            if distinct.insert(self.val_start[g]) {
+                value_bytes += 4 * self.rows.range(g).len() * n;
+            }
+        }
+        Footprint {
+            groups: self.rows.len(),
+            group_columns: self.cols.len(),
+            index_bytes: 4 * self.cols.len(),
+            meta_bytes: 24 * self.rows.len(),
+            value_bytes,
+        }
+    }
+}

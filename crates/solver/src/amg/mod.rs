@@ -22,6 +22,9 @@ mod low_rank;
 mod nullspace;
 mod par;
 mod policy;
+/// Times the V-cycle's transfers alone (`docs/benchmarks.md` 5m; not part of the API).
+#[doc(hidden)]
+pub mod probe;
 mod prolongator;
 mod settings;
 mod share;

@@ -93,6 +93,11 @@ impl SingleFine {
         }
     }
 
+    /// The restriction reading the single layout.
+    pub(crate) fn pt_rows(&self) -> &GroupedRows {
+        &self.pt
+    }
+
     /// The layout's stride.
     pub(crate) fn stride(&self) -> usize {
         self.stride
