@@ -20,10 +20,6 @@
 //! Each row is summed over its columns in increasing order, as
 //! [`par::matvec`](super::par::matvec) sums a CSR row; the padding entries are zeros, so the
 //! products equal the CSR products of the rounded matrix (up to the sign of zero results).
-//! Groups of six rows are summed two at a time, side by side, each row still in that order
-//! (the same bits): a row's sum is a chain of additions that each wait for the previous
-//! one, and the two groups' chains overlap. These products are bound by that and by their
-//! instructions, not by the bytes they read (`docs/benchmarks.md` 5m).
 
 use std::ops::Range;
 
@@ -185,30 +181,21 @@ impl GroupedRows {
                 && stride >= self.rows.len(),
             "grouped single product: length mismatch"
         );
-        let n = self.rows.len();
-        let mut g = 0;
-        while g + 2 <= n {
-            let [p, q] = sums2::<6, f64>(self.group_data(g, 6), self.group_data(g + 1, 6), x);
-            for a in 0..6 {
-                y[a * stride + g] += p[a] as f32;
-                y[a * stride + g + 1] += q[a] as f32;
+        for g in 0..self.rows.len() {
+            let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
+            let start = self.val_start[g];
+            let vals = &self.vals[start..start + 6 * cols.len()];
+            let mut acc = [0.0f64; 6];
+            for (&j, v) in cols.iter().zip(vals.chunks_exact(6)) {
+                let xj = x[j as usize];
+                for a in 0..6 {
+                    acc[a] += f64::from(v[a]) * xj;
+                }
             }
-            g += 2;
-        }
-        if g < n {
-            let p = sums1::<6, f64>(self.group_data(g, 6), x);
-            for (a, &v) in p.iter().enumerate() {
+            for (a, &v) in acc.iter().enumerate() {
                 y[a * stride + g] += v as f32;
             }
         }
-    }
-
-    /// Group `g`'s columns and values (`s` rows).
-    #[inline(always)]
-    fn group_data(&self, g: usize, s: usize) -> (&[u32], &[f32]) {
-        let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
-        let start = self.val_start[g];
-        (cols, &self.vals[start..start + s * cols.len()])
     }
 
     /// `y = A x` (`ADD = false`) or `y ← y + A x` (`ADD = true`), `x` in `f64` or `f32`.
@@ -239,43 +226,19 @@ impl GroupedRows {
         );
         for_block_groups(self.rows.ptr(), y, &|range: Range<usize>, y: &mut [f64]| {
             let first = self.rows.ptr()[range.start];
-            let mut g = range.start;
-            while g < range.end {
+            for g in range {
                 let dofs = self.rows.range(g);
-                let s = dofs.len();
-                if s == 0 {
-                    g += 1;
-                    continue;
-                }
-                // the next group with rows: summed beside this one if both have six
-                let mut h = g + 1;
-                while h < range.end && self.rows.range(h).is_empty() {
-                    h += 1;
-                }
-                if s == 6 && h < range.end && self.rows.range(h).len() == 6 {
-                    let other = self.rows.range(h);
-                    let (lo, hi) = y.split_at_mut(other.start - first);
-                    let (out, out_h) = (&mut lo[dofs.start - first..], &mut hi[..6]);
-                    let [p, q] = sums2::<6, T>(self.group_data(g, 6), self.group_data(h, 6), x);
-                    if M == RESIDUAL {
-                        finish::<M>(&p, &b[dofs], out);
-                        finish::<M>(&q, &b[other], out_h);
-                    } else {
-                        finish::<M>(&p, &[], out);
-                        finish::<M>(&q, &[], out_h);
-                    }
-                    g = h + 1;
-                    continue;
-                }
                 let out = &mut y[dofs.start - first..dofs.end - first];
                 let b = if M == RESIDUAL { &b[dofs] } else { &[][..] };
-                let data = self.group_data(g, s);
-                match s {
-                    6 => finish::<M>(&sums1::<6, T>(data, x), b, out),
-                    3 => finish::<M>(&sums1::<3, T>(data, x), b, out),
-                    s => group_any::<M, T>(s, data.0, data.1, x, b, out),
+                let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
+                let start = self.val_start[g];
+                let vals = &self.vals[start..start + out.len() * cols.len()];
+                match out.len() {
+                    0 => {}
+                    6 => group::<6, M, T>(cols, vals, x, b, out),
+                    3 => group::<3, M, T>(cols, vals, x, b, out),
+                    s => group_any::<M, T>(s, cols, vals, x, b, out),
                 }
-                g += 1;
             }
         });
     }
@@ -299,59 +262,25 @@ fn combine<const M: u8>(old: f64, acc: f64, b: &[f64], r: usize) -> f64 {
     }
 }
 
-/// Writes the row sums `acc` into `out` as `M` says.
+/// One group of `S` rows.
 #[inline(always)]
-fn finish<const M: u8>(acc: &[f64], b: &[f64], out: &mut [f64]) {
-    for (r, (o, &a)) in out.iter_mut().zip(acc).enumerate() {
-        *o = combine::<M>(*o, a, b, r);
-    }
-}
-
-/// The row sums of one group of `S` rows (its columns and column-major values).
-#[inline(always)]
-fn sums1<const S: usize, T: Entry>((cols, vals): (&[u32], &[f32]), x: &[T]) -> [f64; S] {
+fn group<const S: usize, const M: u8, T: Entry>(
+    cols: &[u32],
+    vals: &[f32],
+    x: &[T],
+    b: &[f64],
+    out: &mut [f64],
+) {
     let mut acc = [0.0f64; S];
-    for (&j, w) in cols.iter().zip(vals.chunks_exact(S)) {
+    for (&j, v) in cols.iter().zip(vals.chunks_exact(S)) {
         let xj: f64 = x[j as usize].into();
         for a in 0..S {
-            acc[a] += f64::from(w[a]) * xj;
+            acc[a] += f64::from(v[a]) * xj;
         }
     }
-    acc
-}
-
-/// The row sums of two groups of `S` rows, side by side over their common length, then each
-/// alone: every row summed in the order of [`sums1`], so with the same bits.
-#[inline(always)]
-fn sums2<const S: usize, T: Entry>(
-    (ca, va): (&[u32], &[f32]),
-    (cb, vb): (&[u32], &[f32]),
-    x: &[T],
-) -> [[f64; S]; 2] {
-    let (mut p, mut q) = ([0.0f64; S], [0.0f64; S]);
-    let common = ca.len().min(cb.len());
-    for (((&ja, &jb), wa), wb) in ca[..common]
-        .iter()
-        .zip(&cb[..common])
-        .zip(va.chunks_exact(S))
-        .zip(vb.chunks_exact(S))
-    {
-        let xa: f64 = x[ja as usize].into();
-        let xb: f64 = x[jb as usize].into();
-        for a in 0..S {
-            p[a] += f64::from(wa[a]) * xa;
-            q[a] += f64::from(wb[a]) * xb;
-        }
+    for (r, (o, &a)) in out.iter_mut().zip(&acc).enumerate() {
+        *o = combine::<M>(*o, a, b, r);
     }
-    for (acc, cols, vals) in [(&mut p, ca, va), (&mut q, cb, vb)] {
-        for (&j, w) in cols[common..].iter().zip(vals[S * common..].chunks_exact(S)) {
-            let xj: f64 = x[j as usize].into();
-            for a in 0..S {
-                acc[a] += f64::from(w[a]) * xj;
-            }
-        }
-    }
-    [p, q]
 }
 
 /// One group of `s` rows, any `s`.
@@ -475,15 +404,10 @@ mod tests {
         }
         let a = CsrMatrix::from(&coo);
         let x: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
-        // groups of six are summed in pairs, also across an empty group and beside an odd
-        // one out
         for blocks in [
             Blocks::uniform(7, 2),
             Blocks::from_sizes([6, 0, 3, 5]),
             Blocks::from_sizes([14]),
-            Blocks::from_sizes([6, 0, 6, 2]),
-            Blocks::from_sizes([6, 6, 2]),
-            Blocks::from_sizes([2, 6, 0, 0, 6]),
         ] {
             let g = GroupedRows::new(&a, &blocks);
             assert!(g.stored() >= a.nnz());
@@ -519,42 +443,6 @@ mod tests {
             par::matvec_sub(&a, &x, &mut r_ref);
             assert_eq!(r, r_ref);
         }
-    }
-
-    /// The prolongation into the single-precision layout adds every row, summed in `f64`
-    /// as the CSR product sums it, rounded once; groups are summed in pairs, the last one
-    /// alone.
-    #[test]
-    fn prolongation_into_the_single_layout_adds_the_csr_rows() {
-        let (nodes, n) = (5, 11);
-        let mut coo = CooMatrix::new(6 * nodes, n);
-        let mut state = 987u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) as f64 / (1u64 << 31) as f64
-        };
-        for i in 0..6 * nodes {
-            // node k's rows reach the first 3 + 2 k columns: groups of unequal lengths
-            for j in 0..(3 + 2 * (i / 6)).min(n) {
-                if next() < 0.7 {
-                    coo.push(i, j, f64::from((next() - 0.5) as f32));
-                }
-            }
-        }
-        let a = CsrMatrix::from(&coo);
-        let x: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
-        let stride = 8;
-        let mut y: Vec<f32> = (0..6 * stride).map(|i| i as f32 * 0.25).collect();
-        let mut y_ref = y.clone();
-        GroupedRows::fixed(&a, &Blocks::uniform(nodes, 6)).add_to_single(&x, &mut y, stride);
-        let mut ax = vec![0.0; 6 * nodes];
-        par::matvec(&a, &x, &mut ax);
-        for (i, &v) in ax.iter().enumerate() {
-            y_ref[(i % 6) * stride + i / 6] += v as f32;
-        }
-        assert!(y.iter().zip(&y_ref).all(|(p, q)| p.to_bits() == q.to_bits()));
     }
 }
 
