@@ -2,7 +2,7 @@
 //! `f64` lanes (`lanes`) or eight `f32` lanes (`single`). Both sweeps compute a beam's end
 //! forces with [`forces`], the same operations in the same order as
 //! [`end_forces`](crate::end_forces), so the four-lane sweep keeps the bits of the
-//! node-by-node one.
+//! node-by-node one; the wrap beams of periodic sides go through it too (`wrap_planes`).
 
 use safe_arch::{
     add_m256, add_m256d, bitand_m256, bitand_m256d, bitxor_m256, bitxor_m256d, m256, m256d,
@@ -85,39 +85,6 @@ impl Lanes for m256 {
     #[inline(always)]
     fn splat(v: f64) -> Self {
         set_splat_m256(v as f32)
-    }
-}
-
-/// One `f32` lane: the arithmetic of the eight-lane sweep for a single beam (the wrap beams of
-/// periodic sides, `single::wrap_single`), the same operations in the same order.
-impl Lanes for f32 {
-    #[inline(always)]
-    fn add(self, other: Self) -> Self {
-        self + other
-    }
-    #[inline(always)]
-    fn sub(self, other: Self) -> Self {
-        self - other
-    }
-    #[inline(always)]
-    fn mul(self, other: Self) -> Self {
-        self * other
-    }
-    #[inline(always)]
-    fn and(self, mask: Self) -> Self {
-        f32::from_bits(self.to_bits() & mask.to_bits())
-    }
-    #[inline(always)]
-    fn neg(self) -> Self {
-        f32::from_bits(self.to_bits() ^ (-0.0f32).to_bits())
-    }
-    #[inline(always)]
-    fn zero() -> Self {
-        0.0
-    }
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        v as f32
     }
 }
 

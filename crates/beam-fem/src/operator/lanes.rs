@@ -18,7 +18,10 @@
 //! lie before the sweep, as the node-by-node sweep does; that plane, the last one (whose
 //! upper neighbours lie past the lattice) and a last group of fewer than four nodes take the
 //! careful path (`EDGE`), every other group of four the straight one. A sweep in parts hands
-//! its pieces in order from its first node, each a multiple of 4 nodes but the last.
+//! its pieces in order from its first node, each a multiple of 4 nodes but the last. Wrap
+//! beams (periodic sides) are computed a z plane at a time in four lanes and added to each
+//! group's sums after its own beams (`wrap_planes`); a lattice without them runs the groups
+//! without that step (`WRAP = false`).
 //!
 //! Measured against the node-by-node sweep in one process (`docs/benchmarks.md`, section 2c;
 //! constrained product, 30 % of the beams removed, one thread): 1.02× at L = 8, 1.11× at 12,
@@ -34,12 +37,13 @@ use safe_arch::{
 use lattice::NodeId;
 
 use super::beam_lanes::{Coefficients, add_to, forces};
+use super::wrap_planes::WrapRing;
 use super::{ALL_FREE, LatticeOperator};
 
 /// Four lanes of `f64`.
-type V = m256d;
+pub(super) type V = m256d;
 /// One vector per DOF component (`ux, uy, uz, rx, ry, rz`) of four nodes.
-type Nodes4 = [V; 6];
+pub(super) type Nodes4 = [V; 6];
 
 /// The free bytes of four fully free nodes, as one word.
 const ALL_FREE4: i32 = i32::from_le_bytes([ALL_FREE; 4]);
@@ -53,6 +57,8 @@ pub(super) struct LaneRings {
     ring: [Vec<Nodes4>; 2],
     /// Along `y` and `z`: where the next piece of the sweep goes on (`Ring::at`, `Ring::below`).
     next: [(usize, usize); 2],
+    /// The wrap beams' shares (periodic sides).
+    wrap: WrapRing<f64>,
 }
 
 impl LaneRings {
@@ -74,7 +80,7 @@ fn load(s: &[f64]) -> V {
 
 /// The displacements of the four nodes at the start of `x` (node-major), component-major.
 #[inline(always)]
-fn transpose_in(x: &[f64]) -> Nodes4 {
+pub(super) fn transpose_in(x: &[f64]) -> Nodes4 {
     let x = &x[..24];
     let r: [V; 6] = std::array::from_fn(|j| load(&x[4 * j..]));
     // r[0] = n0 c0..c3, r[1] = n0 c4 c5 n1 c0 c1, r[2] = n1 c2..c5, r[3..6] the same for n2, n3
@@ -96,7 +102,7 @@ fn transpose_in(x: &[f64]) -> Nodes4 {
 
 /// The inverse of [`transpose_in`]: four nodes' rows, node-major, into `y[..24]`.
 #[inline(always)]
-fn transpose_out(c: &Nodes4, y: &mut [f64]) {
+pub(super) fn transpose_out(c: &Nodes4, y: &mut [f64]) {
     let (a, b) = (unpack_lo_m256d(c[0], c[1]), unpack_hi_m256d(c[0], c[1]));
     let (d, e) = (unpack_lo_m256d(c[2], c[3]), unpack_hi_m256d(c[2], c[3]));
     let (f, g) = (unpack_lo_m256d(c[4], c[5]), unpack_hi_m256d(c[4], c[5]));
@@ -147,7 +153,7 @@ fn word_at_the_ends(bytes: &[u8], first: isize, end: usize) -> i32 {
 
 /// Lane masks (all ones or all zeros) of the lanes whose byte in `word` has `bit` set.
 #[inline(always)]
-fn byte_mask(word: i32, bit: u8) -> V {
+pub(super) fn byte_mask(word: i32, bit: u8) -> V {
     let bytes = convert_to_i64_m256i_from_lower4_i8_m128i(set_i32_m128i_s(word));
     let b = set_splat_i64_m256i(i64::from(bit));
     cast_to_m256d_from_m256i(cmp_eq_mask_i64_m256i(bitand_m256i(bytes, b), b))
@@ -155,7 +161,7 @@ fn byte_mask(word: i32, bit: u8) -> V {
 
 /// `v` with the DOFs that are not free (per lane, the free byte in `free`) set to `+0.0`.
 #[inline(always)]
-fn mask_free(v: Nodes4, free: i32) -> Nodes4 {
+pub(super) fn mask_free(v: Nodes4, free: i32) -> Nodes4 {
     if free == ALL_FREE4 {
         v
     } else {
@@ -178,7 +184,11 @@ impl LatticeOperator {
     /// The displacements of nodes `first .. first + 4` (zeros for nodes past the lattice),
     /// masked by their free DOFs when `MASKED`.
     #[inline(always)]
-    fn nodes4<const MASKED: bool, const EDGE: bool>(&self, x: &[f64], first: usize) -> Nodes4 {
+    pub(super) fn nodes4<const MASKED: bool, const EDGE: bool>(
+        &self,
+        x: &[f64],
+        first: usize,
+    ) -> Nodes4 {
         let total = self.lattice.node_count();
         let v = if !EDGE || first + 4 <= total {
             transpose_in(&x[6 * first..])
@@ -235,42 +245,69 @@ impl LatticeOperator {
         );
         rings.fit([sy, sz]);
         let k = Coefficients::new(&self.k);
-        let total = self.lattice.node_count();
         let end = start + nodes;
-        let LaneRings { carry, ring, next } = rings;
+        let LaneRings {
+            carry,
+            ring,
+            next,
+            wrap,
+        } = rings;
         let [ring_y, ring_z] = ring;
         if from == 0 {
             *next = [Ring::start(ring_y.len(), sy), Ring::start(ring_z.len(), sz)];
+            self.begin_wraps4(wrap, start);
         }
         let mut sweep = Sweep {
             k: &k,
             x,
             end,
+            wrap,
             carry: *carry,
             rings: [
                 Ring::new(ring_y, sy, next[0]),
                 Ring::new(ring_z, sz, next[1]),
             ],
         };
-        for (j, rows) in y.chunks_mut(24).enumerate() {
-            let kk = from + 4 * j;
-            let n = start + kk;
-            // the first plane of a sweep may need beams from before it, the last ones look
-            // past the lattice's end, the last four nodes may be fewer
-            if kk < sz || n + sz + 4 > total || rows.len() < 24 {
-                self.four_nodes::<MASKED, true>(&mut sweep, (kk, n), rows);
-            } else {
-                self.four_nodes::<MASKED, false>(&mut sweep, (kk, n), rows);
-            }
+        if self.lattice.sides().is_periodic() {
+            self.groups4::<MASKED, true>(&mut sweep, (start, from), y);
+        } else {
+            self.groups4::<MASKED, false>(&mut sweep, (start, from), y);
         }
         *carry = sweep.carry;
         *next = sweep.rings.map(|r| (r.at, r.below));
     }
 
+    /// The groups of four of [`sweep_lanes`](Self::sweep_lanes)'s part `from ..` (the sweep
+    /// from `start`), into `y`; `WRAP` for a lattice with wrap beams.
+    fn groups4<const MASKED: bool, const WRAP: bool>(
+        &self,
+        sweep: &mut Sweep<'_, '_>,
+        (start, from): (NodeId, usize),
+        y: &mut [f64],
+    ) {
+        let sz = self.strides[2];
+        let total = self.lattice.node_count();
+        for (j, rows) in y.chunks_mut(24).enumerate() {
+            let kk = from + 4 * j;
+            let n = start + kk;
+            if WRAP {
+                self.wraps_ahead4::<MASKED>(sweep.wrap, (sweep.k, sweep.x), n);
+            }
+            // the first plane of a sweep may need beams from before it, the last ones look
+            // past the lattice's end, the last four nodes may be fewer
+            if kk < sz || n + sz + 4 > total || rows.len() < 24 {
+                self.four_nodes::<MASKED, true, WRAP>(sweep, (kk, n), rows);
+            } else {
+                self.four_nodes::<MASKED, false, WRAP>(sweep, (kk, n), rows);
+            }
+        }
+    }
+
     /// The rows of the four nodes from `n`, the `kk`-th of the sweep; `EDGE` for nodes that
-    /// may need beams from before the sweep or nodes past the lattice's or the sweep's end.
+    /// may need beams from before the sweep or nodes past the lattice's or the sweep's end;
+    /// `WRAP` adds the wrap beams' shares (`wrap_planes`).
     #[inline(always)]
-    fn four_nodes<const MASKED: bool, const EDGE: bool>(
+    fn four_nodes<const MASKED: bool, const EDGE: bool, const WRAP: bool>(
         &self,
         sweep: &mut Sweep<'_, '_>,
         (kk, n): (usize, NodeId),
@@ -304,6 +341,9 @@ impl LatticeOperator {
         sweep.carry = hi;
         self.ring_axis::<1, MASKED, EDGE>(sweep, (kk, n), &xn, links, &mut acc);
         self.ring_axis::<2, MASKED, EDGE>(sweep, (kk, n), &xn, links, &mut acc);
+        if WRAP {
+            Self::wrap_four(sweep.wrap, links, &mut acc);
+        }
         let out = if free == ALL_FREE4 {
             acc
         } else {
@@ -363,6 +403,8 @@ struct Sweep<'a, 'r> {
     x: &'a [f64],
     /// End of the sweep's nodes.
     end: NodeId,
+    /// The wrap beams' shares (periodic sides).
+    wrap: &'r mut WrapRing<f64>,
     /// Upper-end forces of the previous four nodes' `+x` beams.
     carry: Nodes4,
     /// Along `y` and `z`.
@@ -442,6 +484,7 @@ pub(super) mod tests {
 
     use super::*;
     use crate::BeamParams;
+    use crate::operator::WrapSlots;
 
     /// A damaged operator (open or periodic sides) with some nodes constrained, wholly or in
     /// part, and a displacement vector of random numbers.
@@ -503,6 +546,7 @@ pub(super) mod tests {
             &mut y,
             &mut vec![[0.0; 6]; 1 + sy + sz],
         );
+        op.wrap_rows::<MASKED>(start, 0, x, &mut y, &mut WrapSlots::default());
         y
     }
 
@@ -524,7 +568,8 @@ pub(super) mod tests {
     /// Every row of the sweep in lanes has the bits of the node-by-node sweep: masked or
     /// not, whole or in pieces, from any start (as the parallel sweeps begin), for lattice
     /// sizes that are and are not multiples of 4, with stale rings from another lattice; on
-    /// periodic lattices too (the wrap beams' bits left to `wrap_rows`).
+    /// periodic lattices too, the wrap beams in lanes a plane at a time (`wrap_planes`)
+    /// against those added node by node (`wrap_rows`), broken ones among them.
     #[test]
     fn lanes_give_the_rows_of_the_node_by_node_sweep_bit_for_bit() {
         let mut stale = LaneRings::default();
@@ -534,7 +579,13 @@ pub(super) mod tests {
         for (l, seed, sides) in cases {
             let (op, x) = case_with(l, seed, sides);
             let total = l * l * l;
-            for (start, nodes) in [(0, total), (l * l, total - l * l), (2 * l * l, l * l + 3)] {
+            let starts = [
+                (0, total),
+                (l * l, total - l * l),
+                (2 * l * l, l * l + 3),
+                (l * l + l + 1, 2 * l * l), // inside a plane: wrap ends before the start
+            ];
+            for (start, nodes) in starts {
                 let nodes = nodes.min(total - start);
                 let masked = node_by_node::<true>(&op, &x, start, nodes);
                 let plain = node_by_node::<false>(&op, &x, start, nodes);

@@ -21,16 +21,18 @@
 //! # Periodic sides
 //! With periodic sides ([`lattice::Sides::Periodic`]) the X and Y beams of the last column
 //! wrap around to `x = 0` (`y = 0`). Their far node comes *before* them in the sweep, so the
-//! sweeps above (node by node, in lanes, in `f32`) leave them out: a wrap beam has a link bit
-//! of its own (`WRAP_X`, `WRAP_Y`) at both ends, and after the sweep of a piece its forces
-//! are added to the two rows (`wrap_rows`, `single::wrap_single`), each row as `sweep + x
-//! wrap + y wrap`, the same operations on every path. The forces are computed once, at the
-//! wrap beam's node at `x = 0` (`y = 0`), the one met first, and the other end's share waits
-//! in a slot until its turn (one slot along `x`, `L` along `y`); an end whose partner lies
-//! before the sweep computes them afresh from the same two displacements. So a sweep still
-//! never reads the displacements of a node it has handed out (streaming) and the rows have
-//! the same bits however the sweeps are split. The element is that of every other X (Y)
-//! beam: the wrap is topological.
+//! sweeps leave them out of the beams they pass on: a wrap beam has a link bit of its own
+//! (`WRAP_X`, `WRAP_Y`) at both ends, and its forces are added to the two rows after the
+//! node's own beams, each row as `sweep + x wrap + y wrap`, the same operations on every
+//! path. The node-by-node sweep adds them after each piece (`wrap_rows`): computed once, at
+//! the wrap beam's node at `x = 0` (`y = 0`), the one met first, the other end's share
+//! waiting in a slot until its turn (one slot along `x`, `L` along `y`); an end whose partner
+//! lies before the sweep computes them afresh from the same two displacements. The sweeps in
+//! lanes (`f64` and `f32`) compute a z plane's wrap beams in lanes when their groups first
+//! reach into it and add the shares inside each group's sum (`wrap_planes`). Either way a
+//! sweep never reads the displacements of a node it has handed out (streaming) and the rows
+//! have the same bits however the sweeps are split, on every path alike (tested). The element
+//! is that of every other X (Y) beam: the wrap is topological.
 //!
 //! As a [`LinearOperator`] it is the *constrained* operator: rows and columns of DOFs that are
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
@@ -64,6 +66,8 @@ mod beam_lanes;
 mod lanes;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod single;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod wrap_planes;
 
 /// The forces a sweep passes on from lower to upper nodes: node by node
 /// ([`LatticeOperator::sweep`]) or in lanes.
@@ -74,22 +78,24 @@ struct Rings {
     lanes: lanes::LaneRings,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     single: single::SingleRings,
-    wrap: WrapSlots<f64>,
+    /// The wrap beams of the node-by-node sweep.
+    wrap: WrapSlots,
 }
 
-/// The shares of the wrap beams that wait for their node at `x = L−1` (`y = L−1`): one slot
-/// along `x`, one per `x` along `y` (module docs, "Periodic sides").
+/// The shares of the wrap beams that wait for their node at `x = L−1` (`y = L−1`) in the
+/// node-by-node sweep: one slot along `x`, one per `x` along `y` (module docs, "Periodic
+/// sides").
 #[derive(Debug, Default)]
-struct WrapSlots<T> {
-    x: [T; 6],
-    y: Vec<[T; 6]>,
+struct WrapSlots {
+    x: [f64; 6],
+    y: Vec<[f64; 6]>,
 }
 
-impl<T: Copy + Default> WrapSlots<T> {
+impl WrapSlots {
     /// Slots for a lattice of size `l`.
     fn fit(&mut self, l: usize) {
         if self.y.len() != l {
-            self.y = vec![[T::default(); 6]; l];
+            self.y = vec![[0.0; 6]; l];
         }
     }
 }
@@ -198,7 +204,7 @@ impl LatticeOperator {
         from: usize,
         x: &[f64],
         y: &mut [f64],
-        slots: &mut WrapSlots<f64>,
+        slots: &mut WrapSlots,
     ) {
         if !self.lattice.sides().is_periodic() {
             return;
@@ -352,7 +358,7 @@ impl LatticeOperator {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         if sy >= 4 {
             self.sweep_lanes::<MASKED>(start, part, x, y, &mut rings.lanes);
-            return self.wrap_rows::<MASKED>(start, part.0, x, y, &mut rings.wrap);
+            return;
         }
         if rings.nodes.len() < 1 + sy + sz {
             rings.nodes.resize(1 + sy + sz, [0.0; 6]);

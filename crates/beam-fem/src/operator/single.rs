@@ -24,9 +24,10 @@
 //! path (`EDGE`: loads lane by lane, zeros past the last node), every other group the
 //! straight one. Padding lanes come out zero (no free DOF: their row is their `x`, zero).
 //!
-//! Wrap beams (periodic sides) are added after the sweep of each piece, as in `f64`
-//! (`super` module docs, "Periodic sides"): in scalar `f32` with the lanes' arithmetic
-//! (`forces` on one `f32` lane), each row as `sweep + x wrap + y wrap`.
+//! Wrap beams (periodic sides) are computed a z plane at a time in eight lanes and added to
+//! each group's sums after its own beams, each row as `sweep + x wrap + y wrap`
+//! (`wrap_planes`; `super` module docs, "Periodic sides"); a lattice without them runs the
+//! groups without that step (`WRAP = false`).
 
 use rayon::prelude::*;
 use safe_arch::{
@@ -40,17 +41,16 @@ use solver::{SingleOperator, SinglePiece, single_stride};
 use lattice::NodeId;
 
 use super::beam_lanes::{Coefficients, add_to, forces};
-use super::{
-    ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES, WRAP_X, WRAP_Y, WrapSlots,
-};
+use super::wrap_planes::WrapRing;
+use super::{ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES};
 
 /// Eight lanes of `f32`.
-type V = m256;
+pub(super) type V = m256;
 /// One vector per DOF component (`ux, uy, uz, rx, ry, rz`) of eight nodes.
-type Nodes8 = [V; 6];
+pub(super) type Nodes8 = [V; 6];
 
 /// Nodes per group (lanes of a register).
-const LANES: usize = 8;
+pub(super) const LANES: usize = 8;
 
 /// The free bytes of eight fully free nodes, as one word.
 const ALL_FREE8: u64 = u64::from_le_bytes([ALL_FREE; 8]);
@@ -66,8 +66,8 @@ pub(super) struct SingleRings {
     len: [usize; 2],
     /// Along `y` and `z`: where the next piece of the sweep goes on (`Ring::at`, `Ring::below`).
     next: [(usize, usize); 2],
-    /// The shares of the wrap beams (periodic sides).
-    wrap: WrapSlots<f32>,
+    /// The wrap beams' shares (periodic sides).
+    wrap: WrapRing<f32>,
 }
 
 impl SingleRings {
@@ -84,12 +84,12 @@ impl SingleRings {
 }
 
 #[inline(always)]
-fn load(s: &[f32]) -> V {
+pub(super) fn load(s: &[f32]) -> V {
     load_unaligned_m256(s[..LANES].try_into().expect("eight values"))
 }
 
 #[inline(always)]
-fn store(s: &mut [f32], v: V) {
+pub(super) fn store(s: &mut [f32], v: V) {
     store_unaligned_m256((&mut s[..LANES]).try_into().expect("eight values"), v);
 }
 
@@ -126,20 +126,20 @@ fn word_in(bytes: &[u8], first: isize, range: std::ops::Range<usize>) -> u64 {
 
 /// The bytes of `word`, one per `i32` lane.
 #[inline(always)]
-fn lane_bytes(word: u64) -> m256i {
+pub(super) fn lane_bytes(word: u64) -> m256i {
     convert_to_i32_m256i_from_lower8_i8_m128i(set_i64_m128i_s(word as i64))
 }
 
 /// Lane masks (all ones or all zeros) of the lanes whose byte in `bytes` has `bit` set.
 #[inline(always)]
-fn bit_mask(bytes: m256i, bit: u8) -> V {
+pub(super) fn bit_mask(bytes: m256i, bit: u8) -> V {
     let b = set_splat_i32_m256i(i32::from(bit));
     cast_to_m256_from_m256i(cmp_eq_mask_i32_m256i(bitand_m256i(bytes, b), b))
 }
 
 /// `v` with the DOFs that are not free (per lane, the free byte in `free`) set to `+0.0`.
 #[inline(always)]
-fn mask_free(v: Nodes8, free: u64) -> Nodes8 {
+pub(super) fn mask_free(v: Nodes8, free: u64) -> Nodes8 {
     if free == ALL_FREE8 {
         v
     } else {
@@ -168,6 +168,8 @@ struct Sweep<'a> {
     x: [&'a [f32]; 6],
     /// The sweep's first node.
     start: NodeId,
+    /// The wrap beams' shares (periodic sides).
+    wrap: &'a mut WrapRing<f32>,
     /// See [`SingleRings::carry`].
     carry: Nodes8,
     /// Along `y` and `z`.
@@ -314,10 +316,11 @@ impl LatticeOperator {
             ring,
             len,
             next,
-            ..
+            wrap,
         } = rings;
         if from == 0 {
             *next = [(0, len[0] - sy), (0, len[1] - sz)];
+            self.begin_wraps8(wrap, start);
         }
         let [ring_y, ring_z] = ring;
         let mut xs = x.chunks_exact(stride);
@@ -325,6 +328,7 @@ impl LatticeOperator {
             k: &k,
             x: std::array::from_fn(|_| xs.next().expect("six components")),
             start,
+            wrap,
             carry: *carry,
             rings: [
                 Ring {
@@ -342,11 +346,30 @@ impl LatticeOperator {
             ],
         };
         let mut out = out;
-        let rows = out[0].len();
         assert!(
-            out.iter().all(|o| o.len() == rows),
+            out.iter().all(|o| o.len() == out[0].len()),
             "components of different lengths"
         );
+        if self.lattice.sides().is_periodic() {
+            self.groups8::<true>(&mut sweep, (start, from), &mut out);
+        } else {
+            self.groups8::<false>(&mut sweep, (start, from), &mut out);
+        }
+        *carry = sweep.carry;
+        *next = sweep.rings.map(|r| (r.at, r.below));
+    }
+
+    /// The groups of eight of [`sweep_single`](Self::sweep_single)'s part `from ..` (the
+    /// sweep from `start`), into `out`; `WRAP` for a lattice with wrap beams.
+    fn groups8<const WRAP: bool>(
+        &self,
+        sweep: &mut Sweep<'_>,
+        (start, from): (NodeId, usize),
+        out: &mut [&mut [f32]; 6],
+    ) {
+        let sz = self.strides[2];
+        let total = self.lattice.node_count();
+        let rows = out[0].len();
         let groups = rows.div_ceil(LANES);
         let mut j = 0;
         while j < groups {
@@ -361,12 +384,15 @@ impl LatticeOperator {
                 ((total - sz - LANES - n) / LANES + 1).min(rows / LANES - j)
             };
             if run > 0 {
-                self.straight_run(&mut sweep, (kk, n), run, &mut out, LANES * j);
+                self.straight_run::<WRAP>(sweep, (kk, n), run, out, LANES * j);
                 j += run;
                 continue;
             }
+            if WRAP {
+                self.wraps_ahead8(sweep.wrap, (sweep.k, &sweep.x), n);
+            }
             let x = sweep.x;
-            let v = self.eight_nodes::<true>(&mut sweep, (kk, n), &Edge { op: self, x, n });
+            let v = self.eight_nodes::<true, WRAP>(sweep, (kk, n), &Edge { op: self, x, n });
             let at = LANES * j;
             if at + LANES <= rows {
                 for (y, v) in out.iter_mut().zip(v) {
@@ -379,14 +405,13 @@ impl LatticeOperator {
             }
             j += 1;
         }
-        *carry = sweep.carry;
-        *next = sweep.rings.map(|r| (r.at, r.below));
     }
 
     /// The rows of the eight nodes from `n`, the `kk`-th of the sweep; `EDGE` for nodes that
-    /// may need beams from before the sweep or nodes past the lattice's end.
+    /// may need beams from before the sweep or nodes past the lattice's end; `WRAP` adds the
+    /// wrap beams' shares (`wrap_planes`).
     #[inline(always)]
-    fn eight_nodes<const EDGE: bool>(
+    fn eight_nodes<const EDGE: bool, const WRAP: bool>(
         &self,
         sweep: &mut Sweep<'_>,
         (kk, n): (usize, NodeId),
@@ -413,6 +438,9 @@ impl LatticeOperator {
         self.ring_axis_single::<1, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
         let up = src.up(2);
         self.ring_axis_single::<2, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
+        if WRAP {
+            Self::wrap_eight(sweep.wrap, links, &mut acc);
+        }
         if free == ALL_FREE8 {
             acc
         } else {
@@ -526,7 +554,7 @@ impl LatticeOperator {
     /// `run` groups on the straight path from node `n` (the `kk`-th of the sweep), their rows
     /// into `out` from entry `at`. The groups' slices are zipped, so that the loads need no
     /// bounds checks.
-    fn straight_run(
+    fn straight_run<const WRAP: bool>(
         &self,
         sweep: &mut Sweep<'_>,
         (kk, n): (usize, NodeId),
@@ -566,93 +594,13 @@ impl LatticeOperator {
                 links,
             };
             let d = LANES * i;
-            let v = self.eight_nodes::<false>(sweep, (kk + d, n + d), &group);
+            if WRAP {
+                self.wraps_ahead8(sweep.wrap, (sweep.k, &sweep.x), n + d);
+            }
+            let v = self.eight_nodes::<false, WRAP>(sweep, (kk + d, n + d), &group);
             let (((y0, y1), (y2, y3)), (y4, y5)) = outs;
             for (y, v) in [y0, y1, y2, y3, y4, y5].into_iter().zip(v) {
                 store_unaligned_m256(y, v);
-            }
-        }
-    }
-}
-
-impl LatticeOperator {
-    /// Adds the forces of the wrap beams (periodic sides) to the single-precision rows `out`
-    /// of the sweep's nodes `from ..` (the sweep from `start`), as
-    /// [`wrap_rows`](LatticeOperator::wrap_rows) does in `f64`: `x` wrap then `y` wrap, free
-    /// DOFs only, each beam's forces computed once at its node at `x = 0` (`y = 0`) unless
-    /// the partner lies before the sweep. Nothing for open sides.
-    fn wrap_single(
-        &self,
-        start: NodeId,
-        from: usize,
-        x: &[f32],
-        out: &mut [&mut [f32]; 6],
-        slots: &mut WrapSlots<f32>,
-    ) {
-        if !self.lattice.sides().is_periodic() {
-            return;
-        }
-        let l = self.lattice.size();
-        let stride = single_stride(self.lattice.node_count());
-        slots.fit(l);
-        let k = Coefficients::<f32>::new(&self.k);
-        let masked = |m: NodeId| -> [f32; 6] {
-            let fm = self.free[m];
-            std::array::from_fn(|c| {
-                if fm & (1 << c) != 0 {
-                    x[c * stride + m]
-                } else {
-                    0.0
-                }
-            })
-        };
-        let all = f32::from_bits(u32::MAX);
-        let total = self.lattice.node_count();
-        for j in 0..out[0].len() {
-            let kk = from + j;
-            let n = start + kk;
-            if n >= total {
-                break; // padding
-            }
-            let links = self.links[n];
-            if links & (WRAP_X | WRAP_Y) == 0 {
-                continue;
-            }
-            let fm = self.free[n];
-            let xn = masked(n);
-            let cx = n % l;
-            for a in 0..2 {
-                if links & (WRAP_X << a) == 0 {
-                    continue;
-                }
-                let s = self.strides[a];
-                let far = (l - 1) * s;
-                let pair = |ui: &[f32; 6], uj: &[f32; 6]| {
-                    if a == 0 {
-                        forces::<0, f32>(&k, ui, uj, all)
-                    } else {
-                        forces::<1, f32>(&k, ui, uj, all)
-                    }
-                };
-                let slot = if a == 0 {
-                    &mut slots.x
-                } else {
-                    &mut slots.y[cx]
-                };
-                let f = if (n / s).is_multiple_of(l) {
-                    let (lo, hi) = pair(&masked(n + far), &xn);
-                    *slot = lo;
-                    hi
-                } else if kk >= far {
-                    *slot
-                } else {
-                    pair(&xn, &masked(n - far)).0
-                };
-                for (c, o) in out.iter_mut().enumerate() {
-                    if fm & (1 << c) != 0 {
-                        o[j] += f[c];
-                    }
-                }
             }
         }
     }
@@ -702,10 +650,8 @@ impl SingleOperator for LatticeOperator {
             .enumerate()
             .for_each(|(ci, (y0, y1, y2, y3, y4, y5))| {
                 RINGS.with_borrow_mut(|rings| {
-                    let mut out = [y0, y1, y2, y3, y4, y5];
-                    let reborrow = out.each_mut().map(|o| &mut **o);
-                    self.sweep_single(ci * chunk, 0, x, reborrow, &mut rings.single);
-                    self.wrap_single(ci * chunk, 0, x, &mut out, &mut rings.single.wrap);
+                    let out = [y0, y1, y2, y3, y4, y5];
+                    self.sweep_single(ci * chunk, 0, x, out, &mut rings.single);
                 });
             });
     }
@@ -726,8 +672,6 @@ impl SingleOperator for LatticeOperator {
             let end = (from + STREAM_NODES).min(total);
             let rows = &mut rows[..6 * (end - from)];
             self.sweep_single(0, from, x, components(rows, end - from), &mut rings);
-            let mut out = components(rows, end - from);
-            self.wrap_single(0, from, x, &mut out, &mut rings.wrap);
             finish(from..end, x, rows);
         }
         RINGS.with_borrow_mut(|r| r.single = rings);
@@ -738,6 +682,7 @@ impl SingleOperator for LatticeOperator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::operator::WRAP_X;
     use crate::operator::lanes::tests::case_with;
     use crate::{ElementStiffness, element::global_component};
     use lattice::{IntactBeams, Lattice, Sides};
@@ -859,7 +804,6 @@ mod tests {
             let len = piece.min(nodes - from);
             let rows = &mut buf[..6 * len];
             op.sweep_single(start, from, x, components(rows, len), rings);
-            op.wrap_single(start, from, x, &mut components(rows, len), &mut rings.wrap);
             for c in 0..6 {
                 y[c * nodes + from..][..len].copy_from_slice(&rows[c * len..][..len]);
             }

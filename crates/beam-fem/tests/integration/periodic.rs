@@ -226,3 +226,86 @@ fn periodic_sweeps_keep_their_bits_however_split() {
     let (lat, op, free) = loaded_operator(5, (0, 8, 4), Sides::Periodic);
     single_is_the_product_in_f32(&lat, &op, &free);
 }
+
+/// The products in lanes (`f64` whole and streamed, `f32` whole and streamed, one thread and
+/// two) against the assembled constrained matrix at odd sizes (neither strides nor planes in
+/// whole groups of lanes), with wrap beams broken at both kinds of end and at corner nodes,
+/// and a floating node on a wrap face: the wrap beams' shares go where the matrix puts them.
+#[test]
+fn periodic_products_in_lanes_equal_the_assembled_matrix() {
+    let p = BeamParams::default();
+    for (l, seed) in [(5, 41), (7, 42), (11, 43)] {
+        let (lat, mut intact) = damaged_with(l, 0.1, seed, Sides::Periodic);
+        // X and Y wraps broken at a corner node (both of its wraps) and along an edge
+        let corner = lat.node(l - 1, l - 1, 2);
+        let mut wraps = vec![3 * corner, 3 * corner + 1];
+        wraps.extend((0..l).map(|y| 3 * lat.node(l - 1, y, 1)));
+        wraps.extend((0..l).map(|x| 3 * lat.node(x, l - 1, l - 2) + 1));
+        for b in wraps {
+            assert!(lat.is_wrap_beam(b));
+            if intact.is_intact(b) {
+                intact.remove(b).unwrap();
+            }
+        }
+        let csr = StiffnessCsr::assemble(&lat, &p, &intact).unwrap();
+        let mut op = LatticeOperator::new(&lat, &p, &intact).unwrap();
+        let mut floating = vec![false; lat.node_count()];
+        floating[lat.node(0, 3, 2)] = true;
+        let free = BoundaryConditions::open_cube(&lat).free_dofs(&floating);
+        op.set_free_dofs(&free).unwrap();
+        let masked = Masked::new(csr.matrix(), &free).unwrap();
+        let x = random_vec(&mut rng(seed), lat.dof_count());
+        let mut want = vec![0.0; x.len()];
+        masked.apply(&x, &mut want);
+        let scale = max_abs(&want);
+        let pool = |t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+        };
+        let mut whole = vec![0.0; x.len()];
+        pool(1).install(|| op.apply(&x, &mut whole));
+        assert!(max_abs_diff(&whole, &want) < 1e-13 * scale, "L = {l}, f64");
+        let mut two = vec![0.0; x.len()];
+        pool(2).install(|| op.apply(&x, &mut two));
+        assert_eq!(bits(&two), bits(&whole), "L = {l}, f64 on two threads");
+        let mut streamed = Vec::new();
+        let done = pool(1).install(|| {
+            op.apply_streamed(6, &mut x.clone(), &mut |_, _, rows| {
+                streamed.extend_from_slice(rows)
+            })
+        });
+        assert!(done);
+        assert_eq!(bits(&streamed), bits(&whole), "L = {l}, f64 streamed");
+        let Some(single) = op.single() else {
+            continue; // L < 8, or a build without AVX2
+        };
+        let stride = solver::single_stride(lat.node_count());
+        let xs = solver::to_single(&x);
+        let (mut ys, mut ys2) = (vec![0.0f32; xs.len()], vec![0.0f32; xs.len()]);
+        pool(1).install(|| single.apply_single(&xs, &mut ys));
+        pool(2).install(|| single.apply_single(&xs, &mut ys2));
+        let bits32 = |v: &[f32]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits32(&ys2), bits32(&ys), "L = {l}, f32 on two threads");
+        for d in 0..x.len() {
+            let got = f64::from(ys[solver::single_index(d, stride)]);
+            assert!(
+                (got - want[d]).abs() < 1e-5 * scale,
+                "L = {l}, f32, DOF {d}: {got} against {}",
+                want[d]
+            );
+        }
+        let mut s32 = vec![0.0f32; xs.len()];
+        let done = pool(1).install(|| {
+            single.apply_single_streamed(&mut xs.clone(), &mut |nodes, _, rows| {
+                let len = nodes.len();
+                for c in 0..6 {
+                    s32[c * stride + nodes.start..][..len].copy_from_slice(&rows[c * len..][..len]);
+                }
+            })
+        });
+        assert!(done);
+        assert_eq!(bits32(&s32), bits32(&ys), "L = {l}, f32 streamed");
+    }
+}
