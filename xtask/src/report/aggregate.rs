@@ -149,11 +149,7 @@ fn disorder(
     let in_window: Vec<SizePoint> = rows
         .iter()
         .filter(|r| window.contains(r.l))
-        .map(|r| SizePoint {
-            l: r.l as f64,
-            w: r.w,
-            w_err: r.w_err,
-        })
+        .map(SizeRow::point)
         .collect();
     let (fit, fit_error) = match fit_power_law(&in_window, ..) {
         Ok(f) => (Some(f), None),

@@ -83,6 +83,17 @@ pub struct SizeRow {
     pub in_fit: bool,
 }
 
+impl SizeRow {
+    /// This size as a point of the power-law fit (`L`, `W`, delta-method error).
+    pub fn point(&self) -> roughness::SizePoint {
+        roughness::SizePoint {
+            l: self.l as f64,
+            w: self.w,
+            w_err: self.w_err,
+        }
+    }
+}
+
 /// Local slope between two successive sizes, `ζ_i = ln(W_{i+1}/W_i) / ln(L_{i+1}/L_i)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LocalSlope {

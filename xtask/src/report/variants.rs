@@ -37,7 +37,7 @@ use super::aggregate::{aggregate, quoted_error};
 use super::analysis::Settings;
 use super::format::{duration, list, pm};
 use super::load::load;
-use super::model::{DisorderReport, Reference, Report};
+use super::model::{DisorderReport, Reference, Report, SizeRow};
 use crate::campaign::spec::{Compat, FitWindow};
 use crate::campaign::store;
 
@@ -140,11 +140,7 @@ fn refit(d: &DisorderReport, window: FitWindow) -> (DisorderReport, Option<Strin
         .sizes
         .iter()
         .filter(|r| window.contains(r.l))
-        .map(|r| SizePoint {
-            l: r.l as f64,
-            w: r.w,
-            w_err: r.w_err,
-        })
+        .map(SizeRow::point)
         .collect();
     let mut out = d.clone();
     out.paper = None;
