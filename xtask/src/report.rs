@@ -25,7 +25,9 @@
 //!   [`model::Report`]), per disorder `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and
 //!   the paper's slope, local slopes below, like the paper's Figs. 3–6) and `W_L_all.svg`/`.png`
 //!   (every disorder) ([`plot`]) into `--out` (default `RESULTS_DIR/report` of the first
-//!   directory).
+//!   directory), with the crack surfaces of two samples of the largest size as
+//!   `surface_D{D}_L{L}_{index}.png`; surface pictures there that this report did not write
+//!   (an earlier report's smaller sizes) are removed, other files are left alone.
 //! - The paper's values come from `data/reference/skjetne-2014.json` (compiled in; `--reference`
 //!   reads another file).
 //! - Total CPU time is the sum of the samples' CPU times (each sample runs on one thread);
@@ -52,7 +54,7 @@ mod slopes;
 pub mod variants;
 mod windows;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
@@ -144,6 +146,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
         }
     }
     plot::plot_all(&report.disorders, &out.join(ALL_PLOT_STEM))?;
+    remove_stale_pictures(&out, &report, args.quiet)?;
     if !args.quiet {
         for d in &report.disorders {
             let paper = d.paper.as_ref().map_or(String::new(), |p| {
@@ -175,6 +178,33 @@ pub fn run(args: ReportArgs) -> Result<()> {
             duration(report.cpu_time_s),
             out.display()
         );
+    }
+    Ok(())
+}
+
+/// Removes the crack-surface pictures (`surface_D…_L…_….png`) in `out` that this report did
+/// not write: a report that moved on to a larger size would otherwise leave the pictures of
+/// the earlier one beside its own, unreferenced. Other files are left alone.
+fn remove_stale_pictures(out: &Path, report: &model::Report, quiet: bool) -> Result<()> {
+    let current: std::collections::BTreeSet<&str> = report
+        .disorders
+        .iter()
+        .flat_map(|d| d.pictures.iter().map(|p| p.file.as_str()))
+        .collect();
+    let entries =
+        std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot read {}", out.display()))?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        if name.starts_with("surface_D") && name.ends_with(".png") && !current.contains(name) {
+            let path = entry.path();
+            std::fs::remove_file(&path)
+                .with_context(|| format!("cannot remove {}", path.display()))?;
+            if !quiet {
+                eprintln!("removed the stale picture {}", path.display());
+            }
+        }
     }
     Ok(())
 }

@@ -41,7 +41,24 @@ fn smoke_campaign_runs_and_reports() {
     assert_eq!(snapshot(&out), before);
 
     let rep = dir.join("report");
+    // A picture left by an earlier report of other sizes goes; other files stay.
+    std::fs::create_dir_all(&rep).unwrap();
+    std::fs::write(rep.join("surface_D2_L99_00000.png"), b"stale").unwrap();
+    std::fs::write(rep.join("notes.txt"), b"mine").unwrap();
     let json = report(&[&out], &rep);
+    assert!(!rep.join("surface_D2_L99_00000.png").exists());
+    assert_eq!(std::fs::read(rep.join("notes.txt")).unwrap(), b"mine");
+    let pictures = json["disorders"][0]["pictures"].as_array().unwrap();
+    assert!(!pictures.is_empty());
+    for p in pictures {
+        let file = rep.join(p["file"].as_str().unwrap());
+        assert_eq!(
+            &std::fs::read(&file).unwrap()[1..4],
+            b"PNG",
+            "{}",
+            file.display()
+        );
+    }
     for f in [
         "report.md",
         "report.csv",
