@@ -13,8 +13,11 @@
 //! 5. whole-sample time and breaks per second;
 //! 6. campaign throughput on one core and on all cores;
 //! 7. cost of the connectivity check after a break, against one operator apply;
-//! 8. the model variants (criteria, notch) against the paper's model, per break.
+//! 8. the model variants (criteria, notch) against the paper's model, per break;
+//! 9. whole samples of this build against a baseline binary (`--baseline`), alternated
+//!    (not in the default set).
 
+mod baseline;
 mod cg;
 mod connectivity;
 mod fixtures;
@@ -50,9 +53,17 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub run_sizes: Option<Vec<usize>>,
     /// Sections to run (1 machine, 2 operator, 3 CG, 4 iterations vs damage, 5 samples,
-    /// 6 campaign, 7 connectivity, 8 model variants).
+    /// 6 campaign, 7 connectivity, 8 model variants, 9 against `--baseline`; 9 is not in the
+    /// default set).
     #[arg(long, value_delimiter = ',', default_values_t = [1, 2, 3, 4, 5, 6, 7, 8])]
     pub sections: Vec<u8>,
+    /// Section 9: the baseline `beamfrac` binary to compare this build with (built from any
+    /// commit, e.g. in a `git worktree`).
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+    /// Section 9: alternated pairs of runs per size (default 3).
+    #[arg(long, default_value_t = 3)]
+    pub pairs: usize,
     /// Where to write the Markdown report [default: target/bench/benchmarks.md in the
     /// workspace root; `docs/benchmarks.md` is the curated log, written only when named here].
     #[arg(long)]
@@ -160,8 +171,19 @@ impl Config {
 pub fn run(args: BenchArgs) -> Result<()> {
     let config = Config::from_args(&args)?;
     let sections: BTreeSet<u8> = args.sections.iter().copied().collect();
-    if let Some(bad) = sections.iter().find(|&&s| !(1..=8).contains(&s)) {
-        bail!("--sections: there is no section {bad} (sections are 1 to 8)");
+    if let Some(bad) = sections.iter().find(|&&s| !(1..=9).contains(&s)) {
+        bail!("--sections: there is no section {bad} (sections are 1 to 9)");
+    }
+    let baseline = match (sections.contains(&9), &args.baseline) {
+        (true, None) => {
+            bail!("--sections 9 needs --baseline BIN (a beamfrac binary to compare with)")
+        }
+        (false, Some(_)) => bail!("--baseline is used by section 9 only: add 9 to --sections"),
+        (true, Some(b)) if !b.is_file() => bail!("--baseline {}: no such file", b.display()),
+        _ => args.baseline.clone(),
+    };
+    if args.pairs == 0 {
+        bail!("--pairs must be at least 1");
     }
     let clock = Instant::now();
     let mut report = machine::header(&config)?;
@@ -179,6 +201,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
             6 => samples::campaign_section(&config)?,
             7 => connectivity::section(&config)?,
             8 => variants::section(&config)?,
+            9 => baseline::section(
+                &config,
+                baseline.as_deref().expect("checked above"),
+                args.pairs,
+            )?,
             _ => unreachable!("checked above"),
         };
         eprintln!(

@@ -1,7 +1,8 @@
-//! End-to-end tests of `cargo xtask campaign`, `report` and `slurm`: they run the built
-//! binary on tiny campaigns in temporary directories.
+//! End-to-end tests of `cargo xtask campaign`, `report`, `slurm`, `variants` and `bench`'s
+//! argument checks: they run the built binary on tiny campaigns in temporary directories.
 
 mod integration {
+    mod bench;
     mod campaign;
     pub mod common;
     mod report;
