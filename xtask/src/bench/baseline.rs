@@ -24,6 +24,7 @@ use anyhow::{Context, Result, bail};
 
 use super::Config;
 use super::table::{Align, Table, heading};
+use super::timing::median_f64;
 
 /// Runs the comparison (section 9).
 pub fn section(config: &Config, baseline: &Path, pairs: usize) -> Result<String> {
@@ -87,7 +88,7 @@ pub fn section(config: &Config, baseline: &Path, pairs: usize) -> Result<String>
             list(&base_times, 2),
             list(&cand_times, 2),
             list(&ratios, 3),
-            format!("{:.3}×", median(&ratios)),
+            format!("{:.3}×", median_f64(&ratios).expect("at least one pair")),
             if identical { "yes" } else { "**no**" }.to_string(),
         ]);
     }
@@ -101,18 +102,6 @@ pub fn section(config: &Config, baseline: &Path, pairs: usize) -> Result<String>
         candidate.display(),
         table.markdown()
     ))
-}
-
-/// Median of a non-empty list.
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Builds this workspace's release `beamfrac` and returns its path.
@@ -174,12 +163,6 @@ fn children_cpu_seconds() -> Result<f64> {
 
 #[cfg(test)]
 mod tests {
-    #[test]
-    fn median_of_odd_and_even_lists() {
-        assert_eq!(super::median(&[3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(super::median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
-    }
-
     #[test]
     fn children_cpu_time_grows_with_a_child_that_works() {
         let Ok(t0) = super::children_cpu_seconds() else {

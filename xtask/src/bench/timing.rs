@@ -117,19 +117,26 @@ pub fn median(samples: &mut [Duration]) -> Duration {
     }
 }
 
-/// Median of integers (lower middle for an even count); `None` for an empty slice.
-pub fn median_usize(values: &[usize]) -> Option<f64> {
+/// Median of numbers (mean of the two middle ones for an even count); `None` for an empty
+/// slice.
+pub fn median_f64(values: &[f64]) -> Option<f64> {
     if values.is_empty() {
         return None;
     }
     let mut v = values.to_vec();
-    v.sort_unstable();
+    v.sort_by(f64::total_cmp);
     let n = v.len();
     Some(if n % 2 == 1 {
-        v[n / 2] as f64
+        v[n / 2]
     } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2]) as f64
+        0.5 * (v[n / 2 - 1] + v[n / 2])
     })
+}
+
+/// Median of integers (mean of the two middle ones for an even count); `None` for an empty
+/// slice.
+pub fn median_usize(values: &[usize]) -> Option<f64> {
+    median_f64(&values.iter().map(|&v| v as f64).collect::<Vec<_>>())
 }
 
 /// Runs `f` inside a fresh rayon pool of `threads` threads.
@@ -138,4 +145,15 @@ pub fn with_threads<T: Send, F: FnOnce() -> T + Send>(threads: usize, f: F) -> R
         .num_threads(threads)
         .build()?;
     Ok(pool.install(f))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn medians_of_odd_even_and_empty_lists() {
+        assert_eq!(super::median_f64(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(super::median_f64(&[4.0, 1.0, 2.0, 3.0]), Some(2.5));
+        assert_eq!(super::median_f64(&[]), None);
+        assert_eq!(super::median_usize(&[5, 1, 4, 2]), Some(3.0));
+    }
 }

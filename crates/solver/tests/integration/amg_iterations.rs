@@ -73,14 +73,7 @@ fn time_ms(reps: usize, mut f: impl FnMut()) -> f64 {
 #[test]
 #[ignore = "measurement, prints a table"]
 fn amg_measurement() {
-    let sizes: Vec<usize> = std::env::var("AMG_SIZES")
-        .ok()
-        .map(|s| {
-            s.split(',')
-                .map(|x| x.trim().parse().expect("size"))
-                .collect()
-        })
-        .unwrap_or_else(|| vec![8, 16, 24, 32]);
+    let sizes = sizes_from_env(&[8, 16, 24, 32]);
     println!(
         "{:>3} {:>14} {:>6} {:>6} {:>7} {:>9} {:>9} {:>9} {:>8} {:>8}",
         "L",
@@ -174,14 +167,7 @@ fn amg_measurement() {
 #[test]
 #[ignore = "measurement, prints a table"]
 fn amg_crack_growth() {
-    let sizes: Vec<usize> = std::env::var("AMG_SIZES")
-        .ok()
-        .map(|s| {
-            s.split(',')
-                .map(|x| x.trim().parse().expect("size"))
-                .collect()
-        })
-        .unwrap_or_else(|| vec![8, 16, 32]);
+    let sizes = sizes_from_env(&[8, 16, 32]);
     for &l in &sizes {
         let mut lat = Lattice::new(l);
         lat.damage(0.05, 41);
@@ -254,14 +240,7 @@ fn amg_crack_growth() {
 #[test]
 #[ignore = "measurement, prints a table"]
 fn amg_transfers() {
-    let sizes: Vec<usize> = std::env::var("AMG_SIZES")
-        .ok()
-        .map(|s| {
-            s.split(',')
-                .map(|x| x.trim().parse().expect("size"))
-                .collect()
-        })
-        .unwrap_or_else(|| vec![16, 24]);
+    let sizes = sizes_from_env(&[16, 24]);
     for &l in &sizes {
         for (label, fraction) in [("intact", 0.0), ("30% broken", 0.3)] {
             let mut lat = Lattice::new(l);
@@ -313,4 +292,20 @@ fn amg_transfers() {
             }
         }
     }
+}
+
+/// The lattice sizes of a measurement: `AMG_SIZES` (comma-separated) or `default`.
+fn sizes_from_env(default: &[usize]) -> Vec<usize> {
+    std::env::var("AMG_SIZES").ok().map_or_else(
+        || default.to_vec(),
+        |s| {
+            s.split(',')
+                .map(|x| {
+                    x.trim()
+                        .parse()
+                        .expect("AMG_SIZES: a comma-separated list of sizes")
+                })
+                .collect()
+        },
+    )
 }
