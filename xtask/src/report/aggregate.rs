@@ -146,21 +146,7 @@ fn disorder(
         rows.push(row);
         stats.push(s);
     }
-    let in_window: Vec<SizePoint> = rows
-        .iter()
-        .filter(|r| window.contains(r.l))
-        .map(SizeRow::point)
-        .collect();
-    let (fit, fit_error) = match fit_power_law(&in_window, ..) {
-        Ok(f) => (Some(f), None),
-        Err(e) => (None, Some(e.to_string())),
-    };
-    let fitted: Vec<usize> = fit.as_ref().map_or(Vec::new(), |f| {
-        f.sizes.iter().map(|&l| l as usize).collect()
-    });
-    for row in &mut rows {
-        row.in_fit = fitted.contains(&row.l);
-    }
+    let (fit, fit_error, fitted) = fit_rows(&mut rows, window);
     let windows = window_fits(&stats, window);
     let mut local = Vec::new();
     let mut fracture = Vec::new();
@@ -217,6 +203,30 @@ fn disorder(
         local,
         fracture,
     })
+}
+
+/// The ζ fit of `rows` over `window` (every size in it with samples): the fit or why there is
+/// none, and the sizes it used; marks each row's `in_fit`.
+pub fn fit_rows(
+    rows: &mut [SizeRow],
+    window: FitWindow,
+) -> (Option<PowerLawFit>, Option<String>, Vec<usize>) {
+    let points: Vec<SizePoint> = rows
+        .iter()
+        .filter(|r| window.contains(r.l))
+        .map(SizeRow::point)
+        .collect();
+    let (fit, error) = match fit_power_law(&points, ..) {
+        Ok(f) => (Some(f), None),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let fitted: Vec<usize> = fit.as_ref().map_or(Vec::new(), |f| {
+        f.sizes.iter().map(|&l| l as usize).collect()
+    });
+    for row in rows.iter_mut() {
+        row.in_fit = fitted.contains(&row.l);
+    }
+    (fit, error, fitted)
 }
 
 /// Samples pictured per disorder: the lowest indices of the largest size.

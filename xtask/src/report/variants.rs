@@ -29,15 +29,14 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use roughness::{SizePoint, fit_power_law};
 use serde::Serialize;
 
 use super::REFERENCE;
-use super::aggregate::{aggregate, quoted_error};
+use super::aggregate::{aggregate, fit_rows, quoted_error};
 use super::analysis::Settings;
 use super::format::{duration, list, pm};
 use super::load::load;
-use super::model::{DisorderReport, Reference, Report, SizeRow};
+use super::model::{DisorderReport, Reference, Report};
 use crate::campaign::spec::{Compat, FitWindow};
 use crate::campaign::store;
 
@@ -136,31 +135,18 @@ fn disorder_of(m: &Model, d: f64) -> Option<&DisorderReport> {
 
 /// `d` refitted over `window` (for the table and the figure); the paper's value left out.
 fn refit(d: &DisorderReport, window: FitWindow) -> (DisorderReport, Option<String>) {
-    let points: Vec<SizePoint> = d
-        .sizes
-        .iter()
-        .filter(|r| window.contains(r.l))
-        .map(SizeRow::point)
-        .collect();
     let mut out = d.clone();
     out.paper = None;
     out.fit_min_l = window.min_l;
     out.fit_max_l = window.max_l;
-    let fit = fit_power_law(&points, ..);
-    let error = fit.as_ref().err().map(|e| e.to_string());
-    let fit = fit.ok();
+    let (fit, error, fitted) = fit_rows(&mut out.sizes, window);
     out.zeta = fit.as_ref().map(|f| f.zeta);
     out.zeta_err = fit.as_ref().and_then(|f| f.zeta_err);
     out.zeta_err_scaled = fit.as_ref().and_then(|f| f.zeta_err_scaled());
     out.zeta_err_quoted = fit.as_ref().and_then(quoted_error);
     out.chi2_per_dof = fit.as_ref().and_then(|f| f.chi2_per_dof);
     out.intercept = fit.as_ref().map(|f| f.intercept);
-    out.window = fit.as_ref().map_or(Vec::new(), |f| {
-        f.sizes.iter().map(|&l| l as usize).collect()
-    });
-    for row in &mut out.sizes {
-        row.in_fit = out.window.contains(&row.l);
-    }
+    out.window = fitted;
     (out, error)
 }
 
