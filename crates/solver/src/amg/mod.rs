@@ -28,6 +28,7 @@ pub mod probe;
 mod prolongator;
 mod settings;
 mod share;
+mod patches;
 mod single;
 mod tentative;
 
