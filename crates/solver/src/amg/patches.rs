@@ -114,31 +114,11 @@ impl Patches {
         if live == 0 || couplings as f64 >= self.c * live as f64 {
             return None;
         }
-        let max_deg: usize = std::env::var("BF_PATCH_DEG")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(usize::MAX);
-        let degree = |k: usize| {
-            let mut seen: Vec<usize> = Vec::new();
-            for i in 6 * k..6 * k + 6 {
-                for p in off[i]..off[i + 1] {
-                    let j = cols[p] / 6;
-                    if j != k && vals[p] != 0.0 && !seen.contains(&j) {
-                        seen.push(j);
-                    }
-                }
-            }
-            seen.len()
-        };
         let dofs: Vec<u32> = nodes
             .iter()
-            .filter(|&&k| degree(k as usize) <= max_deg)
             .flat_map(|&k| (0..6).map(move |c| 6 * k + c))
             .filter(|&d| free[d as usize])
             .collect();
-        if dofs.is_empty() {
-            return None;
-        }
         let n = dofs.len();
         let mut pos = std::collections::HashMap::with_capacity(n);
         for (i, &d) in dofs.iter().enumerate() {
