@@ -153,7 +153,6 @@ impl Hierarchy {
         let mut levels: Vec<Level> = Vec::new();
         let free_count = free.iter().filter(|&&f| f).count();
         let mut cur_free_dofs = free_count;
-        let mut fine_agg: Option<Vec<u32>> = None;
         loop {
             let depth = levels.len();
             let level_free = if depth == 0 { Some(free) } else { None };
@@ -170,9 +169,6 @@ impl Hierarchy {
             } else {
                 greedy(&cur_a, &cur_blocks, settings.strength_threshold)
             };
-            if depth == 0 {
-                fine_agg = Some(agg.clone());
-            }
             let dinv = BlockInverse::new(&cur_a, &cur_blocks, level_free)?;
             let tent = tentative(
                 &cur_blocks,
@@ -236,12 +232,9 @@ impl Hierarchy {
         }
         let coarse_free = if levels.is_empty() { Some(free) } else { None };
         let chol = DenseCholesky::new(&cur_a, coarse_free)?;
-        let mut single = (block == 6 && settings.single_precision)
+        let single = (block == 6 && settings.single_precision)
             .then(|| levels.first().map(SingleFine::new))
             .flatten();
-        if let (Some(s), Some(agg)) = (&mut single, &fine_agg) {
-            s.patches = super::patches::Patches::from_env(&levels[0].a, free, agg);
-        }
         Ok(Self {
             levels,
             coarsest: Coarsest {
@@ -304,10 +297,6 @@ impl Hierarchy {
                 && let Some(single) = &mut self.single
             {
                 single.refresh_all(&self.levels[0].dinv);
-                if let Some(p) = &mut single.patches {
-                    p.mark_all();
-                    p.refresh(&self.levels[0].a, &self.free);
-                }
             }
             *self.operator_mut(l + 1) = next;
             if let Some(lev) = self.levels.get_mut(l + 1) {
@@ -358,15 +347,7 @@ impl Hierarchy {
             lev.dinv.update(&lev.a, &lev.blocks, Some(&self.free), k)?;
             if let Some(single) = &mut self.single {
                 single.refresh(&lev.dinv, k);
-                if let Some(p) = &mut single.patches {
-                    p.mark(k);
-                }
             }
-        }
-        if let Some(single) = &mut self.single
-            && let Some(p) = &mut single.patches
-        {
-            p.refresh(&self.levels[0].a, &self.free);
         }
         // Propagate the change down the levels.
         let depth = self.depth();

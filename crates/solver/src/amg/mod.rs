@@ -28,7 +28,6 @@ pub mod probe;
 mod prolongator;
 mod settings;
 mod share;
-mod patches;
 mod single;
 mod tentative;
 

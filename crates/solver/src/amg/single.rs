@@ -54,8 +54,6 @@ pub(crate) struct SingleFine {
     dinv: Vec<f32>,
     /// `Pᵀ` reading the single layout.
     pt: GroupedRows,
-    /// Exact solves on damaged aggregates (prototype).
-    pub(crate) patches: Option<super::patches::Patches>,
 }
 
 impl SingleFine {
@@ -71,7 +69,6 @@ impl SingleFine {
             stride,
             dinv: vec![0.0; 21 * stride],
             pt,
-            patches: None,
         };
         s.refresh_all(&level.dinv);
         s
@@ -120,7 +117,6 @@ pub(crate) struct SingleWork {
     r: Vec<f32>,
     d: Vec<f32>,
     q: Vec<f32>,
-    y: Vec<f64>,
 }
 
 impl SingleWork {
@@ -132,7 +128,6 @@ impl SingleWork {
             r: vec![0.0; n],
             d: vec![0.0; n],
             q: vec![0.0; n],
-            y: Vec::new(),
         }
     }
 
@@ -426,7 +421,7 @@ fn update_then_step(
     update: Update,
     s: Option<Step>,
 ) {
-    let SingleWork { b, x, r, d, q, .. } = w;
+    let SingleWork { b, x, r, d, q } = w;
     let stride = fine.stride;
     let (v, other) = match input {
         Input::X => (x, d),
@@ -495,35 +490,20 @@ pub(crate) fn fine_level(
         (input, update) = (Input::D, Update::Sub);
     }
     update_then_step(op, fine, w, input, update, None);
-    if let Some(p) = &fine.patches {
-        p.apply(&mut w.y, &level.a, &mut w.x, &mut w.r, fine.stride, true);
-    }
     fine.pt.apply::<false>(&w.r, below[0].b_mut());
     descend(h, settings, below, 1);
     level
         .p_rows
         .add_to_single(below[0].x(), &mut w.x, fine.stride);
     // post-smoothing from the current `x`
-    if let Some(p) = &fine.patches {
-        update_then_step(op, fine, w, Input::X, Update::Residual, None);
-        p.apply(&mut w.y, &level.a, &mut w.x, &mut w.r, fine.stride, false);
-        let SingleWork { b, x, r, d, .. } = w;
-        let none = Piece {
-            q: [&[]; 6],
-            first: 0,
-        };
-        let vectors = Vectors::of(&(0..fine.nodes), fine.stride, (b, r, d, x));
-        step(fine, NOTHING, none, vectors, Some(cheb.first(false)));
-    } else {
-        update_then_step(
-            op,
-            fine,
-            w,
-            Input::X,
-            Update::Residual,
-            Some(cheb.first(false)),
-        );
-    }
+    update_then_step(
+        op,
+        fine,
+        w,
+        Input::X,
+        Update::Residual,
+        Some(cheb.first(false)),
+    );
     for s in cheb.steps() {
         update_then_step(op, fine, w, Input::D, Update::Sub, Some(s));
     }
