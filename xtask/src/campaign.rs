@@ -18,11 +18,14 @@
 //!   at each size ([`tally`]); when stderr is not a terminal (batch jobs) one line per
 //!   finished sample is printed instead, with the same tally.
 //!   `--quiet` prints nothing but errors.
+//! - `--status` runs nothing and writes nothing: it prints what the results directory holds of
+//!   the selected samples and the CPU time left ([`status`]).
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
 
 pub mod clock;
 pub mod spec;
+mod status;
 pub mod store;
 mod tally;
 
@@ -58,6 +61,10 @@ pub struct CampaignArgs {
     /// campaign): lets a session grow the cheap sizes first and the largest ones later.
     #[arg(long, value_name = "L")]
     pub max_size: Option<usize>,
+    /// Run nothing: print the samples done and left per (D, L) of this selection (--shard,
+    /// --max-size) and the CPU time they took and are estimated to take; writes nothing.
+    #[arg(long)]
+    pub status: bool,
     /// No progress bar or messages.
     #[arg(long)]
     pub quiet: bool,
@@ -112,14 +119,22 @@ pub fn run(args: CampaignArgs) -> Result<()> {
         warn_loose_tolerance(&campaign);
     }
     let hash = campaign.hash();
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    check_manifest(&campaign, &args.file, &dir)?;
-
-    // What is left to do in this shard.
     let mut mine = shard.select(&campaign.samples());
     if let Some(max) = args.max_size {
         mine.retain(|s| s.l <= max);
     }
+    if args.status {
+        manifest_update(&campaign, &args.file, &dir)?;
+        print!("{}", status::status(&campaign, &dir, &mine, &hash));
+        return Ok(());
+    }
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    if let Some(manifest) = manifest_update(&campaign, &args.file, &dir)? {
+        let text = serde_json::to_string_pretty(&manifest)?;
+        store::write_atomic(&dir.join(store::MANIFEST_FILE), text.as_bytes())?;
+    }
+
+    // What is left to do in this shard.
     let (mut todo, mut redone, mut leftovers) = (Vec::new(), 0usize, 0usize);
     for s in &mine {
         let path = store::sample_path(&dir, s);
@@ -199,8 +214,9 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes `DIR/campaign.json` on the first run; refuses an incompatible campaign later.
-fn check_manifest(campaign: &Campaign, file: &Path, dir: &Path) -> Result<()> {
+/// The manifest `DIR/campaign.json` should hold, when it differs from the stored one (none
+/// yet, or a grown campaign); refuses a directory that holds an incompatible campaign.
+fn manifest_update(campaign: &Campaign, file: &Path, dir: &Path) -> Result<Option<Manifest>> {
     let new = Manifest::of(campaign, file);
     if let Some(old) = Manifest::read(dir)? {
         if old.hash != new.hash {
@@ -223,11 +239,10 @@ fn check_manifest(campaign: &Campaign, file: &Path, dir: &Path) -> Result<()> {
             );
         }
         if old == new {
-            return Ok(());
+            return Ok(None);
         }
     }
-    let text = serde_json::to_string_pretty(&new)?;
-    store::write_atomic(&dir.join(store::MANIFEST_FILE), text.as_bytes())
+    Ok(Some(new))
 }
 
 /// Relative cost of a sample of size `l` for the progress bar's ETA (time per sample grows

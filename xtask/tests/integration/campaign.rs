@@ -272,3 +272,93 @@ fn a_variant_campaign_records_its_criterion_and_notch() {
     assert!(err.contains("valid names are hhr, hhr-vector"), "{err}");
     assert!(!bad_out.exists());
 }
+
+/// `--status` counts what is done per (D, L), estimates what is left, and writes nothing.
+#[test]
+fn status_counts_done_samples_and_writes_nothing() {
+    let dir = tmp("status");
+    let out = dir.join("results");
+    let file = write_campaign(&dir, "tiny.toml", &tiny_text(11, 3, ""));
+    let status = |out: &std::path::Path, args: &[&str]| {
+        let o = xtask()
+            .arg("campaign")
+            .arg(&file)
+            .arg("--out")
+            .arg(out)
+            .arg("--status")
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let row = |text: &str, d: &str, l: &str| -> Vec<String> {
+        text.lines()
+            .map(|line| {
+                line.split_whitespace()
+                    .map(str::to_string)
+                    .collect::<Vec<_>>()
+            })
+            .find(|w| w.len() > 4 && w[0] == d && w[1] == l)
+            .unwrap_or_else(|| panic!("no row D = {d}, L = {l} in:\n{text}"))
+    };
+
+    // Nothing run yet: nothing done, no estimate, and the directory is not created.
+    let text = status(&out, &[]);
+    assert!(text.contains("0 of 12 samples done"), "{text}");
+    assert_eq!(row(&text, "2", "5")[2..4], ["0", "3"]);
+    assert!(text.contains("no estimate"), "{text}");
+    assert!(!out.exists(), "--status created the results directory");
+
+    // The L = 4 samples done: L = 5 is estimated from them, scaled by (5/4)^7.
+    campaign_ok(&file, &out, &["--max-size", "4", "--threads", "2"]);
+    let before = snapshot(&out);
+    let manifest = std::fs::read(out.join("campaign.json")).unwrap();
+    let text = status(&out, &[]);
+    assert!(text.contains("6 of 12 samples done"), "{text}");
+    for d in ["2", "-4"] {
+        assert_eq!(row(&text, d, "4")[2..5], ["3", "3", "0"]);
+        let l5 = row(&text, d, "5");
+        assert_eq!(l5[2..4], ["0", "3"]);
+        assert!(l5.iter().any(|w| w.starts_with('~')), "{l5:?}");
+    }
+    // A shard and a size limit select as for a run.
+    let text = status(&out, &["--shard", "1/2", "--max-size", "4"]);
+    let first: Vec<&str> = text.lines().next().unwrap().split_whitespace().collect();
+    let at = first.iter().position(|w| *w == "of").unwrap();
+    assert_eq!(first[at - 1], first[at + 1], "{text}");
+    assert!(first[at + 1].parse::<usize>().unwrap() < 6, "{text}");
+    let sizes: Vec<&str> = text
+        .lines()
+        .filter_map(|line| line.split_whitespace().nth(1))
+        .collect();
+    assert!(!sizes.contains(&"5"), "{text}");
+    // A corrupt file is counted as one a run would redo.
+    let victim = sample_files(&out).into_values().next().unwrap();
+    let good = std::fs::read(&victim).unwrap();
+    std::fs::write(&victim, b"{").unwrap();
+    let text = status(&out, &[]);
+    assert!(
+        text.contains("5 of 12 samples done, 1 file(s) a run would redo"),
+        "{text}"
+    );
+    std::fs::write(&victim, good).unwrap();
+    assert_eq!(
+        snapshot(&out).keys().collect::<Vec<_>>(),
+        before.keys().collect::<Vec<_>>()
+    );
+    assert_eq!(std::fs::read(out.join("campaign.json")).unwrap(), manifest);
+
+    // An incompatible campaign is refused, as a run would refuse it.
+    let other = write_campaign(&dir, "other.toml", &tiny_text(12, 3, ""));
+    let o = xtask()
+        .arg("campaign")
+        .arg(&other)
+        .arg("--out")
+        .arg(&out)
+        .arg("--status")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("incompatible"));
+}

@@ -1,0 +1,163 @@
+//! `cargo xtask campaign FILE --out DIR --status`: what a campaign's results directory holds
+//! and what is left, without running or writing anything.
+//!
+//! Per (D, L) of the selected samples (`--shard`, `--max-size` select as for a run): samples
+//! done and planned, files that a run would redo (corrupt or foreign), the mean CPU time of
+//! a finished sample, the CPU time spent and an estimate of the CPU time left. The estimate
+//! at a size uses the mean of its finished samples; at a size with none it scales the nearest
+//! measured size of the same disorder by the cost model L⁷ (as the progress line of a run,
+//! [`super::tally`]), marked `~`. Samples finished before CPU times were recorded count with
+//! their wall time, marked `*`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+use super::spec::{Campaign, SampleId};
+use super::store::{self, FileState};
+use super::tally::duration;
+
+/// One (D, L) group.
+#[derive(Debug, Default, Clone, Copy)]
+struct Group {
+    d: f64,
+    planned: usize,
+    done: usize,
+    redo: usize,
+    /// Sum of the finished samples' CPU (or, where absent, wall) seconds.
+    seconds: f64,
+    /// Finished samples timed by their wall time.
+    wall_only: usize,
+}
+
+impl Group {
+    fn mean(&self) -> Option<f64> {
+        (self.done > 0).then(|| self.seconds / self.done as f64)
+    }
+}
+
+/// The status table of the `selected` samples of `campaign` in `dir` (`hash`: the campaign's).
+pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str) -> String {
+    // keyed by (disorder bits, L): positive D ascending, then negative, as the run's tally
+    let mut groups: BTreeMap<(u64, usize), Group> = BTreeMap::new();
+    for s in selected {
+        let g = groups.entry((s.d.to_bits(), s.l)).or_default();
+        g.d = s.d;
+        g.planned += 1;
+        match store::check_sample(&store::sample_path(dir, s), s, hash, &campaign.compat) {
+            FileState::Done(r) => {
+                g.done += 1;
+                match r.provenance.cpu_time_s {
+                    Some(t) => g.seconds += t,
+                    None => {
+                        g.seconds += r.provenance.wall_time_s;
+                        g.wall_only += 1;
+                    }
+                }
+            }
+            FileState::Missing => {}
+            FileState::Invalid(_) => g.redo += 1,
+        }
+    }
+    let (done, planned, redo) = groups.values().fold((0, 0, 0), |(a, b, c), g| {
+        (a + g.done, b + g.planned, c + g.redo)
+    });
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "campaign {} in {}: {done} of {planned} samples done{}",
+        campaign.name,
+        dir.display(),
+        if redo > 0 {
+            format!(", {redo} file(s) a run would redo")
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(
+        out,
+        "{:>6} {:>4} {:>6} {:>8} {:>5} {:>12} {:>14} {:>16}",
+        "D", "L", "done", "planned", "redo", "CPU/sample", "CPU so far", "CPU left"
+    );
+    let mut left_total = 0.0;
+    let mut unknown = false;
+    let (mut any_scaled, mut any_wall) = (false, false);
+    for (&(bits, l), g) in &groups {
+        let todo = g.planned - g.done;
+        let (per_sample, scaled) = match g.mean() {
+            Some(t) => (Some(t), false),
+            None => (nearest_scaled(&groups, bits, l), true),
+        };
+        let left = per_sample.map(|t| t * todo as f64);
+        match left {
+            Some(s) => left_total += s,
+            None if todo > 0 => unknown = true,
+            None => {}
+        }
+        let mark_wall = if g.wall_only > 0 {
+            any_wall = true;
+            "*"
+        } else {
+            ""
+        };
+        let left_text = match left {
+            _ if todo == 0 => "—".to_string(),
+            Some(s) if scaled => {
+                any_scaled = true;
+                format!("~{}", duration(s))
+            }
+            Some(s) => duration(s),
+            None => "?".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "{:>6} {:>4} {:>6} {:>8} {:>5} {:>12} {:>14} {:>16}",
+            g.d,
+            l,
+            g.done,
+            g.planned,
+            g.redo,
+            g.mean()
+                .map_or("—".to_string(), |t| format!("{}{mark_wall}", seconds(t))),
+            format!("{}{mark_wall}", duration(g.seconds)),
+            left_text
+        );
+    }
+    let _ = writeln!(
+        out,
+        "CPU time left: {}{} on one thread (divide by the threads or shards that run it)",
+        if unknown { "at least " } else { "" },
+        duration(left_total)
+    );
+    if any_scaled {
+        out.push_str(
+            "~ estimated from the nearest size with finished samples, scaled by (L/L')^7\n",
+        );
+    }
+    if any_wall {
+        out.push_str("* includes wall times of samples finished before CPU times were recorded\n");
+    }
+    if unknown {
+        out.push_str("? no finished sample of this disorder yet: no estimate\n");
+    }
+    out
+}
+
+/// The mean time per sample at the measured size of disorder `bits` nearest to `l`, scaled
+/// by `(l / l')⁷`.
+fn nearest_scaled(groups: &BTreeMap<(u64, usize), Group>, bits: u64, l: usize) -> Option<f64> {
+    groups
+        .iter()
+        .filter(|((b, _), g)| *b == bits && g.done > 0)
+        .min_by_key(|((_, lm), _)| lm.abs_diff(l))
+        .and_then(|((_, lm), g)| g.mean().map(|t| t * (l as f64 / *lm as f64).powi(7)))
+}
+
+/// `0.02 s`, `4.1 s`, `1003 s`.
+fn seconds(t: f64) -> String {
+    if t < 10.0 {
+        format!("{t:.2} s")
+    } else {
+        format!("{t:.0} s")
+    }
+}
