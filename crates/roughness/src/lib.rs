@@ -12,6 +12,7 @@
 //! | one surface, want `W_x`, `W_y`, `W` | [`Roughness::of`]; periodic traces (mean removed): [`Roughness::of_traces`] |
 //! | one 1-D profile | [`detrended_variance`], [`trace_width`], [`detrend`]; periodic: [`periodic_variance`] |
 //! | many samples at one size `L` | [`RoughnessEnsemble`] (all three widths) or [`Ensemble`] (one), then [`Ensemble::size_point`] |
+//! | many samples, want to know whether they are as rough along x as along y | [`anisotropy()`] (`W_x/W_y` with its error) |
 //! | `W(L)` at several sizes, want ζ | [`fit_power_law`] (weighted when errors are known), [`fit_power_law_weighted`], [`fit_power_law_unweighted`] |
 //! | one surface or a set of 1-D profiles, want Δh(ℓ), w(ℓ), kurtosis of p(Δh), S(k) | [`LocalEnsemble::of`] (choose traces with [`Along`], [`Boundary`]), [`LocalEnsemble::of_profiles`], then [`LocalEnsemble::curves`] |
 //! | many samples, want the pooled local measures | [`LocalEnsemble::new`] + [`LocalEnsemble::push_map`] per sample |
@@ -136,6 +137,7 @@
 #![warn(missing_docs)]
 
 pub mod along;
+pub mod anisotropy;
 pub mod dft;
 pub mod ensemble;
 pub mod error;
@@ -150,6 +152,7 @@ pub mod trace;
 pub mod width;
 
 pub use along::{Along, Boundary, MIN_TRACE_POINTS, check_traces};
+pub use anisotropy::{Anisotropy, anisotropy};
 pub use dft::dft_power;
 pub use height_differences::height_differences;
 pub use local::{

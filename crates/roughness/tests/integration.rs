@@ -3,6 +3,8 @@
 #[path = "integration/common.rs"]
 mod common;
 
+#[path = "integration/anisotropy.rs"]
+mod anisotropy;
 #[path = "integration/dft.rs"]
 mod dft;
 #[path = "integration/ensemble.rs"]

@@ -80,6 +80,7 @@ fn size(
 ) -> Result<(SizeRow, SizeStats)> {
     let mut ensemble = RoughnessEnsemble::new();
     let mut w2 = Vec::with_capacity(samples.len());
+    let mut widths = Vec::with_capacity(samples.len());
     let (mut breaks, mut wall, mut cpu) = (0.0, 0.0, 0.0);
     for (r, map) in samples.iter().zip(maps) {
         let rough = Roughness::of_traces(map, fracture::trace_boundary(r.summary.sides));
@@ -93,12 +94,14 @@ fn size(
         }
         ensemble.push(&rough)?;
         w2.push(rough.w_squared());
+        widths.push(rough);
         breaks += r.summary.broken as f64;
         wall += r.provenance.wall_time_s;
         cpu += r.provenance.cpu_time_s.unwrap_or(r.provenance.wall_time_s);
     }
     let n = samples.len();
     let point = ensemble.combined().size_point(l as f64)?;
+    let anisotropy = roughness::anisotropy(&widths);
     let stats = size_stats(d, l, &w2, settings)?;
     let planned = loaded
         .manifests
@@ -115,6 +118,8 @@ fn size(
         w_err_bootstrap: stats.boot.as_deref().and_then(super::bootstrap::std_dev),
         w_x: ensemble.x().w().unwrap_or(0.0),
         w_y: ensemble.y().w().unwrap_or(0.0),
+        w_x_over_w_y: anisotropy.map(|a| a.ratio),
+        w_x_over_w_y_err: anisotropy.and_then(|a| a.ratio_err),
         breaks_mean: breaks / n as f64,
         wall_mean_s: wall / n as f64,
         cpu_time_s: cpu,

@@ -13,6 +13,10 @@ pub fn error_notes(settings: &Settings) -> Vec<String> {
         "se(W), delta method: se(W) = s/(2W·√n), s the sample standard deviation of W² \
          (divisor n − 1); none with one sample."
             .into(),
+        "W_x/W_y = √(⟨W_x²⟩/⟨W_y²⟩) (1 for isotropic surfaces); delta-method error of a ratio of \
+         paired means: se(R)² = Σ(a_i − R·b_i)²/((n − 1)·n·b̄²) with a = W_x², b = W_y² of each \
+         sample and R = ā/b̄, then se = se(R)/(2√R); none with one sample."
+            .into(),
         format!(
             "Bootstrap: {} resamples per size; each draws n samples with replacement out of the \
              n of that size, independently per size, from a Xoshiro256++ generator seeded from \

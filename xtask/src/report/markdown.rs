@@ -90,9 +90,12 @@ fn disorder(md: &mut String, d: &DisorderReport) {
     let _ = writeln!(md, "Fit window: {}.\n", d.fit_rule);
     let _ = writeln!(
         md,
-        "| L | samples | W | ± | ± (bootstrap) | W_x | W_y | breaks (mean) | wall/sample | fitted |"
+        "| L | samples | W | ± | ± (bootstrap) | W_x | W_y | W_x/W_y | breaks (mean) | wall/sample | fitted |"
     );
-    let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|");
+    let _ = writeln!(
+        md,
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|"
+    );
     for r in &d.sizes {
         let samples = if r.planned > 0 && r.planned != r.samples {
             format!("{} of {}", r.samples, r.planned)
@@ -101,7 +104,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
         };
         let _ = writeln!(
             md,
-            "| {} | {} | {:.4} | {} | {} | {:.4} | {:.4} | {:.1} | {:.2} s | {} |",
+            "| {} | {} | {:.4} | {} | {} | {:.4} | {:.4} | {} | {:.1} | {:.2} s | {} |",
             r.l,
             samples,
             r.w,
@@ -109,6 +112,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
             opt(r.w_err_bootstrap, 4),
             r.w_x,
             r.w_y,
+            pm(r.w_x_over_w_y, r.w_x_over_w_y_err, 3),
             r.breaks_mean,
             r.wall_mean_s,
             if r.in_fit { "●" } else { "○" }

@@ -73,6 +73,10 @@ pub struct SizeRow {
     pub w_x: f64,
     /// `√⟨W_y²⟩`.
     pub w_y: f64,
+    /// `W_x/W_y = √(⟨W_x²⟩/⟨W_y²⟩)` (`roughness::anisotropy`; `null` if every `W_y` is 0).
+    pub w_x_over_w_y: Option<f64>,
+    /// Its standard error (delta method, paired samples; `null` with one sample).
+    pub w_x_over_w_y_err: Option<f64>,
     /// Mean number of broken beams.
     pub breaks_mean: f64,
     /// Mean wall time per sample, seconds.
