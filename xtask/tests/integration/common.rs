@@ -163,3 +163,25 @@ pub fn reference() -> &'static (PathBuf, PathBuf) {
         (file, out)
     })
 }
+
+/// Copies a results directory without its `report` subdirectories and hidden files (the
+/// temporary files of a campaign writing into it): a snapshot that later writes of a running
+/// campaign do not change (they replace files by renames; a file renamed away meanwhile is
+/// left out).
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let name = e.file_name();
+        if name.to_string_lossy().starts_with('.') {
+            continue;
+        }
+        let target = to.join(&name);
+        if e.file_type().unwrap().is_dir() {
+            if name != "report" {
+                copy_dir(&e.path(), &target);
+            }
+        } else if let Err(err) = std::fs::copy(e.path(), target) {
+            assert_eq!(err.kind(), std::io::ErrorKind::NotFound, "{err}");
+        }
+    }
+}

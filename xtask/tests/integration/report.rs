@@ -196,6 +196,19 @@ fn committed() -> Vec<std::path::PathBuf> {
     dirs
 }
 
+/// Copies of `dirs` in `tmp`, so that a campaign writing into the committed directories while
+/// the tests run (a session's background compute) cannot give two reports of one test
+/// different samples.
+fn snapshot_of(dirs: &[std::path::PathBuf], tmp: &Path) -> Vec<std::path::PathBuf> {
+    dirs.iter()
+        .map(|d| {
+            let to = tmp.join(d.file_name().unwrap());
+            copy_dir(d, &to);
+            to
+        })
+        .collect()
+}
+
 /// The committed directories of the paper's model (criterion `hhr`, no notch, open sides):
 /// one per disorder, so they report together.
 fn committed_paper_model() -> Vec<std::path::PathBuf> {
@@ -217,7 +230,8 @@ fn committed_paper_model() -> Vec<std::path::PathBuf> {
 /// equals the W stored in the sample, and W(L) = √⟨W²⟩ of those equals the report's W.
 #[test]
 fn committed_w_from_heights_equals_stored_and_report() {
-    let dirs = committed();
+    let snapshot = tmp("committed-snapshot");
+    let dirs = snapshot_of(&committed(), &snapshot);
     assert!(!dirs.is_empty());
     for dir in dirs {
         let mut w2: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
@@ -268,8 +282,10 @@ fn committed_w_from_heights_equals_stored_and_report() {
 /// another seed changes the bootstrap errors and nothing else.
 #[test]
 fn committed_report_is_reproducible() {
-    let dir = committed_paper_model().pop().unwrap();
     let out = tmp("reproducible");
+    let dir = snapshot_of(&committed_paper_model(), &out.join("results"))
+        .pop()
+        .unwrap();
     let a = report(&[dir.as_path()], &out.join("a"));
     let b = report(&[dir.as_path()], &out.join("b"));
     assert_eq!(
@@ -301,8 +317,8 @@ fn committed_report_is_reproducible() {
 /// its own report.
 #[test]
 fn committed_dirs_report_together() {
-    let dirs = committed_paper_model();
     let out = tmp("together");
+    let dirs = snapshot_of(&committed_paper_model(), &out.join("results"));
     let paths: Vec<&Path> = dirs.iter().map(|d| d.as_path()).collect();
     let all = report(&paths, &out.join("all"));
     assert_eq!(all["disorders"].as_array().unwrap().len(), dirs.len());
