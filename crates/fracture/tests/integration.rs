@@ -9,5 +9,6 @@ mod integration {
     mod notch;
     mod periodic;
     mod statistics;
+    mod symmetry;
     mod variants;
 }
