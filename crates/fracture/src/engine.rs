@@ -231,6 +231,13 @@ impl Engine {
     /// start and receives the solution. `check(x)` is called at every iterate that meets
     /// the current tolerance and may ask for a tighter one, which CG reaches by continuing
     /// the same iteration. The direct solver is exact: its `check` is called once.
+    ///
+    /// Recovery: when CG breaks down under the multigrid preconditioner (`rᵀz ≤ 0`: the
+    /// V-cycle is no longer positive definite, which its single-precision fine level and
+    /// the Chebyshev bounds of a hierarchy updated since its last build allow in rare damaged
+    /// states), the hierarchy is rebuilt and the solve restarted from the last iterate; if it
+    /// breaks down again, this one solve runs with block-Jacobi. The iterations reported are
+    /// those of all attempts. A run that never breaks down is unchanged, bit for bit.
     pub fn solve_checked(
         &mut self,
         free: &[bool],
@@ -242,12 +249,43 @@ impl Engine {
         match self {
             Engine::Iterative { op, pre, cg, work } => {
                 cg.settings.rel_tol = tol;
-                let check = |x: &[f64], _: &CgReport| check(x);
+                let mut check = |x: &[f64], _: &CgReport| check(x);
                 let report = match pre {
-                    Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, check)?,
-                    Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, check)?,
+                    Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
+                    Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
                     Preconditioner::Multigrid(m) => {
-                        cg.solve_checked(op, &m.amg.with_fine(op), b, x, work, check)?
+                        let first =
+                            cg.solve_checked(op, &m.amg.with_fine(op), b, x, work, &mut check);
+                        match first {
+                            Err(SolverError::Breakdown { iterations, .. }) => {
+                                m.rebuild(free)?;
+                                cg.settings.rel_tol = tol;
+                                let retry = cg.solve_checked(
+                                    op,
+                                    &m.amg.with_fine(op),
+                                    b,
+                                    x,
+                                    work,
+                                    &mut check,
+                                );
+                                let mut report = match retry {
+                                    Err(SolverError::Breakdown {
+                                        iterations: more, ..
+                                    }) => {
+                                        let block = BlockJacobi::new(op, 6)?;
+                                        cg.settings.rel_tol = tol;
+                                        let mut r =
+                                            cg.solve_checked(op, &block, b, x, work, &mut check)?;
+                                        r.iterations += more;
+                                        r
+                                    }
+                                    other => other?,
+                                };
+                                report.iterations += iterations;
+                                report
+                            }
+                            other => other?,
+                        }
                     }
                 };
                 Ok(SolveStats {

@@ -382,3 +382,28 @@ fn shipped_regression_sample_replays() {
         }
     }
 }
+
+/// Regression (session 23): this `mises` sample of the campaign `data/campaigns/mises.toml`
+/// (D = 4, L = 14, sample 2) stopped at break 3673, where CG broke down under the updated
+/// multigrid hierarchy (`rᵀz < 0` after 3 iterations). The engine now rebuilds the hierarchy
+/// and restarts the solve, so the sample runs to the split.
+#[test]
+fn a_multigrid_breakdown_is_recovered_by_a_rebuild() {
+    let t = thresholds(14, 4.0, 16_740_254_438_342_532_472);
+    let settings = RunSettings {
+        solver: SolverSettings::Cg {
+            preconditioner: PreconditionerKind::Amg,
+            rel_tol: 1e-8,
+            lambda_tol: Some(1e-8),
+            max_iter: 50_000,
+        },
+        ..RunSettings::for_size(14)
+    };
+    let result = fracture::CriterionKind::Mises
+        .simulation(&t, settings)
+        .unwrap()
+        .run(&mut fracture::Silent)
+        .unwrap();
+    assert!(result.events.len() > 3673, "{} breaks", result.events.len());
+    assert!(result.roughness.is_some(), "the cube did not split");
+}
