@@ -254,37 +254,30 @@ impl Engine {
                     Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
                     Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
                     Preconditioner::Multigrid(m) => {
-                        let first =
-                            cg.solve_checked(op, &m.amg.with_fine(op), b, x, work, &mut check);
-                        match first {
-                            Err(SolverError::Breakdown { iterations, .. }) => {
-                                m.rebuild(free)?;
-                                cg.settings.rel_tol = tol;
-                                let retry = cg.solve_checked(
-                                    op,
-                                    &m.amg.with_fine(op),
-                                    b,
-                                    x,
-                                    work,
-                                    &mut check,
-                                );
-                                let mut report = match retry {
-                                    Err(SolverError::Breakdown {
-                                        iterations: more, ..
-                                    }) => {
-                                        let block = BlockJacobi::new(op, 6)?;
-                                        cg.settings.rel_tol = tol;
-                                        let mut r =
-                                            cg.solve_checked(op, &block, b, x, work, &mut check)?;
-                                        r.iterations += more;
-                                        r
+                        // attempts: the hierarchy as updated, rebuilt, then block-Jacobi
+                        let mut spent = 0;
+                        let mut attempt = 0;
+                        loop {
+                            let result = if attempt < 2 {
+                                cg.solve_checked(op, &m.amg.with_fine(op), b, x, work, &mut check)
+                            } else {
+                                let block = BlockJacobi::new(op, 6)?;
+                                cg.solve_checked(op, &block, b, x, work, &mut check)
+                            };
+                            match result {
+                                Err(SolverError::Breakdown { iterations, .. }) if attempt < 2 => {
+                                    spent += iterations;
+                                    if attempt == 0 {
+                                        m.rebuild(free)?;
                                     }
-                                    other => other?,
-                                };
-                                report.iterations += iterations;
-                                report
+                                    attempt += 1;
+                                }
+                                other => {
+                                    let mut report = other?;
+                                    report.iterations += spent;
+                                    break report;
+                                }
                             }
-                            other => other?,
                         }
                     }
                 };
