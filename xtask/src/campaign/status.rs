@@ -15,7 +15,7 @@ use std::path::Path;
 
 use super::spec::{Campaign, SampleId};
 use super::store::{self, FileState};
-use super::tally::duration;
+use super::tally::{duration, nearest_scaled};
 
 /// One (D, L) group.
 #[derive(Debug, Default, Clone, Copy)]
@@ -86,7 +86,7 @@ pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str
         let todo = g.planned - g.done;
         let (per_sample, scaled) = match g.mean() {
             Some(t) => (Some(t), false),
-            None => (nearest_scaled(&groups, bits, l), true),
+            None => (estimate(&groups, bits, l), true),
         };
         let left = per_sample.map(|t| t * todo as f64);
         match left {
@@ -143,14 +143,14 @@ pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str
     out
 }
 
-/// The mean time per sample at the measured size of disorder `bits` nearest to `l`, scaled
-/// by `(l / l')⁷`.
-fn nearest_scaled(groups: &BTreeMap<(u64, usize), Group>, bits: u64, l: usize) -> Option<f64> {
-    groups
+/// The estimated time per sample at size `l` of disorder `bits`, from the finished samples of
+/// its other sizes ([`nearest_scaled`]).
+fn estimate(groups: &BTreeMap<(u64, usize), Group>, bits: u64, l: usize) -> Option<f64> {
+    let measured = groups
         .iter()
-        .filter(|((b, _), g)| *b == bits && g.done > 0)
-        .min_by_key(|((_, lm), _)| lm.abs_diff(l))
-        .and_then(|((_, lm), g)| g.mean().map(|t| t * (l as f64 / *lm as f64).powi(7)))
+        .filter(|((b, _), _)| *b == bits)
+        .filter_map(|(&(_, lm), g)| g.mean().map(|t| (lm, t)));
+    nearest_scaled(measured, l)
 }
 
 /// `0.02 s`, `4.1 s`, `1003 s`.

@@ -84,13 +84,7 @@ impl Tally {
         if measured.is_empty() {
             return None;
         }
-        let per_sample = |l: usize| {
-            let &(lm, t) = measured
-                .iter()
-                .min_by_key(|(lm, _)| lm.abs_diff(l))
-                .expect("non-empty");
-            t * (l as f64 / lm as f64).powi(7)
-        };
+        let per_sample = |l: usize| nearest_scaled(measured.iter().copied(), l).expect("non-empty");
         let total: f64 = self
             .groups
             .iter()
@@ -123,6 +117,15 @@ impl Tally {
         }
         out
     }
+}
+
+/// The time per sample at size `l` from `measured` (size, time per sample): that of the
+/// measured size nearest to `l` (the first of equally near ones), scaled by the cost model
+/// `(l / l')⁷`; `None` when nothing is measured.
+pub fn nearest_scaled(measured: impl Iterator<Item = (usize, f64)>, l: usize) -> Option<f64> {
+    measured
+        .min_by_key(|(lm, _)| lm.abs_diff(l))
+        .map(|(lm, t)| t * (l as f64 / lm as f64).powi(7))
 }
 
 fn key(s: &SampleId) -> Group {

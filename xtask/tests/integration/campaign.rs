@@ -266,15 +266,7 @@ fn status_counts_done_samples_and_writes_nothing() {
     let out = dir.join("results");
     let file = write_campaign(&dir, "tiny.toml", &tiny_text(11, 3, ""));
     let status = |out: &std::path::Path, args: &[&str]| {
-        let o = xtask()
-            .arg("campaign")
-            .arg(&file)
-            .arg("--out")
-            .arg(out)
-            .arg("--status")
-            .args(args)
-            .output()
-            .unwrap();
+        let o = campaign(&file, out, &[&["--status"], args].concat());
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8(o.stdout).unwrap()
     };
@@ -337,14 +329,7 @@ fn status_counts_done_samples_and_writes_nothing() {
 
     // An incompatible campaign is refused, as a run would refuse it.
     let other = write_campaign(&dir, "other.toml", &tiny_text(12, 3, ""));
-    let o = xtask()
-        .arg("campaign")
-        .arg(&other)
-        .arg("--out")
-        .arg(&out)
-        .arg("--status")
-        .output()
-        .unwrap();
+    let o = campaign(&other, &out, &["--status"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("incompatible"));
 }
