@@ -209,24 +209,7 @@ impl Engine {
                         }))
                     }
                 };
-                let work = match std::env::var("BF_DEFLATE").ok().and_then(|v| v.parse().ok()) {
-                    Some(k) => {
-                        let env = |n: &str, d: usize| {
-                            std::env::var(n).ok().and_then(|v| v.parse().ok()).unwrap_or(d)
-                        };
-                        CgWorkspace::with_deflation(
-                            lattice.dof_count(),
-                            solver::Deflation::new(
-                                lattice.dof_count(),
-                                free,
-                                k,
-                                env("BF_DEFLATE_BASIS", 40),
-                                env("BF_DEFLATE_MIN", 0),
-                            ),
-                        )
-                    }
-                    None => CgWorkspace::new(lattice.dof_count()),
-                };
+                let work = CgWorkspace::new(lattice.dof_count());
                 let cg = ConjugateGradient::new(CgSettings { rel_tol, max_iter });
                 Engine::Iterative { op, pre, cg, work }
             }
@@ -404,11 +387,10 @@ impl Engine {
         }
         changed.extend_from_slice(nodes);
         match self {
-            Engine::Iterative { op, pre, work, .. } => {
+            Engine::Iterative { op, pre, .. } => {
                 for &b in beams {
                     op.remove_beam(b)?;
                 }
-                let deflation = work.deflation_mut();
                 op.constrain_nodes(nodes);
                 match pre {
                     Preconditioner::Block(p) => p.update_blocks(op, &changed).map_err(wrap)?,
@@ -423,26 +405,6 @@ impl Engine {
                             m.entries.remove_beam(b)?;
                         }
                         let entries = &m.entries;
-                        if let Some(d) = deflation {
-                            let dofs = |ns: &[NodeId]| -> Vec<usize> {
-                                ns.iter().flat_map(|&n| (0..6).map(move |c| 6 * n + c)).collect()
-                            };
-                            let ends = dofs(&changed[..2 * beams.len()]);
-                            let mut cols = Vec::with_capacity(42);
-                            let mut vals = vec![0.0; 42];
-                            d.update_rows(&dofs(nodes), &ends, |i, out| {
-                                let n = i / 6;
-                                cols.clear();
-                                cols.extend(6 * n..6 * n + 6);
-                                for (b, other) in lattice.incident_beams(n) {
-                                    if entries.intact().is_intact(b) && free[6 * other] {
-                                        cols.extend(6 * other..6 * other + 6);
-                                    }
-                                }
-                                entries.row(i, &cols, &mut vals[..cols.len()]);
-                                out.extend(cols.iter().copied().zip(vals.iter().copied()));
-                            });
-                        }
                         let rows =
                             |i: usize, cols: &[usize], out: &mut [f64]| entries.row(i, cols, out);
                         if m.amg.update_rows_with(free, &changed, &rows).is_err() {

@@ -3,7 +3,6 @@
 use crate::error::SolverError;
 use crate::operator::LinearOperator;
 use crate::preconditioner::Preconditioner;
-use crate::deflation::Deflation;
 use crate::vector;
 
 /// Stopping rule and iteration cap of [`ConjugateGradient`].
@@ -72,7 +71,6 @@ pub struct CgWorkspace {
     z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
-    deflation: Option<Deflation>,
 }
 
 impl CgWorkspace {
@@ -83,21 +81,7 @@ impl CgWorkspace {
             z: vec![0.0; dim],
             p: vec![0.0; dim],
             q: vec![0.0; dim],
-            deflation: None,
         }
-    }
-
-    /// As [`new`](Self::new), with recycled deflation.
-    pub fn with_deflation(dim: usize, deflation: Deflation) -> Self {
-        Self {
-            deflation: Some(deflation),
-            ..Self::new(dim)
-        }
-    }
-
-    /// The deflation state, if any.
-    pub fn deflation_mut(&mut self) -> Option<&mut Deflation> {
-        self.deflation.as_mut()
     }
 
     /// The dimension this workspace serves.
@@ -250,13 +234,7 @@ impl ConjugateGradient {
         if !rhs_norm.is_finite() {
             return Err(SolverError::NonFinite { iterations: 0 });
         }
-        let CgWorkspace {
-            r,
-            z,
-            p,
-            q,
-            deflation,
-        } = ws;
+        let CgWorkspace { r, z, p, q } = ws;
         if rhs_norm == 0.0 {
             x.fill(0.0);
             r.fill(0.0);
@@ -310,25 +288,15 @@ impl ConjugateGradient {
         if residual_norm <= tol && accept(x, report(0, residual_norm, 0), &mut tol)? {
             return Ok(report(0, residual_norm, 0));
         }
-        if let Some(d) = deflation.as_mut() {
-            d.prepare(a);
-        }
 
         let mut iterations = 0;
         let mut restarts = 0;
         loop {
             // (Re)start from the residual currently in r.
-            if let Some(d) = deflation.as_mut() {
-                d.clear_record();
-                d.project(x, r);
-            }
             precond.apply(r, z);
             let mut rz = vector::dot(r, z);
             check_positive(rz, "rᵀz", iterations)?;
             vector::copy(z, p);
-            if let Some(d) = deflation.as_mut() {
-                d.deflate_direction(z, rz, p);
-            }
 
             loop {
                 if iterations >= max_iter {
@@ -351,9 +319,6 @@ impl ConjugateGradient {
                 let pq = vector::dot(p, q);
                 check_positive(pq, "pᵀAp", iterations)?;
                 let alpha = rz / pq;
-                if let Some(d) = deflation.as_mut() {
-                    d.record_alpha(alpha);
-                }
                 let rr = vector::cg_update(alpha, p, q, x, r);
                 if !rr.is_finite() {
                     return Err(SolverError::NonFinite { iterations });
@@ -371,9 +336,6 @@ impl ConjugateGradient {
                     }
                     let rep = report(iterations, residual_norm, restarts);
                     if accept(x, rep, &mut tol)? {
-                        if let Some(d) = deflation.as_mut() {
-                            d.refresh(iterations);
-                        }
                         return Ok(rep);
                     }
                     // Tightened: carry on from the true residual now in r.
@@ -385,10 +347,6 @@ impl ConjugateGradient {
                 let beta = rz_new / rz;
                 rz = rz_new;
                 vector::xpby(z, beta, p);
-                if let Some(d) = deflation.as_mut() {
-                    d.record_beta(beta);
-                    d.deflate_direction(z, rz, p);
-                }
             }
         }
     }

@@ -75,7 +75,6 @@ mod amg;
 mod block_jacobi;
 mod cg;
 mod csr;
-mod deflation;
 mod direct;
 mod error;
 mod jacobi;
@@ -95,7 +94,6 @@ pub use amg::{
 pub use block_jacobi::BlockJacobi;
 pub use cg::{CgReport, CgSettings, CgWorkspace, Checkpoint, ConjugateGradient};
 pub use csr::ROW_CHUNK;
-pub use deflation::Deflation;
 pub use direct::{DEFAULT_MIN_PIVOT_RATIO, DirectSolver};
 pub use error::SolverError;
 pub use jacobi::Jacobi;
