@@ -383,9 +383,11 @@ fn run_sample(
     let criterion = compat.criterion_kind()?;
     let simulation = criterion.simulation(&thresholds, settings)?;
     let mut iterations = 0u64;
-    let mut observer = |_: &BreakEvent, p: &Progress| {
+    let mut recoveries = 0u64;
+    let mut observer = |e: &BreakEvent, p: &Progress| {
         breaks.fetch_add(1, Ordering::Relaxed);
         iterations += p.iterations as u64;
+        recoveries += u64::from(e.recovery.is_some());
         Control::Continue
     };
     let clock = Instant::now();
@@ -425,6 +427,7 @@ fn run_sample(
             cpu_time_s: cpu,
             threads: 1,
             solver_iterations: iterations,
+            solver_recoveries: recoveries,
             host: ctx.host.clone(),
             finished_unix_s: SystemTime::now()
                 .duration_since(UNIX_EPOCH)

@@ -179,6 +179,17 @@ pub fn run(args: RunArgs) -> Result<()> {
             elapsed,
             args.out.display()
         );
+        let recovered = result
+            .events
+            .iter()
+            .filter(|e| e.recovery.is_some())
+            .count();
+        if recovered > 0 {
+            println!(
+                "{recovered} solves were recovered after a breakdown of conjugate gradients \
+                 (the events with a \"recovery\" field in events.jsonl)."
+            );
+        }
     }
     Ok(())
 }

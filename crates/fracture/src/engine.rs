@@ -8,7 +8,7 @@ use solver::{
     box_aggregates, rigid_body_modes_3d,
 };
 
-use crate::{FractureError, PreconditionerKind, SolverSettings};
+use crate::{FractureError, PreconditionerKind, Recovery, SolverSettings};
 
 /// First-level multigrid aggregates: boxes of this many nodes along each axis.
 pub const AGGREGATE_SIZE: usize = 3;
@@ -24,6 +24,7 @@ pub const REBUILD_FACTOR: f64 = 2.0;
 pub(crate) struct SolveStats {
     pub iterations: Option<usize>,
     pub residual: Option<f64>,
+    pub recovery: Option<Recovery>,
 }
 
 /// Smoothed-aggregation multigrid. The hierarchy holds the only copy of the assembled
@@ -237,7 +238,8 @@ impl Engine {
     /// the Chebyshev bounds of a hierarchy updated since its last build allow in rare damaged
     /// states), the hierarchy is rebuilt and the solve restarted from the last iterate; if it
     /// breaks down again, this one solve runs with block-Jacobi. The iterations reported are
-    /// those of all attempts. A run that never breaks down is unchanged, bit for bit.
+    /// those of all attempts, and the recovery is reported with them. A run that never
+    /// breaks down is unchanged, bit for bit.
     pub fn solve_checked(
         &mut self,
         free: &[bool],
@@ -250,6 +252,7 @@ impl Engine {
             Engine::Iterative { op, pre, cg, work } => {
                 cg.settings.rel_tol = tol;
                 let mut check = |x: &[f64], _: &CgReport| check(x);
+                let mut recovery = None;
                 let report = match pre {
                     Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
                     Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
@@ -271,6 +274,11 @@ impl Engine {
                                         m.rebuild(free)?;
                                     }
                                     attempt += 1;
+                                    recovery = Some(if attempt == 1 {
+                                        Recovery::Rebuilt
+                                    } else {
+                                        Recovery::BlockJacobi
+                                    });
                                 }
                                 other => {
                                     let mut report = other?;
@@ -284,6 +292,7 @@ impl Engine {
                 Ok(SolveStats {
                     iterations: Some(report.iterations),
                     residual: Some(report.relative_residual),
+                    recovery,
                 })
             }
             Engine::Direct { csr, factor } => {

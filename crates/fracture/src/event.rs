@@ -31,6 +31,22 @@ pub struct BreakEvent {
     /// Relative residual of the solve (absent for the direct solver).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub residual: Option<f64>,
+    /// How the solve was recovered after conjugate gradients broke down under the
+    /// multigrid preconditioner; absent (and left out of the file) when it did not.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub recovery: Option<Recovery>,
+}
+
+/// The recovery of a solve whose conjugate gradients broke down (`rᵀz ≤ 0` or `pᵀAp ≤ 0`)
+/// under the multigrid preconditioner. The solve still meets its tolerance; the break is
+/// as exact as any other, only dearer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Recovery {
+    /// The hierarchy was rebuilt from the current matrix and the solve restarted.
+    Rebuilt,
+    /// It broke down again after the rebuild and the solve was finished with block-Jacobi.
+    BlockJacobi,
 }
 
 /// What an [`Observer`] sees after each break.

@@ -52,7 +52,7 @@ pub use criterion::{
 pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
 pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 pub use error::FractureError;
-pub use event::{BreakEvent, Control, Observer, Progress, Silent};
+pub use event::{BreakEvent, Control, Observer, Progress, Recovery, Silent};
 pub use settings::{
     LARGEST_L_AT_BASE_TOL, PreconditionerKind, SolverSettings, default_rel_tol, notch_beams,
 };

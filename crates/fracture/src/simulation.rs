@@ -292,6 +292,7 @@ impl<'a, C: FailureCriterion> Simulation<'a, C> {
                 m: self.criterion.bending_measure(&forces),
                 iterations: stats.iterations,
                 residual: stats.residual,
+                recovery: stats.recovery,
             };
             peak_force = peak_force.max(event.force);
             // remove the beam and see what came loose

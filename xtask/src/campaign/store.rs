@@ -47,6 +47,11 @@ pub struct Provenance {
     pub threads: usize,
     /// Total CG iterations over all solves (0 for the direct solver).
     pub solver_iterations: u64,
+    /// Solves recovered after a breakdown of conjugate gradients (`fracture::Recovery`;
+    /// 0, and left out of the file, for none, as in every sample run before they were
+    /// counted).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub solver_recoveries: u64,
     /// Host name, if known.
     pub host: Option<String>,
     /// Seconds since the Unix epoch when the sample finished.
@@ -376,4 +381,8 @@ pub fn host_name() -> Option<String> {
         .or_else(|| std::env::var("HOSTNAME").ok())
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }

@@ -56,7 +56,7 @@ pub fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
                 store::MANIFEST_FILE
             )
         })?;
-        let (mut files, mut invalid) = (0, 0);
+        let (mut files, mut invalid, mut recovered) = (0, 0, 0);
         for path in store::result_files(dir)? {
             let parsed = std::fs::read(&path)
                 .map_err(anyhow::Error::from)
@@ -83,6 +83,7 @@ pub fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
                 }
             };
             files += 1;
+            recovered += usize::from(record.provenance.solver_recoveries > 0);
             let key = (
                 record.campaign_hash.clone(),
                 record.d.to_bits(),
@@ -111,6 +112,7 @@ pub fn load(dirs: &[PathBuf], quiet: bool) -> Result<Loaded> {
             hash: manifest.hash.clone(),
             files,
             invalid,
+            recovered,
         });
         if !loaded.manifests.iter().any(|m| same_campaign(m, &manifest)) {
             loaded.manifests.push(manifest);

@@ -20,13 +20,21 @@ pub fn markdown(report: &Report) -> String {
     for s in &report.sources {
         let _ = writeln!(
             md,
-            "- `{}`: campaign `{}` (hash `{}`), {} sample files{}",
+            "- `{}`: campaign `{}` (hash `{}`), {} sample files{}{}",
             s.dir,
             s.campaign,
             &s.hash[..12.min(s.hash.len())],
             s.files,
             if s.invalid > 0 {
                 format!(", {} invalid skipped", s.invalid)
+            } else {
+                String::new()
+            },
+            if s.recovered > 0 {
+                format!(
+                    ", {} of them with a solve recovered after a breakdown of conjugate gradients",
+                    s.recovered
+                )
             } else {
                 String::new()
             }

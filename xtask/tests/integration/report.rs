@@ -171,6 +171,35 @@ fn report_merges_shard_dirs_and_dedupes() {
     assert_eq!(whole["disorders"][0]["paper"]["zeta"], 0.65);
 }
 
+/// A sample whose run recovered a solve (`provenance.solver_recoveries`) is counted in the
+/// report's source line and JSON; files without the field (every sample run before it was
+/// recorded, and every run without a recovery) count as none.
+#[test]
+fn report_counts_samples_with_a_recovered_solve() {
+    let (_, reference) = reference();
+    let dir = tmp("recovered");
+    let copy = dir.join("results");
+    copy_dir(reference, &copy);
+    let plain = report(&[&copy], &dir.join("plain"));
+    assert!(plain["sources"][0].get("recovered").is_none());
+    let md = std::fs::read_to_string(dir.join("plain/report.md")).unwrap();
+    assert!(!md.contains("solve recovered"), "{md}");
+
+    let (_, path) = sample_files(&copy).into_iter().next().unwrap();
+    let mut sample: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    assert!(sample["provenance"].get("solver_recoveries").is_none());
+    sample["provenance"]["solver_recoveries"] = 2.into();
+    std::fs::write(&path, serde_json::to_vec_pretty(&sample).unwrap()).unwrap();
+    let marked = report(&[&copy], &dir.join("marked"));
+    assert_eq!(marked["sources"][0]["recovered"], 1);
+    assert_eq!(marked["samples"], plain["samples"]);
+    let md = std::fs::read_to_string(dir.join("marked/report.md")).unwrap();
+    assert!(
+        md.contains("12 sample files, 1 of them with a solve recovered after a breakdown"),
+        "{md}"
+    );
+}
+
 #[test]
 fn report_refuses_an_empty_or_foreign_dir() {
     let dir = tmp("foreign");

@@ -87,6 +87,7 @@ fn iterative_equals_direct_break_for_break() {
                 );
                 assert!(direct.events.iter().all(|e| e.iterations.is_none()));
                 assert!(iterative.events.iter().all(|e| e.iterations.is_some()));
+                assert!(iterative.events.iter().all(|e| e.recovery.is_none()));
             }
         }
     }
@@ -406,4 +407,11 @@ fn a_multigrid_breakdown_is_recovered_by_a_rebuild() {
         .unwrap();
     assert!(result.events.len() > 3673, "{} breaks", result.events.len());
     assert!(result.roughness.is_some(), "the cube did not split");
+    // the recovery is recorded at the break whose solve broke down, and only there
+    let recovered: Vec<_> = result
+        .events
+        .iter()
+        .filter_map(|e| e.recovery.map(|r| (e.step, r)))
+        .collect();
+    assert_eq!(recovered, [(3673, fracture::Recovery::Rebuilt)]);
 }

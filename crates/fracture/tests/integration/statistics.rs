@@ -23,6 +23,7 @@ fn event(step: usize, z: usize, lambda: f64, force: f64) -> BreakEvent {
         m: 0.0,
         iterations: None,
         residual: None,
+        recovery: None,
     }
 }
 
