@@ -213,11 +213,12 @@ mod tests {
     fn tolerance_follows_the_size_unless_given() {
         assert_eq!(settings_of(&[], 12), SolverSettings::for_size(12));
         assert_eq!(settings_of(&[], 32), SolverSettings::for_size(32));
-        assert_eq!(
-            settings_of(&[], 32).initial_tolerance(),
-            default_rel_tol(32)
-        );
-        assert!(default_rel_tol(32) < default_rel_tol(16));
+        // the rule of 5j written out: 1e-8 up to L = 16, then 1e-8 · (16 / L)^2.5
+        assert_eq!(settings_of(&[], 12).initial_tolerance(), 1e-8);
+        let at_32 = settings_of(&[], 32).initial_tolerance();
+        assert!((at_32 - 1e-8 / 2f64.powf(2.5)).abs() <= 1e-22, "{at_32}");
+        assert_eq!(at_32, default_rel_tol(32));
+        assert_eq!(settings_of(&[], 12).refinement(), Some(1e-6));
         assert_eq!(
             settings_of(&["--tol", "3e-9"], 32).initial_tolerance(),
             3e-9

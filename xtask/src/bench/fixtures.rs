@@ -239,15 +239,15 @@ pub fn floating_nodes(lattice: &Lattice, intact: &IntactBeams) -> Vec<bool> {
 mod tests {
     use fracture::PreconditionerKind;
 
+    /// Discovery finds every variant in declaration order, the multigrid one too (the
+    /// fallback of a failed discovery lists only the two Jacobi kinds), with its serde name.
     #[test]
     fn every_preconditioner_is_found() {
+        use PreconditionerKind::*;
         let kinds = super::preconditioner_kinds();
-        assert!(kinds.contains(&PreconditionerKind::Jacobi));
-        assert!(kinds.contains(&PreconditionerKind::BlockJacobi));
-        assert_eq!(
-            super::preconditioner_label(PreconditionerKind::BlockJacobi),
-            "block-jacobi"
-        );
+        assert_eq!(kinds, [Jacobi, BlockJacobi, Amg]);
+        let labels: Vec<String> = kinds.into_iter().map(super::preconditioner_label).collect();
+        assert_eq!(labels, ["jacobi", "block-jacobi", "amg"]);
     }
 
     #[test]

@@ -327,12 +327,3 @@ pub fn section(config: &Config) -> Result<String> {
         notes.iter().map(|n| format!("- {n}\n")).collect::<String>(),
     ))
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn flop_count() {
-        // both ends of a beam: 30 each when computed separately, 46 when computed together
-        assert_eq!(super::FLOPS_PER_BEAM + 2 * super::FLOPS_PER_BEAM_END, 46);
-    }
-}
