@@ -35,12 +35,6 @@ pub(crate) struct Multigrid {
     amg: Amg,
     policy: RebuildPolicy,
     rebuilds: usize,
-    aggregates: Vec<u32>,
-    rigid: Vec<Vec<f64>>,
-}
-
-fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
 }
 
 pub(crate) enum Preconditioner {
@@ -67,68 +61,14 @@ pub(crate) enum Engine {
 impl Multigrid {
     /// A fresh hierarchy from the current matrix (assembled for it and handed over; the
     /// old hierarchy is freed first).
-    fn rebuild(&mut self, op: &LatticeOperator, free: &[bool]) -> Result<(), SolverError> {
-        let q: usize = env_or("BF_ASA", 0);
-        if q == 0 {
-            self.amg.clear();
-            self.amg
-                .rebuild_owned(self.entries.assemble().into_matrix(), free)?;
-        } else {
-            // adaptive near-null space: the slowest errors of the current V-cycle
-            let nu: usize = env_or("BF_ASA_NU", 10);
-            let n = free.len();
-            let mut extra: Vec<Vec<f64>> = Vec::with_capacity(q);
-            let (mut y, mut z) = (vec![0.0; n], vec![0.0; n]);
-            for t in 0..q {
-                let mut e: Vec<f64> = (0..n)
-                    .map(|i| {
-                        if free[i] {
-                            pseudo(i * 7 + t * 1_000_003 + self.rebuilds * 31)
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                for _ in 0..nu {
-                    solver::LinearOperator::apply(op, &e, &mut y);
-                    self.amg.apply_with(op, &y, &mut z);
-                    for i in 0..n {
-                        e[i] -= z[i];
-                    }
-                    for prev in &extra {
-                        let c = solver::vector::dot(prev, &e);
-                        solver::vector::axpy(-c, prev, &mut e);
-                    }
-                    let norm = solver::vector::norm(&e);
-                    if norm > 0.0 {
-                        for v in &mut e {
-                            *v /= norm;
-                        }
-                    }
-                }
-                extra.push(e);
-            }
-            let mut near_null = self.rigid.clone();
-            near_null.extend(extra);
-            let a = self.entries.assemble().into_matrix();
-            self.amg.rebuild(&a, free, &self.aggregates, &near_null)?;
-            if std::env::var("BF_ASA_DIAG").is_ok() {
-                let info = self.amg.levels();
-                eprintln!("asa rebuild {}: {:?}", self.rebuilds, info.iter().map(|l| (l.dofs, l.nnz)).collect::<Vec<_>>());
-            }
-        }
+    fn rebuild(&mut self, free: &[bool]) -> Result<(), SolverError> {
+        self.amg.clear();
+        self.amg
+            .rebuild_owned(self.entries.assemble().into_matrix(), free)?;
         self.policy.rebuilt();
         self.rebuilds += 1;
         Ok(())
     }
-}
-
-fn pseudo(i: usize) -> f64 {
-    let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 fn at_start(e: SolverError) -> FractureError {
@@ -207,7 +147,6 @@ pub fn loop_amg_settings() -> AmgSettings {
         smoother_degree: 3,
         chebyshev_ratio: 30.0,
         max_coarse_dofs: 300,
-        drop_tolerance: env_or("BF_ASA_DROP", 1e-8),
         ..AmgSettings::default()
     }
 }
@@ -268,8 +207,6 @@ impl Engine {
                             amg,
                             policy,
                             rebuilds: 0,
-                            aggregates: aggregates(lattice),
-                            rigid: rigid_modes(lattice),
                         }))
                     }
                 };
@@ -334,7 +271,7 @@ impl Engine {
                                 Err(SolverError::Breakdown { iterations, .. }) if attempt < 2 => {
                                     spent += iterations;
                                     if attempt == 0 {
-                                        m.rebuild(op, free)?;
+                                        m.rebuild(free)?;
                                     }
                                     attempt += 1;
                                     recovery = Some(if attempt == 1 {
@@ -389,13 +326,12 @@ impl Engine {
         step: usize,
     ) -> Result<(), FractureError> {
         if let Engine::Iterative {
-            op,
             pre: Preconditioner::Multigrid(m),
             ..
         } = self
             && m.policy.observe(iterations)
         {
-            m.rebuild(op, free)
+            m.rebuild(free)
                 .map_err(|source| FractureError::Solver { step, source })?;
         }
         Ok(())
@@ -482,7 +418,7 @@ impl Engine {
                             |i: usize, cols: &[usize], out: &mut [f64]| entries.row(i, cols, out);
                         if m.amg.update_rows_with(free, &changed, &rows).is_err() {
                             // a frozen hierarchy that no longer fits: build it afresh
-                            m.rebuild(op, free).map_err(wrap)?;
+                            m.rebuild(free).map_err(wrap)?;
                         }
                     }
                 }
