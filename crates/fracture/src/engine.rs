@@ -133,15 +133,13 @@ pub fn lattice_multigrid_with(
 
 /// The multigrid settings of the breaking loop: the solver's defaults but a fine-level
 /// Chebyshev smoother of degree 3 (not 2) on the interval `[λ_max / 30, λ_max]` (not `/ 20`).
-/// Degree 3 saves about a fifth of the CG iterations per break for two more fine-operator
-/// applications per V-cycle, so the time per sample is the same and the iteration counts
-/// late in a run are lower; degree 4 and other interval ratios gave nothing more
-/// (`docs/benchmarks.md`, History: the Chebyshev bullet).
+/// Degree 3 costs two more fine-operator applications per V-cycle than degree 2 and saves
+/// about as much in CG iterations, with lower counts late in a run; degree 4 and other
+/// interval ratios gave nothing more (`docs/benchmarks.md`, History: the Chebyshev bullet).
 ///
-/// The coarsest level, solved by a dense Cholesky factorization refactored after every
-/// break, has at most 300 DOFs (not 600): at `L = 12` it had up to 580 after a rebuild, and
-/// its refactoring (`n³/3` flops per break) then cost more than the solve it replaced
-/// (`docs/benchmarks.md` 5g).
+/// The coarsest level, solved by a dense Cholesky factor updated after every break, has at
+/// most 300 DOFs (not 600): a larger one costs more to keep factored than the coarse solve it
+/// replaces (`docs/benchmarks.md` 5g, 5k).
 pub fn loop_amg_settings() -> AmgSettings {
     AmgSettings {
         smoother_degree: 3,

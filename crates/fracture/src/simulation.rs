@@ -8,33 +8,18 @@
 //!
 //! # How accurate each solve is (the decision check)
 //! The solve only has to pick the right beam and its λ_c. With CG, every iterate that meets
-//! the current residual tolerance (first `rel_tol`, by default 1e-8 up to L = 16,
-//! [`default_rel_tol`](crate::default_rel_tol) above) is evaluated: λ_c of all
-//! beams, the weakest, and the relative gap to the runner-up. The same CG iteration then
-//! continues to a 10-fold smaller residual, and stops when two successive checkpoints pick the
-//! same beam with λ_c changed by at most `lambda_tol` (default 1e-6) and by at most 1 % of
-//! the gap (of the tie window for ties), or at a residual of 1e-15. Measured on real loop
-//! states (L = 12, D = 4, 2119 breaks): the accepted λ_c are within 4e-7 of those of a
-//! solve 100 times tighter, and the break sequence equals the direct solver's
-//! (`cargo xtask compare`).
+//! the current residual tolerance (first `rel_tol`, [`default_rel_tol`](crate::default_rel_tol))
+//! is evaluated: λ_c of all beams, the weakest, and the relative gap to the runner-up. The
+//! same CG iteration then continues to a 10-fold smaller residual, and stops when two
+//! successive checkpoints pick the same beam with λ_c changed by at most `lambda_tol`
+//! (default 1e-6) and by at most 1 % of the gap (of the tie window for ties), or at a
+//! residual of 1e-15. Continuing the iteration instead of restarting keeps the Krylov space,
+//! so the check costs a few iterations, not a second solve.
 //!
-//! An iterate that already meets the tightened residual is checked again at once. With the
-//! multigrid preconditioner that no longer happens (L = 12: none of 2118 solves; the two
-//! checkpoints lie 2.3 iterations apart on average), but the accuracy of λ_c still rests on
-//! `rel_tol` more than on the comparison. Measured on the same run against a solve to 1e-12:
-//! largest λ_c error 3.6e-7 with `rel_tol` 1e-8, 1.4e-5 with 1e-6. At a fixed `rel_tol` the
-//! error grows with L, roughly as `0.1 · rel_tol · L^2.5` (D = 4, seed 1, against a solve
-//! to 1e-12 without the check, same break sequences): with 1e-8, 7.8e-7 at L = 16 (5144
-//! breaks), 3.1e-6 at L = 24 (19 013 breaks, eight λ_c off by more than 1e-6) and 2.3e-6
-//! at L = 32 over the first 4334 breaks. The default `rel_tol` therefore falls as `L^-2.5`
-//! above L = 16 ([`default_rel_tol`](crate::default_rel_tol)): 3.6e-9 at L = 24 keeps every
-//! λ_c within 6.6e-7 for 7 % more iterations, 1.8e-9 at L = 32 within 6.9e-7 (first 6516
-//! breaks) for 13 % more. A stricter check does it too, at a higher price (`lambda_tol`
-//! 1e-8, as in the shipped campaign files: 2.4e-7 at L = 24 for 25 % more iterations).
-//! Rules comparing distinct iterates did not do better for the same work: λ_c can stall for
-//! several iterations and then move again (stopping once λ_c moved by ≤ 1e-7 over 3
-//! iterations, from a first tolerance of 1e-6, still let errors of 4.3e-6 through at 17.3
-//! iterations per break, against 18.2 for the default rule).
+//! The accuracy of λ_c rests on `rel_tol` more than on the check: at a fixed `rel_tol` the
+//! largest λ_c error grows roughly as `0.1 · rel_tol · L^2.5`, so the default falls as
+//! `L^-2.5` above L = 16 and keeps λ_c within 1e-6 of a solve to 1e-12 (`docs/benchmarks.md`
+//! 5i, 5j). The break sequences equal the direct solver's (`cargo xtask compare`).
 //!
 //! # Pieces that carry no force
 //! A piece joined to the loaded body by a single beam carries no force: in equilibrium that
@@ -80,9 +65,8 @@ pub const TIE_TOLERANCE: f64 = 1e-9;
 
 /// With an iterative solver, pieces hanging by one beam are searched for after every this
 /// many breaks (module docs, "Pieces that carry no force"). The search visits the whole
-/// lattice (~2 % of a break's time at `L = 12`–16 when run at every break); a piece found a
-/// few breaks late only costs the iterations it adds meanwhile (`L = 12`, `D = 4`: 13.72
-/// iterations per break searching at every break, 13.79 at every 4th, 13.92 at every 16th).
+/// lattice, while a piece found a few breaks late only costs the iterations it adds
+/// meanwhile, so searching at every break costs more than it saves (`docs/benchmarks.md` 5g).
 pub const HANGING_SEARCH_INTERVAL: usize = 4;
 
 /// Everything that defines a run besides the thresholds.

@@ -98,8 +98,10 @@ impl CgWorkspace {
 
 /// Preconditioned conjugate gradients for symmetric positive definite operators.
 ///
-/// Use it with [`BlockJacobi`](crate::BlockJacobi) (block size 6) in the fracture loop, and a
-/// warm start from the previous displacement field. Each iteration costs one operator
+/// The fracture loop uses it with [`Amg`](crate::Amg) (through
+/// [`Amg::with_fine`](crate::Amg::with_fine)) and a warm start from the previous
+/// displacement field; [`BlockJacobi`](crate::BlockJacobi) (block size 6) is the cheap
+/// alternative. Each iteration costs one operator
 /// application, one preconditioner application, two dot products and three vector
 /// updates; nothing is allocated.
 ///

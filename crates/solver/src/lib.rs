@@ -6,7 +6,8 @@
 //!
 //! | what | when |
 //! | --- | --- |
-//! | [`ConjugateGradient`] + [`BlockJacobi`] (block 6) | the hot loop: warm-started from the previous displacements, allocation-free per solve ([`CgWorkspace`]) |
+//! | [`ConjugateGradient`] + [`Amg`] (smoothed-aggregation multigrid, applied with the matrix-free fine operator through [`Amg::with_fine`]) | the hot loop: warm-started from the previous displacements, allocation-free per solve ([`CgWorkspace`]), the hierarchy updated per break and rebuilt by a [`RebuildPolicy`] |
+//! | [`ConjugateGradient`] + [`BlockJacobi`] (block 6) | the cheapest preconditioner per iteration; the loop's fallback when multigrid breaks down, and small lattices |
 //! | [`ConjugateGradient`] + [`Jacobi`] | baseline preconditioner, for comparison |
 //! | [`ConjugateGradient`] + [`IdentityPreconditioner`] | plain CG, for tests and comparison |
 //! | [`DirectSolver`] | small systems, and the exact reference to validate CG against |

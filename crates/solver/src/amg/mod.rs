@@ -7,8 +7,11 @@
 //! coarse aggregation, splitting at cracks), `tentative` (per-aggregate QR), `eigen`
 //! (Lanczos `λ_max(D⁻¹A)`), `blocks` (block inverses), `prolongator` (smoothing),
 //! `galerkin` (`Pᵀ A P` and its incremental update), `hierarchy` (setup and updates),
-//! `cycle` (Chebyshev smoother, V-cycle), `coarse` (dense Cholesky), `par` (deterministic
-//! parallel kernels), `policy` (rebuild rule), `nullspace` (rigid-body modes).
+//! `cycle` (Chebyshev smoother, V-cycle), `single` (the V-cycle's fine level in `f32`),
+//! `grouped` (the transfers stored by row groups), `share` (one copy of equal value
+//! blocks), `coarse` (dense Cholesky), `low_rank` (its rank-one updates after a break),
+//! `par` (deterministic parallel kernels), `policy` (rebuild rule), `nullspace` (rigid-body
+//! modes), and the hidden `probe` (times the transfers alone, `docs/benchmarks.md` 5m).
 
 mod aggregation;
 mod blocks;
