@@ -22,6 +22,12 @@
 //!   the selected samples and the CPU time left ([`status`]).
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
+//! - Test hook: with the environment variable [`ABORT_AFTER_ENV`] set to `N`, the process
+//!   aborts (no cleanup, like a kill) right after its `N`-th sample file is written, so that
+//!   resuming after a kill can be tested at a known point.
+
+/// The environment variable of the abort test hook (module docs).
+pub const ABORT_AFTER_ENV: &str = "XTASK_CAMPAIGN_ABORT_AFTER";
 
 pub mod clock;
 pub mod spec;
@@ -261,6 +267,10 @@ fn execute(
 ) -> Result<Vec<(SampleId, anyhow::Error)>> {
     let next = AtomicUsize::new(0);
     let breaks = AtomicU64::new(0);
+    let written = AtomicUsize::new(0);
+    let abort_after: Option<usize> = std::env::var(ABORT_AFTER_ENV)
+        .ok()
+        .and_then(|v| v.parse().ok());
     let (tx, rx) = mpsc::channel::<Message>();
     let tty = std::io::stderr().is_terminal();
     let bar = if quiet || !tty {
@@ -280,7 +290,7 @@ fn execute(
     std::thread::scope(|scope| -> Result<()> {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, breaks) = (&next, &breaks);
+            let (next, breaks, written) = (&next, &breaks, &written);
             scope.spawn(move || {
                 let pool = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
                     Ok(p) => p,
@@ -296,6 +306,11 @@ fn execute(
                 };
                 while let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
                     let msg = match run_sample(ctx, &sample, &pool, breaks) {
+                        Ok(_)
+                            if abort_after == Some(written.fetch_add(1, Ordering::SeqCst) + 1) =>
+                        {
+                            std::process::abort()
+                        }
                         Ok(r) => Message::Done {
                             sample,
                             breaks: r.summary.broken,

@@ -1,7 +1,5 @@
 //! `xtask campaign`: determinism, resume, corruption, refusal, shards, threads.
 
-use std::time::{Duration, Instant};
-
 use super::common::*;
 
 #[test]
@@ -34,43 +32,29 @@ fn shards_together_equal_the_unsharded_run() {
 #[test]
 fn resume_after_kill_redoes_nothing_finished() {
     let dir = tmp("resume");
-    // 16 samples at L = 5, one thread: long enough to be killed in the middle.
     let text = "name = \"resume\"\ndisorders = [2.0]\nsizes = [4, 5]\nsamples = 16\nbase_seed = 5\n\
                 [samples_per_size]\n\"4\" = 1\n[fit]\nmin_l = 4\nmax_l = 5\n";
     let file = write_campaign(&dir, "resume.toml", text);
     let total = 17;
     let out = dir.join("killed");
-    let mut child = xtask()
+    // One worker, aborted (no cleanup, as by a kill) right after its second sample file:
+    // the same two samples every time, the largest first.
+    let o = xtask()
         .arg("campaign")
         .arg(&file)
         .arg("--out")
         .arg(&out)
         .args(["--quiet", "--threads", "1"])
-        .spawn()
+        .env("XTASK_CAMPAIGN_ABORT_AFTER", "2")
+        .output()
         .unwrap();
-    let start = Instant::now();
-    loop {
-        let n = sample_files(&out).len();
-        if n >= 2 {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the campaign finished before it could be killed"
-        );
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no result file appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+    assert!(!o.status.success(), "the campaign was not aborted");
     let before = snapshot(&out);
-    assert!(
-        !before.is_empty() && before.len() < total,
-        "{} of {total} done at the kill",
-        before.len()
+    let names: Vec<&String> = before.keys().collect();
+    assert_eq!(
+        names,
+        ["D2/L5/sample00000.json", "D2/L5/sample00001.json"],
+        "the two samples written before the abort"
     );
     // Whatever was left under a final name is a complete record.
     results(&out);
