@@ -1,6 +1,8 @@
 //! `SolveSpd`: CG and the direct solver behind one interface.
 
-use solver::{BlockJacobi, CgSettings, CgSolver, DirectSolver, Masked, SolveReport, SolveSpd};
+use solver::{
+    BlockJacobi, CgSettings, CgSolver, DirectSolver, Masked, Preconditioner, SolveReport, SolveSpd,
+};
 
 use super::common::{B, grid_matrix, random_vector, rel_diff};
 
@@ -54,17 +56,28 @@ fn cg_solver_follows_an_updated_owned_operator() {
     let mut x = vec![0.0; n];
     let first = cg.solve_cg(&b, &mut x).expect("first solve");
 
-    // Break the stiffness between nodes 9 and 10 to 1%.
+    // Weaken the coupling between nodes 9 and 10 to 1 % and stiffen their diagonal blocks
+    // (A + its own diagonal blocks there: still SPD), as a local change of a lattice does.
+    let nodes = [9, 10];
     for (r, c, v) in cg.operator_mut().inner_mut().triplet_iter_mut() {
-        let nodes = [9, 10];
-        if nodes.contains(&(r / B)) && nodes.contains(&(c / B)) && r / B != c / B {
-            *v *= 0.01;
+        if nodes.contains(&(r / B)) && nodes.contains(&(c / B)) {
+            *v *= if r / B == c / B { 2.0 } else { 0.01 };
         }
     }
-    // The diagonal blocks of 9 and 10 change too in a real lattice; here only couplings.
+    // Only the two touched blocks are updated: the preconditioner must then equal one built
+    // afresh from the changed operator, bit for bit (it would not if the update skipped them,
+    // as the diagonal blocks changed).
     let (op, precond) = cg.parts_mut();
-    precond.update_blocks(&*op, &[9, 10]).expect("SPD blocks");
-    cg.refresh_preconditioner().expect("SPD blocks");
+    let r = random_vector(n, 85);
+    let mut stale = vec![0.0; n];
+    precond.apply(&r, &mut stale);
+    precond.update_blocks(&*op, &nodes).expect("SPD blocks");
+    let fresh = BlockJacobi::new(&*op, B).expect("SPD blocks");
+    let (mut z_updated, mut z_fresh) = (vec![0.0; n], vec![0.0; n]);
+    precond.apply(&r, &mut z_updated);
+    fresh.apply(&r, &mut z_fresh);
+    assert_eq!(z_updated, z_fresh);
+    assert_ne!(z_updated, stale, "the change must reach the preconditioner");
     let second = cg.solve_cg(&b, &mut x).expect("second solve");
     assert!(second.iterations > 0);
     assert!(second.iterations < first.iterations + 50);
