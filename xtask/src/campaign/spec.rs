@@ -586,7 +586,17 @@ mod tests {
     #[test]
     fn parses_with_defaults() {
         let c = Campaign::parse(BASIC, String::new()).unwrap();
-        assert_eq!(c.compat.solver, SolverSettings::default());
+        // written out, not taken from `SolverSettings::default()`: the solver enters the
+        // campaign hash, so a changed library default must not slip into old campaigns
+        assert_eq!(
+            c.compat.solver,
+            SolverSettings::Cg {
+                preconditioner: fracture::PreconditionerKind::Amg,
+                rel_tol: 1e-8,
+                lambda_tol: Some(1e-6),
+                max_iter: 50_000,
+            }
+        );
         assert_eq!(c.samples().len(), 12);
         assert_eq!(c.fits[1], (-4.0, FitWindow { min_l: 4, max_l: 5 }));
     }
