@@ -82,31 +82,22 @@ pub struct AmgLevelInfo {
 /// [`update_rows_with`](Self::update_rows_with) takes the changed rows from a function,
 /// and [`clear`](Self::clear) then [`rebuild_owned`](Self::rebuild_owned) rebuild from a
 /// freshly assembled one (the fracture loop does this).
-/// Memory, measured on a beam lattice at `L = 64` (element-pattern CSR, 20.2 M entries,
-/// 336 MB): the hierarchy holds about 2.9 times the caller's matrix (its fine copy, `P` as
-/// CSR and, values in `f32`, grouped for the V-cycle, `Pᵀ` grouped in `f32`, the coarse
-/// levels, the work vectors and the near-null space); a build adds about 0.5 times the
-/// matrix while it runs, and a rebuild frees the old hierarchy before it starts.
+/// Memory: the hierarchy holds its fine copy of the matrix, `P` (as CSR and, values in
+/// `f32`, grouped for the V-cycle), `Pᵀ` grouped in `f32`, the coarse levels, the work
+/// vectors and the near-null space, a few times the caller's matrix in all; a build needs
+/// about half a matrix more while it runs, and a rebuild frees the old hierarchy before it
+/// starts, so memory peaks at one hierarchy (`docs/benchmarks.md` §11 has the measured
+/// ratios).
 ///
 /// # When to use it
 ///
 /// Block-Jacobi ([`BlockJacobi`](crate::BlockJacobi)) costs next to nothing per iteration
-/// (about 1.2 fine-operator applications with the CG vector work) but only sees one node
-/// at a time: its CG iteration count grows like the lattice size `L` and with damage
-/// (measured, tension test to `1e-8`: 40–110 iterations at `L = 8`, 80–210 at `L = 16`,
-/// 120–320 at `L = 24`). One AMG-preconditioned iteration costs about 6.5 applications of
-/// an element-pattern CSR fine operator by flop count, and 15–17 applications of the
-/// fracture loop's much faster matrix-free operator by measured time (see *Cost of a
-/// V-cycle*), but a fresh hierarchy needs 9–20 iterations from `L = 8` to `L = 32`,
-/// intact, randomly damaged or cracked. In whole fracture runs (warm starts, incremental
-/// updates, decision check; `D = 4`, one thread; fine-level smoother of degree 3) AMG takes
-/// 14 iterations per break against 120–200 for block-Jacobi at `L = 8 … 16`, and the sample
-/// takes 0.75–0.85× the time at `L = 8 … 12` and 0.5× at `L = 16`. Use block-Jacobi for
-/// very small systems, as the reference and where
-/// setup time or memory matter more than solve time (with the fracture engine's CSR
-/// matrix, AMG takes 4–8× the memory of the matrix-free block-Jacobi run: peak 35 MB
-/// against 8 MB at `L = 16`, 1.6 GB against 0.2 GB at `L = 64`); use AMG from `L ≈ 8` on,
-/// where it wins by a factor growing with `L`.
+/// but only sees one node at a time: its CG iteration count grows like the lattice size `L`
+/// and with damage. A V-cycle costs many fine-operator applications (see *Cost of a
+/// V-cycle*), but its iteration count stays nearly flat in `L`, intact, randomly damaged or
+/// cracked, so AMG wins by a factor that grows with `L`. Use block-Jacobi for very small
+/// systems, as the reference and where setup time or memory matter more than solve time
+/// (AMG takes several times its memory); use AMG from `L ≈ 8` on (`docs/benchmarks.md` §11).
 ///
 /// # Construction
 ///
@@ -140,23 +131,14 @@ pub struct AmgLevelInfo {
 /// times; [`Amg::vcycle_cost`] reports the cost of a V-cycle in fine-operator
 /// applications for a given hierarchy. A CG iteration adds one operator application.
 ///
-/// Measured time, the fracture loop's settings (fine degree 3) and its matrix-free fine
-/// operator, one thread, `L = 16` with 30 % of the beams removed (`L = 24` in brackets):
-/// one V-cycle ≈ 15.5 (13.6) fine-operator applications, of which the six fine-operator
-/// applications take 43 % (47 %), the six fine smoother steps (`6 × 6` block products and
-/// vector updates) 35 % (28 %), `P` and `Pᵀ` 13 % (15 %) and the coarse levels 8 % (10 %).
-/// The kernels run well below the arithmetic peak (fused multiply–adds made no
-/// difference) and are limited by moving data through the caches, which is why the
-/// transfers and coarse operators keep their values in `f32` (−37 % on the transfers,
-/// −5 % (−14 %) on the cycle), why the fixed transfers keep one copy of each distinct
-/// block of values (on a lattice most row groups repeat another's numbers; +20 % breaks
-/// per minute at `L = 32`, same bits) and why the fine level's residual updates are done
-/// inside the next smoother step rather than in passes of their own.
-///
-/// On the fine level, degree 1 (damped block-Jacobi) halves the smoothing cost but raises
-/// the iteration count by 40–70 % (over 30 for damaged lattices); degree 3 saves 25 % of
-/// the iterations for 45 % more cost. On the coarse levels degree 1 keeps the iteration
-/// counts within 3 % but did not make whole fracture runs measurably faster.
+/// The kernels are limited by moving data through the caches rather than by arithmetic,
+/// which is why the transfers and coarse operators keep their values in `f32`, why the
+/// fixed transfers keep one copy of each distinct block of values (on a lattice most row
+/// groups repeat another's numbers; same bits) and why the fine level's residual updates
+/// are done inside the next smoother step rather than in passes of their own. On the fine
+/// level degree 1 (damped block-Jacobi) halves the smoothing cost but raises the iteration
+/// count by more than it saves; on the coarse levels it saves nothing measurable. The
+/// measured shares and gains are in `docs/benchmarks.md` §11.
 ///
 /// # Single precision on the fine level
 ///
@@ -169,12 +151,9 @@ pub struct AmgLevelInfo {
 /// CG and its own product stay `f64`, and CG checks its true residual before it reports
 /// convergence, so the precision of the V-cycle can only change how fast CG converges,
 /// never what it converges to. The map is then symmetric up to `f32` rounding only (~1e-7
-/// relative), which CG does not notice: measured on whole fracture samples (`D = 4`, one
-/// thread, the fracture loop's settings), the CG iteration counts are the same as with the
-/// `f64` fine level to the last digit (14.12 per break at `L = 12`, 14.41 at `L = 16`), the
-/// same beams break and `λ_c` moves by at most 4e-11 relative; the sample takes 0.85 times
-/// the time at `L = 16` and 0.83 at `L = 24` (same-time pairs; the single-precision product
-/// is about 1.8 times as fast as the `f64` one, the fine smoother step about 1.6 times).
+/// relative), which CG does not notice: on whole fracture samples the iteration counts are
+/// those of the `f64` fine level to the last digit and the same beams break, in less time
+/// (`docs/benchmarks.md` 5f, §11).
 /// Operators without a single product (and [`Amg::apply`]) use the `f64` fine level.
 ///
 /// # Updates after a break, and rebuilds
@@ -194,17 +173,19 @@ pub struct AmgLevelInfo {
 /// one up to rounding (the V-cycle may be approximate; CG checks its true residual).
 /// An update costs a small fraction of a setup (`docs/benchmarks.md` 5h, 5k).
 /// Newly constrained DOFs are handled as a change that zeroes their rows and columns: the
-/// preconditioner stays symmetric positive definite on the free DOFs.
+/// preconditioner stays symmetric positive definite on the free DOFs in exact arithmetic.
+/// In floating point a hierarchy updated over many breaks can, in rare damaged states,
+/// lose positive definiteness; CG then reports a breakdown, and a rebuild restores it (the
+/// fracture engine does this).
 ///
 /// A frozen `P` slowly loses quality as damage accumulates: aggregates cut by a growing
 /// crack keep tying both of its faces together. The intended policy ([`RebuildPolicy`]):
 /// remember the CG iteration count of the first solve after a (re)build, update
 /// incrementally after every break, and call [`Amg::rebuild`] (or
 /// [`Amg::rebuild_from_stored`]) once the count exceeds twice that reference; a rebuild
-/// costs about as much as one solve. With a crack growing through the middle plane of a
-/// lattice this keeps warm-started solves at 30 iterations at most (`L = 8 … 32`; 3
-/// rebuilds for a crack across the whole `32 × 32` section); use a factor of 1.5 for more
-/// margin. Rebuilds split first-level aggregates cut by cracks
+/// costs about as much as one solve. Along a crack growing through a lattice this keeps the
+/// warm-started solves bounded with a few rebuilds (`docs/benchmarks.md` §11); use a
+/// factor of 1.5 for more margin. Rebuilds split first-level aggregates cut by cracks
 /// ([`AmgSettings::split_disconnected`]). Also rebuild after an error from
 /// [`Amg::update_rows`] (e.g. a coarse operator that became singular): the hierarchy must
 /// not be used until a rebuild succeeds.
