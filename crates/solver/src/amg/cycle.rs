@@ -14,17 +14,15 @@
 //! residual (`r = b − q` or `r ← r − q`) is left [`Pending`] and done by the next smoother
 //! step in its own pass over the node blocks, with the same arithmetic, instead of in a
 //! pass of its own (five of the six such updates of a V-cycle at degree 3; the last one of
-//! the pre-smoothing, whose residual is restricted, keeps its own pass). Measured against
-//! separate passes: 2–3 % of the V-cycle at `L = 16` and `24`.
+//! the pre-smoothing, whose residual is restricted, keeps its own pass): one pass over the
+//! vectors fewer per update (`docs/benchmarks.md` §11).
 //!
 //! When the caller's operator [streams](LinearOperator::apply_streamed) its product (the
 //! lattice operator on one thread), the update and the step are done on each piece of rows
 //! as it comes out of the product, while its vectors are still in cache, and `q` is never
 //! written: every fine-level product and the pass after it become one pass. Same arithmetic
-//! entry by entry, so the same bits. Measured on whole `D = 4` samples on one thread (time
-//! in the V-cycle against the time of CG's own operator applications in the same run, the
-//! host being too noisy for raw times): 17–18 % less time in the V-cycle at `L = 12` and
-//! `16`, 14 % less for the whole sample; at `L = 24` 10 % and 9 %.
+//! entry by entry, so the same bits, and the vectors are read once where they were read twice
+//! (`docs/benchmarks.md` 5c, §11).
 //!
 //! When the caller's operator has a single-precision product, the fine level runs in `f32`
 //! instead, with the same structure ([`vcycle_single`], [`super::single`]).
