@@ -145,7 +145,6 @@ pub fn loop_amg_settings() -> AmgSettings {
         smoother_degree: 3,
         chebyshev_ratio: 30.0,
         max_coarse_dofs: 300,
-        single_precision: std::env::var("BF_F64").is_err(),
         ..AmgSettings::default()
     }
 }
@@ -268,10 +267,6 @@ impl Engine {
                             };
                             match result {
                                 Err(SolverError::Breakdown { iterations, .. }) if attempt < 2 => {
-                                    if std::env::var("BF_PROBE").is_ok() {
-                                        eprintln!("breakdown at attempt {attempt}: {result:?}");
-                                        eprintln!("breakdown (attempt {attempt}):\n{}", solver::probe::health(&m.amg));
-                                    }
                                     spent += iterations;
                                     if attempt == 0 {
                                         m.rebuild(free)?;
