@@ -232,9 +232,11 @@ impl Engine {
     /// the same iteration. The direct solver is exact: its `check` is called once.
     ///
     /// Recovery: when CG breaks down under the multigrid preconditioner (`rᵀz ≤ 0`: the
-    /// V-cycle is no longer positive definite, which its single-precision fine level and
-    /// the Chebyshev bounds of a hierarchy updated since its last build allow in rare damaged
-    /// states), the hierarchy is rebuilt and the solve restarted from the last iterate; if it
+    /// V-cycle is no longer positive definite), the hierarchy is rebuilt and the solve
+    /// restarted from the last iterate. The one case traced so far is a coarse level whose
+    /// Chebyshev bound, estimated at the last build and kept by the Galerkin updates, fell
+    /// below its `λ_max(D⁻¹A)` as the damage grew, so that its smoother amplified the top of
+    /// the spectrum; a rebuild estimates the bounds afresh (`docs/benchmarks.md` 5s). If it
     /// breaks down again, this one solve runs with block-Jacobi. The iterations reported are
     /// those of all attempts, and the recovery is reported with them. A run that never
     /// breaks down is unchanged, bit for bit.

@@ -386,8 +386,9 @@ fn shipped_regression_sample_replays() {
 
 /// Regression (session 23): this `mises` sample of the campaign `data/campaigns/mises.toml`
 /// (D = 4, L = 14, sample 2) stopped at break 3673, where CG broke down under the updated
-/// multigrid hierarchy (`rᵀz < 0` after 3 iterations). The engine now rebuilds the hierarchy
-/// and restarts the solve, so the sample runs to the split.
+/// multigrid hierarchy (`rᵀz < 0` after 3 iterations: the first coarse level's `λ_max(D⁻¹A)`
+/// had risen 22 % above its Chebyshev bound, `docs/benchmarks.md` 5s). The engine now
+/// rebuilds the hierarchy and restarts the solve, so the sample runs to the split.
 #[test]
 fn a_multigrid_breakdown_is_recovered_by_a_rebuild() {
     let t = thresholds(14, 4.0, 16_740_254_438_342_532_472);
