@@ -25,7 +25,9 @@
 //! (`docs/benchmarks.md` 5c, §11).
 //!
 //! When the caller's operator has a single-precision product, the fine level runs in `f32`
-//! instead, with the same structure ([`vcycle_single`], [`super::single`]).
+//! instead, with the same structure ([`super::single`]), and calls [`descend`] for the
+//! coarse levels: `single` builds on this module, never the other way round. The smoother's
+//! vocabulary both use is [`super::smoother`].
 
 use std::ops::Range;
 
@@ -36,125 +38,8 @@ use super::grouped::GroupedRows;
 use super::hierarchy::{Hierarchy, Level};
 use super::par::{self, for_block_groups};
 use super::settings::AmgSettings;
-use super::single::{SingleWork, fine_level};
+use super::smoother::{Chebyshev, Input, LevelWork, Step, Update};
 use crate::operator::LinearOperator;
-use crate::single::SingleOperator;
-
-/// Work vectors of one level.
-#[derive(Debug, Clone)]
-pub(crate) struct LevelWork {
-    /// Right-hand side.
-    b: Vec<f64>,
-    /// Approximate solution.
-    x: Vec<f64>,
-    /// Residual.
-    r: Vec<f64>,
-    /// Chebyshev direction.
-    d: Vec<f64>,
-    /// Operator product scratch (fine level only: used with a caller's operator).
-    q: Vec<f64>,
-}
-
-/// Work vectors of every level, allocated once per hierarchy.
-#[derive(Debug, Clone)]
-pub(crate) struct Workspace {
-    levels: Vec<LevelWork>,
-    /// The fine level's in single precision (when the hierarchy has its single copy).
-    single: Option<SingleWork>,
-}
-
-impl Workspace {
-    pub(crate) fn new(h: &Hierarchy) -> Self {
-        let levels = (0..h.depth())
-            .map(|l| {
-                let n = h.operator(l).nrows();
-                let smoothed = l < h.levels.len();
-                let m = if smoothed { n } else { 0 };
-                LevelWork {
-                    b: vec![0.0; n],
-                    x: vec![0.0; n],
-                    r: vec![0.0; m],
-                    d: vec![0.0; m],
-                    q: vec![0.0; if l == 0 { m } else { 0 }],
-                }
-            })
-            .collect();
-        Self {
-            levels,
-            single: h.single.as_ref().map(SingleWork::new),
-        }
-    }
-
-    /// Whether the buffers still fit the hierarchy.
-    pub(crate) fn fits(&self, h: &Hierarchy) -> bool {
-        self.levels.len() == h.depth()
-            && self
-                .levels
-                .iter()
-                .enumerate()
-                .all(|(l, w)| w.b.len() == h.operator(l).nrows())
-            && match (&self.single, &h.single) {
-                (Some(w), Some(s)) => w.len() == 6 * s.stride(),
-                (None, None) => true,
-                _ => false,
-            }
-    }
-}
-
-/// Chebyshev coefficients of one level.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Chebyshev {
-    theta: f64,
-    delta: f64,
-    sigma: f64,
-    degree: usize,
-}
-
-impl Chebyshev {
-    /// Steps `2 ..= degree` (the first one is the caller's: from zero, or after the residual
-    /// of the current `x`).
-    pub(crate) fn steps(self) -> impl Iterator<Item = Step> {
-        let mut rho_old = 1.0 / self.sigma;
-        (1..self.degree).map(move |_| {
-            let rho = 1.0 / (2.0 * self.sigma - rho_old);
-            let s = Step {
-                c_d: rho * rho_old,
-                c_w: 2.0 * rho / self.delta,
-                overwrite: false,
-            };
-            rho_old = rho;
-            s
-        })
-    }
-
-    /// The first step: `d = D⁻¹ r / θ`, then `x = d` (`overwrite`, from the zero guess) or
-    /// `x ← x + d`.
-    pub(crate) fn first(self, overwrite: bool) -> Step {
-        Step {
-            c_d: 0.0,
-            c_w: 1.0 / self.theta,
-            overwrite,
-        }
-    }
-
-    /// The smoother of level `l` (0 = fine).
-    pub(crate) fn new(level: &Level, l: usize, settings: &AmgSettings) -> Self {
-        let hi = settings.eigen_safety * level.lambda;
-        let lo = hi / settings.chebyshev_ratio;
-        let theta = 0.5 * (hi + lo);
-        let delta = 0.5 * (hi - lo);
-        Self {
-            theta,
-            delta,
-            sigma: theta / delta,
-            degree: if l == 0 {
-                settings.smoother_degree
-            } else {
-                settings.coarse_smoother_degree
-            },
-        }
-    }
-}
 
 /// A product `q = A v` that a level operator left in `q` for the next smoother step to fold
 /// into the residual `r`, in the same pass over the vectors as the step itself.
@@ -202,15 +87,6 @@ impl Pending<'_> {
             self.apply_to(first, &q[first..first + r.len()], r)
         });
     }
-}
-
-/// The coefficients of one smoother step: `d ← c_d d + c_w D⁻¹ r`, then `x ← d`
-/// (`overwrite`) or `x ← x + d`.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Step {
-    pub(crate) c_d: f64,
-    pub(crate) c_w: f64,
-    pub(crate) overwrite: bool,
 }
 
 /// One fused smoother step over all blocks: `r` first receives the `pending` update, then
@@ -358,24 +234,6 @@ fn step6_with<const ZERO_D: bool, const OVERWRITE: bool>(
             xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
         }
     }
-}
-
-/// The vector a smoother's product is of.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Input {
-    /// The approximate solution `x`.
-    X,
-    /// The Chebyshev direction `d`.
-    D,
-}
-
-/// What a smoother's product `q = A v` does to the residual.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Update {
-    /// `r = b − q`.
-    Residual,
-    /// `r ← r − q`.
-    Sub,
 }
 
 /// The operator a smoothed level is applied with: the level's CSR matrix, or (fine level
@@ -553,38 +411,18 @@ fn post_smooth<O: LevelOperator + ?Sized>(
     }
 }
 
-/// Runs one V-cycle for the right-hand side in `ws.levels[0].b`, leaving the result in
-/// `ws.levels[0].x`; the fine level is applied with `fine` (when given) instead of its CSR
+/// Runs one V-cycle for the right-hand side in `ws[0].b`, leaving the result in `ws[0].x`; the fine level is applied with `fine` (when given) instead of its CSR
 /// copy.
 pub(crate) fn vcycle<A: LinearOperator + ?Sized>(
     h: &Hierarchy,
     settings: &AmgSettings,
-    ws: &mut Workspace,
+    ws: &mut [LevelWork],
     fine: Option<&A>,
 ) {
     match fine {
-        Some(op) if !h.levels.is_empty() => descend_with(h, settings, &mut ws.levels, 0, &Fine(op)),
-        _ => descend(h, settings, &mut ws.levels, 0),
+        Some(op) if !h.levels.is_empty() => descend_with(h, settings, ws, 0, &Fine(op)),
+        _ => descend(h, settings, ws, 0),
     }
-}
-
-/// Runs one V-cycle with the fine level in single precision ([`super::single`]) for the
-/// residual `r` (node-major `f64`), leaving `z = M r` (constrained entries `r`).
-pub(crate) fn vcycle_single(
-    h: &Hierarchy,
-    settings: &AmgSettings,
-    ws: &mut Workspace,
-    op: &dyn SingleOperator,
-    r: &[f64],
-    z: &mut [f64],
-) {
-    let (Some(fine), Some(w)) = (&h.single, &mut ws.single) else {
-        unreachable!("single-precision V-cycle without its fine copy");
-    };
-    let stride = fine.stride();
-    w.set_rhs(r, &h.free, stride);
-    fine_level(h, fine, settings, op, w, &mut ws.levels[1..]);
-    w.solution(r, &h.free, stride, z);
 }
 
 pub(crate) fn descend(h: &Hierarchy, settings: &AmgSettings, ws: &mut [LevelWork], l: usize) {
@@ -617,27 +455,4 @@ fn descend_with<O: LevelOperator + ?Sized>(
     descend(h, settings, below, l + 1);
     level.p_rows.apply::<true>(&below[0].x, &mut w.x);
     post_smooth(level, a, cheb, w);
-}
-
-impl LevelWork {
-    /// The right-hand side.
-    pub(crate) fn b_mut(&mut self) -> &mut [f64] {
-        &mut self.b
-    }
-
-    /// The approximate solution.
-    pub(crate) fn x(&self) -> &[f64] {
-        &self.x
-    }
-}
-
-/// Access to the fine-level vectors for [`Amg::apply`](crate::Amg).
-impl Workspace {
-    pub(crate) fn fine_rhs(&mut self) -> &mut [f64] {
-        &mut self.levels[0].b
-    }
-
-    pub(crate) fn fine_solution(&self) -> &[f64] {
-        &self.levels[0].x
-    }
 }

@@ -134,9 +134,9 @@ impl GalerkinRow {
     }
 }
 
-/// `Pᵀ A P` (with `pt = Pᵀ`), structural pattern (see [`product`]), without forming `A P`
+/// `Pᵀ A P` (with `pt = Pᵀ`), structural pattern (see `product`), without forming `A P`
 /// (which would hold several times the entries of `P`): each coarse row sums
-/// `Pᵀ[I, j] (A P)[j, :]` over its support, with the rows of `A P` computed as [`product`]
+/// `Pᵀ[I, j] (A P)[j, :]` over its support, with the rows of `A P` computed as `product`
 /// computes them (same values, same order of summation, so the result is bit-identical to
 /// `product(pt, &product(a, p))`) and cached for the next coarse rows (up to
 /// [`AP_CACHE_ENTRIES`] per task).

@@ -10,7 +10,7 @@ use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
 use super::low_rank::LowRank;
 use super::settings::AmgSettings;
-use super::single::SingleFine;
+use super::single_fine::SingleFine;
 use super::tentative::tentative;
 use super::{MatrixRows, eigen, par, prolongator};
 use crate::error::SolverError;
@@ -233,7 +233,11 @@ impl Hierarchy {
         let coarse_free = if levels.is_empty() { Some(free) } else { None };
         let chol = DenseCholesky::new(&cur_a, coarse_free)?;
         let single = (block == 6 && settings.single_precision)
-            .then(|| levels.first().map(SingleFine::new))
+            .then(|| {
+                levels
+                    .first()
+                    .map(|l| SingleFine::new(l.blocks.len(), &l.pt_rows, &l.dinv))
+            })
             .flatten();
         Ok(Self {
             levels,

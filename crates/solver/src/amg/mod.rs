@@ -7,7 +7,9 @@
 //! coarse aggregation, splitting at cracks), `tentative` (per-aggregate QR), `eigen`
 //! (Lanczos `λ_max(D⁻¹A)`), `blocks` (block inverses), `prolongator` (smoothing),
 //! `galerkin` (`Pᵀ A P` and its incremental update), `hierarchy` (setup and updates),
-//! `cycle` (Chebyshev smoother, V-cycle), `single` (the V-cycle's fine level in `f32`),
+//! `smoother` (a level's work vectors, Chebyshev coefficients and steps), `cycle` (the
+//! V-cycle), `single` (its fine level in `f32`, on top of `cycle`), `single_fine` (the
+//! fine level's `f32` data), `workspace` (the V-cycle's work vectors),
 //! `grouped` (the transfers stored by row groups), `share` (one copy of equal value
 //! blocks), `coarse` (dense Cholesky), `low_rank` (its rank-one updates after a break),
 //! `par` (deterministic parallel kernels), `policy` (rebuild rule), `nullspace` (rigid-body
@@ -32,7 +34,10 @@ mod prolongator;
 mod settings;
 mod share;
 mod single;
+mod single_fine;
+mod smoother;
 mod tentative;
+mod workspace;
 
 use std::sync::Mutex;
 
@@ -50,8 +55,8 @@ pub type MatrixRows<'a> = dyn Fn(usize, &[usize], &mut [f64]) + 'a;
 use crate::error::SolverError;
 use crate::operator::LinearOperator;
 use crate::preconditioner::Preconditioner;
-use cycle::Workspace;
 use hierarchy::{FineRows, Hierarchy, UpdateScratch};
+use workspace::Workspace;
 
 /// Size and cost figures of one level of an [`Amg`] hierarchy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -707,13 +712,17 @@ impl Amg {
                 .is_some_and(|s| s.fits(op.blocks()))
         });
         if let Some(op) = single {
-            cycle::vcycle_single(&self.hierarchy, &self.settings, &mut ws, op, r, z);
+            let Workspace { levels, single } = &mut *ws;
+            let single = single
+                .as_mut()
+                .expect("a hierarchy with a single copy has its work vectors");
+            single::vcycle_single(&self.hierarchy, &self.settings, single, levels, op, r, z);
             return;
         }
         for ((b, &ri), &f) in ws.fine_rhs().iter_mut().zip(r).zip(free) {
             *b = if f { ri } else { 0.0 };
         }
-        cycle::vcycle(&self.hierarchy, &self.settings, &mut ws, fine);
+        cycle::vcycle(&self.hierarchy, &self.settings, &mut ws.levels, fine);
         for (((zi, &xi), &ri), &f) in z.iter_mut().zip(ws.fine_solution()).zip(r).zip(free) {
             *zi = if f { xi } else { ri };
         }

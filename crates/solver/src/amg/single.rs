@@ -13,101 +13,12 @@
 
 use std::ops::Range;
 
-use super::blocks::BlockInverse;
-use super::cycle::LevelWork;
-use super::cycle::{Chebyshev, Input, Step, Update, descend};
-use super::grouped::GroupedRows;
-use super::hierarchy::{Hierarchy, Level};
+use super::cycle::descend;
+use super::hierarchy::Hierarchy;
 use super::settings::AmgSettings;
-use crate::single::{SINGLE_LANES, SingleOperator, single_index, single_stride};
-
-/// Entry of row `a`, column `b` of a symmetric `6 × 6` block among its 21 stored ones.
-const SYM: [[usize; 6]; 6] = {
-    let mut t = [[0; 6]; 6];
-    let mut e = 0;
-    let mut a = 0;
-    while a < 6 {
-        let mut b = a;
-        while b < 6 {
-            t[a][b] = e;
-            t[b][a] = e;
-            e += 1;
-            b += 1;
-        }
-        a += 1;
-    }
-    t
-};
-
-/// Entries of `D⁻¹` per group of eight nodes.
-const GROUP: usize = 21 * SINGLE_LANES;
-
-/// The fine level's single-precision data: `D⁻¹` and the restriction in its layout.
-#[derive(Debug, Clone)]
-pub(crate) struct SingleFine {
-    /// Nodes (blocks of 6).
-    nodes: usize,
-    /// [`single_stride`] of the nodes.
-    stride: usize,
-    /// The 21 entries of every node's (symmetric) `D⁻¹` block, rounded, eight nodes at a
-    /// time: entry `e` of node `k` at `GROUP · (k / 8) + 8 e + k % 8` (zero for the padding).
-    dinv: Vec<f32>,
-    /// `Pᵀ` reading the single layout.
-    pt: GroupedRows,
-}
-
-impl SingleFine {
-    /// The single-precision copy of the fine level `level` (`6 × 6` blocks).
-    pub(crate) fn new(level: &Level) -> Self {
-        let nodes = level.blocks.len();
-        let stride = single_stride(nodes);
-        let pt = level
-            .pt_rows
-            .with_columns(6 * stride, |j| single_index(j, stride));
-        let mut s = Self {
-            nodes,
-            stride,
-            dinv: vec![0.0; 21 * stride],
-            pt,
-        };
-        s.refresh_all(&level.dinv);
-        s
-    }
-
-    /// Copies every node's block from `dinv` (after the fine level's block inverses were
-    /// recomputed; the restriction stays, as the prolongators do).
-    pub(crate) fn refresh_all(&mut self, dinv: &BlockInverse) {
-        for k in 0..self.nodes {
-            self.refresh(dinv, k);
-        }
-    }
-
-    /// Copies node `k`'s block from `dinv` (after its update).
-    pub(crate) fn refresh(&mut self, dinv: &BlockInverse, k: usize) {
-        let m = dinv.block(k);
-        for a in 0..6 {
-            for b in a..6 {
-                let at = GROUP * (k / SINGLE_LANES) + SINGLE_LANES * SYM[a][b] + k % SINGLE_LANES;
-                self.dinv[at] = m[6 * a + b] as f32;
-            }
-        }
-    }
-
-    /// The restriction reading the single layout.
-    pub(crate) fn pt_rows(&self) -> &GroupedRows {
-        &self.pt
-    }
-
-    /// The layout's stride.
-    pub(crate) fn stride(&self) -> usize {
-        self.stride
-    }
-
-    /// Whether this is the single copy of a fine level of `nodes` nodes.
-    pub(crate) fn fits(&self, nodes: usize) -> bool {
-        self.nodes == nodes
-    }
-}
+use super::single_fine::{GROUP, SYM, SingleFine};
+use super::smoother::{Chebyshev, Input, LevelWork, Step, Update};
+use crate::single::{SINGLE_LANES, SingleOperator};
 
 /// The fine level's single-precision work vectors.
 #[derive(Debug, Clone)]
@@ -507,4 +418,24 @@ pub(crate) fn fine_level(
     for s in cheb.steps() {
         update_then_step(op, fine, w, Input::D, Update::Sub, Some(s));
     }
+}
+
+/// Runs one V-cycle with the fine level in single precision ([`super::single`]) for the
+/// residual `r` (node-major `f64`), leaving `z = M r` (constrained entries `r`).
+pub(crate) fn vcycle_single(
+    h: &Hierarchy,
+    settings: &AmgSettings,
+    w: &mut SingleWork,
+    levels: &mut [LevelWork],
+    op: &dyn SingleOperator,
+    r: &[f64],
+    z: &mut [f64],
+) {
+    let Some(fine) = &h.single else {
+        unreachable!("single-precision V-cycle without its fine copy");
+    };
+    let stride = fine.stride();
+    w.set_rhs(r, &h.free, stride);
+    fine_level(h, fine, settings, op, w, &mut levels[1..]);
+    w.solution(r, &h.free, stride, z);
 }
