@@ -134,8 +134,9 @@ pub fn lattice_multigrid_with(
 /// The multigrid settings of the breaking loop: the solver's defaults but a fine-level
 /// Chebyshev smoother of degree 3 (not 2) on the interval `[λ_max / 30, λ_max]` (not `/ 20`).
 /// Degree 3 costs two more fine-operator applications per V-cycle than degree 2 and saves
-/// about as much in CG iterations, with lower counts late in a run; degree 4 and other
-/// interval ratios gave nothing more (`docs/benchmarks.md`, History: the Chebyshev bullet).
+/// about what they cost in CG iterations, so a sample takes the same time with lower
+/// iteration counts late in a run; degree 4 and other interval ratios gave nothing more
+/// (`docs/benchmarks.md`, History: the Chebyshev bullet).
 ///
 /// The coarsest level, solved by a dense Cholesky factor updated after every break, has at
 /// most 300 DOFs (not 600): a larger one costs more to keep factored than the coarse solve it
