@@ -591,7 +591,7 @@ mod tests {
         assert_eq!(
             c.compat.solver,
             SolverSettings::Cg {
-                preconditioner: fracture::PreconditionerKind::Amg,
+                preconditioner: PreconditionerKind::Amg,
                 rel_tol: 1e-8,
                 lambda_tol: Some(1e-6),
                 max_iter: 50_000,
