@@ -306,16 +306,17 @@ fn execute(
                 };
                 while let Some(&sample) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
                     let msg = match run_sample(ctx, &sample, &pool, breaks) {
-                        Ok(_)
-                            if abort_after == Some(written.fetch_add(1, Ordering::SeqCst) + 1) =>
-                        {
-                            std::process::abort()
+                        Ok(r) => {
+                            let count = written.fetch_add(1, Ordering::SeqCst) + 1;
+                            if abort_after == Some(count) {
+                                std::process::abort();
+                            }
+                            Message::Done {
+                                sample,
+                                breaks: r.summary.broken,
+                                wall: r.provenance.wall_time_s,
+                            }
                         }
-                        Ok(r) => Message::Done {
-                            sample,
-                            breaks: r.summary.broken,
-                            wall: r.provenance.wall_time_s,
-                        },
                         Err(error) => Message::Failed { sample, error },
                     };
                     if tx.send(msg).is_err() {

@@ -253,10 +253,13 @@ impl Engine {
             Engine::Iterative { op, pre, cg, work } => {
                 cg.settings.rel_tol = tol;
                 let mut check = |x: &[f64], _: &CgReport| check(x);
-                let mut recovery = None;
-                let report = match pre {
-                    Preconditioner::Jacobi(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
-                    Preconditioner::Block(p) => cg.solve_checked(op, p, b, x, work, &mut check)?,
+                let (report, recovery) = match pre {
+                    Preconditioner::Jacobi(p) => {
+                        (cg.solve_checked(op, p, b, x, work, &mut check)?, None)
+                    }
+                    Preconditioner::Block(p) => {
+                        (cg.solve_checked(op, p, b, x, work, &mut check)?, None)
+                    }
                     Preconditioner::Multigrid(m) => {
                         // attempts: the hierarchy as updated, rebuilt, then block-Jacobi
                         let mut spent = 0;
@@ -275,16 +278,16 @@ impl Engine {
                                         m.rebuild(free)?;
                                     }
                                     attempt += 1;
-                                    recovery = Some(if attempt == 1 {
-                                        Recovery::Rebuilt
-                                    } else {
-                                        Recovery::BlockJacobi
-                                    });
                                 }
                                 other => {
                                     let mut report = other?;
                                     report.iterations += spent;
-                                    break report;
+                                    let recovery = match attempt {
+                                        0 => None,
+                                        1 => Some(Recovery::Rebuilt),
+                                        _ => Some(Recovery::BlockJacobi),
+                                    };
+                                    break (report, recovery);
                                 }
                             }
                         }

@@ -145,8 +145,10 @@ fn is_open(s: &lattice::Sides) -> bool {
     *s == lattice::Sides::Open
 }
 
-fn is_zero(n: &usize) -> bool {
-    *n == 0
+/// Whether a count is 0, for `skip_serializing_if` (every file of the campaign and report
+/// formats leaves its zero counts out).
+pub(crate) fn is_zero<T: Default + PartialEq>(n: &T) -> bool {
+    *n == T::default()
 }
 
 impl Compat {

@@ -50,7 +50,7 @@ pub struct Provenance {
     /// Solves recovered after a breakdown of conjugate gradients (`fracture::Recovery`;
     /// 0, and left out of the file, for none, as in every sample run before they were
     /// counted).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "super::spec::is_zero")]
     pub solver_recoveries: u64,
     /// Host name, if known.
     pub host: Option<String>,
@@ -381,8 +381,4 @@ pub fn host_name() -> Option<String> {
         .or_else(|| std::env::var("HOSTNAME").ok())
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
-}
-
-fn is_zero(n: &u64) -> bool {
-    *n == 0
 }

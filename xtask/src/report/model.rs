@@ -53,12 +53,8 @@ pub struct SourceRow {
     pub invalid: usize,
     /// Valid files whose run recovered at least one solve after a breakdown of conjugate
     /// gradients (left out of the JSON when 0).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(skip_serializing_if = "crate::campaign::spec::is_zero")]
     pub recovered: usize,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 /// One size of one disorder.
