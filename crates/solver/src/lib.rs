@@ -82,7 +82,7 @@ mod jacobi;
 mod masked;
 mod operator;
 mod preconditioner;
-mod single;
+mod single_operator;
 mod solve;
 pub mod vector;
 
@@ -101,7 +101,7 @@ pub use jacobi::Jacobi;
 pub use masked::{Masked, copy_constrained};
 pub use operator::{FinishPiece, LinearOperator};
 pub use preconditioner::{IdentityPreconditioner, Preconditioner};
-pub use single::{
+pub use single_operator::{
     SINGLE_LANES, SingleOperator, SinglePiece, single_index, single_stride, to_single,
 };
 pub use solve::{CgSolver, SolveReport, SolveSpd};

@@ -42,7 +42,7 @@ enum Kernel {
     /// `Stiffness::apply_stiffness` of `LatticeOperator`: plain `K`.
     Unconstrained,
     /// The constrained product in `f32` on component-major vectors
-    /// (`LinearOperator::single`): the multigrid V-cycle's fine level.
+    /// (`LinearOperator::single_operator`): the multigrid V-cycle's fine level.
     ConstrainedSingle,
 }
 
@@ -156,7 +156,7 @@ fn time_kernels(
 ) -> Result<Vec<(Kernel, Timing)>> {
     let x = p.test_vector();
     let mut y = vec![0.0; p.dim()];
-    let single = p.op.single();
+    let single = p.op.single_operator();
     let xs = to_single(&x);
     let mut ys = vec![0.0f32; xs.len()];
     with_threads(threads, || {
@@ -306,8 +306,9 @@ pub fn section(config: &Config) -> Result<String> {
          (252 entries per node; last column, one thread). Matrix-free: `LatticeOperator` as the \
          constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
          constrained) and its plain `Stiffness::apply_stiffness`; \"f32\": the same constrained \
-         product in single precision on component-major vectors (`LinearOperator::single`, \
-         the multigrid V-cycle's fine level; AVX2 builds, L ≥ 8). \"speed-up fast/CSR\" = CSR \
+         product in single precision on component-major vectors \
+         (`LinearOperator::single_operator`, the multigrid V-cycle's fine level; AVX2 builds, \
+         L ≥ 8). \"speed-up fast/CSR\" = CSR \
          (solver spmv) time / constrained matrix-free time at the same thread count. Times, \
          ratios, GB/s and GFLOP/s use medians; \"fastest µs\" is the fastest sample (less \
          affected by other processes on a shared machine).\n\n\

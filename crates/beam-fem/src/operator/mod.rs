@@ -9,14 +9,15 @@
 //! z planes run in parallel; every row is summed in a fixed order from the same numbers
 //! however the sweeps are split, so the result is bit-identical for any number of threads.
 //! Where the build targets AVX2 (as `.cargo/config.toml` does) and `L ≥ 4`, the sweep takes
-//! four nodes at a time in 256-bit registers (`lanes`): the same rows, bit for bit, 1.4–2×
-//! faster from L = 16 on (about as fast below). Breaking a beam clears two bits. On one
+//! four nodes at a time in 256-bit registers (`sweep_f64x4`): the same rows, bit for bit,
+//! 1.4–2× faster from L = 16 on (about as fast below). Breaking a beam clears two bits. On one
 //! thread the product can also be
 //! [streamed](LinearOperator::apply_streamed): handed out 64 nodes at a time as the sweep
 //! goes, for the V-cycle's smoother to consume while the vectors are in cache. Where the build
-//! targets AVX2 and `L ≥ 8` it also has a [single-precision](LinearOperator::single) product on
-//! component-major vectors (`single`: the same sweep in `f32`, eight nodes at a time, no
-//! transposes), for the V-cycle's fine level; deterministic too, but not the rounded `f64` rows.
+//! targets AVX2 and `L ≥ 8` it also has a
+//! [single-precision](LinearOperator::single_operator) product on component-major vectors
+//! (`sweep_f32x8`: the same sweep in `f32`, eight nodes at a time, no transposes), for the
+//! V-cycle's fine level; deterministic too, but not the rounded `f64` rows.
 //!
 //! # Periodic sides
 //! With periodic sides ([`lattice::Sides::Periodic`]) the X and Y beams of the last column
@@ -61,11 +62,11 @@ const WRAP_X: u8 = 1 << 6;
 const WRAP_Y: u8 = 1 << 7;
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-mod beam_lanes;
+mod end_forces_wide;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-mod lanes;
+mod sweep_f32x8;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-mod single;
+mod sweep_f64x4;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod wrap_planes;
 
@@ -75,9 +76,9 @@ mod wrap_planes;
 struct Rings {
     nodes: Vec<[f64; 6]>,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    lanes: lanes::LaneRings,
+    f64x4: sweep_f64x4::RingsF64x4,
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    single: single::SingleRings,
+    f32x8: sweep_f32x8::RingsF32x8,
     /// The wrap beams of the node-by-node sweep.
     wrap: WrapSlots,
 }
@@ -357,7 +358,7 @@ impl LatticeOperator {
         let [_, sy, sz] = self.strides;
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         if sy >= 4 {
-            self.sweep_lanes::<MASKED>(start, part, x, y, &mut rings.lanes);
+            self.sweep_lanes::<MASKED>(start, part, x, y, &mut rings.f64x4);
             return;
         }
         if rings.nodes.len() < 1 + sy + sz {
@@ -486,8 +487,8 @@ impl LinearOperator for LatticeOperator {
     }
 
     /// Where the build targets AVX2 and `L ≥ 8`: the product in `f32`, eight nodes at a time
-    /// (`single`).
-    fn single(&self) -> Option<&dyn SingleOperator> {
+    /// (`sweep_f32x8`).
+    fn single_operator(&self) -> Option<&dyn SingleOperator> {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         if self.has_single() {
             return Some(self);

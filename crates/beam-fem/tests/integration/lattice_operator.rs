@@ -273,11 +273,11 @@ fn single_precision_product_is_the_constrained_product_in_f32() {
 /// The body of [`single_precision_product_is_the_constrained_product_in_f32`].
 pub fn single_is_the_product_in_f32(lat: &Lattice, op: &LatticeOperator, free: &[bool]) {
     assert_eq!(
-        op.single().is_some(),
+        op.single_operator().is_some(),
         cfg!(all(target_arch = "x86_64", target_feature = "avx2")),
         "an AVX2 build has the single-precision product, others none"
     );
-    let Some(single) = op.single() else {
+    let Some(single) = op.single_operator() else {
         return;
     };
     let nodes = lat.node_count();

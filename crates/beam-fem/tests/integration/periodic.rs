@@ -278,7 +278,7 @@ fn periodic_products_in_lanes_equal_the_assembled_matrix() {
         });
         assert!(done);
         assert_eq!(bits(&streamed), bits(&whole), "L = {l}, f64 streamed");
-        let Some(single) = op.single() else {
+        let Some(single) = op.single_operator() else {
             continue; // L < 8, or a build without AVX2
         };
         let stride = solver::single_stride(lat.node_count());

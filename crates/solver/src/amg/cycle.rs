@@ -25,8 +25,8 @@
 //! (`docs/benchmarks.md` 5c, §11).
 //!
 //! When the caller's operator has a single-precision product, the fine level runs in `f32`
-//! instead, with the same structure ([`super::single`]), and calls [`descend`] for the
-//! coarse levels: `single` builds on this module, never the other way round. The smoother's
+//! instead, with the same structure ([`super::vcycle_f32`]), and calls [`descend`] for the
+//! coarse levels: `vcycle_f32` builds on this module, never the other way round. The smoother's
 //! vocabulary both use is [`super::smoother`].
 
 use std::ops::Range;

@@ -6,11 +6,11 @@ use nalgebra_sparse::CsrMatrix;
 use super::aggregation::{compact, greedy, split_disconnected};
 use super::blocks::{BlockInverse, Blocks};
 use super::coarse::DenseCholesky;
+use super::fine_f32::FineF32;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
 use super::low_rank::LowRank;
 use super::settings::AmgSettings;
-use super::single_fine::SingleFine;
 use super::tentative::tentative;
 use super::{MatrixRows, eigen, par, prolongator};
 use crate::error::SolverError;
@@ -67,7 +67,7 @@ pub(crate) struct Hierarchy {
     /// DOFs per fine block.
     pub(crate) block: usize,
     /// The fine level in single precision (`6 × 6` blocks, [`AmgSettings::single_precision`]).
-    pub(crate) single: Option<SingleFine>,
+    pub(crate) fine_f32: Option<FineF32>,
 }
 
 /// Where [`Hierarchy::update`] reads the new values of the changed fine rows.
@@ -124,7 +124,7 @@ impl Hierarchy {
             },
             free: vec![false; dim],
             block,
-            single: None,
+            fine_f32: None,
         }
     }
 
@@ -232,11 +232,11 @@ impl Hierarchy {
         }
         let coarse_free = if levels.is_empty() { Some(free) } else { None };
         let chol = DenseCholesky::new(&cur_a, coarse_free)?;
-        let single = (block == 6 && settings.single_precision)
+        let fine_f32 = (block == 6 && settings.single_precision)
             .then(|| {
                 levels
                     .first()
-                    .map(|l| SingleFine::new(l.blocks.len(), &l.pt_rows, &l.dinv))
+                    .map(|l| FineF32::new(l.blocks.len(), &l.pt_rows, &l.dinv))
             })
             .flatten();
         Ok(Self {
@@ -248,7 +248,7 @@ impl Hierarchy {
             },
             free: free.to_vec(),
             block,
-            single,
+            fine_f32,
         })
     }
 
@@ -298,9 +298,9 @@ impl Hierarchy {
             let dinv = BlockInverse::new(&lev.a, &lev.blocks, free)?;
             self.levels[l].dinv = dinv;
             if l == 0
-                && let Some(single) = &mut self.single
+                && let Some(fine_f32) = &mut self.fine_f32
             {
-                single.refresh_all(&self.levels[0].dinv);
+                fine_f32.refresh_all(&self.levels[0].dinv);
             }
             *self.operator_mut(l + 1) = next;
             if let Some(lev) = self.levels.get_mut(l + 1) {
@@ -349,8 +349,8 @@ impl Hierarchy {
         for &k in &list {
             let lev = &mut self.levels[0];
             lev.dinv.update(&lev.a, &lev.blocks, Some(&self.free), k)?;
-            if let Some(single) = &mut self.single {
-                single.refresh(&lev.dinv, k);
+            if let Some(fine_f32) = &mut self.fine_f32 {
+                fine_f32.refresh(&lev.dinv, k);
             }
         }
         // Propagate the change down the levels.

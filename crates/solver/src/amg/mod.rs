@@ -8,7 +8,7 @@
 //! (Lanczos `λ_max(D⁻¹A)`), `blocks` (block inverses), `prolongator` (smoothing),
 //! `galerkin` (`Pᵀ A P` and its incremental update), `hierarchy` (setup and updates),
 //! `smoother` (a level's work vectors, Chebyshev coefficients and steps), `cycle` (the
-//! V-cycle), `single` (its fine level in `f32`, on top of `cycle`), `single_fine` (the
+//! V-cycle), `vcycle_f32` (its fine level in `f32`, on top of `cycle`), `fine_f32` (the
 //! fine level's `f32` data), `workspace` (the V-cycle's work vectors),
 //! `grouped` (the transfers stored by row groups), `share` (one copy of equal value
 //! blocks), `coarse` (dense Cholesky), `low_rank` (its rank-one updates after a break),
@@ -20,6 +20,7 @@ mod blocks;
 mod coarse;
 mod cycle;
 mod eigen;
+mod fine_f32;
 mod galerkin;
 mod grouped;
 mod hierarchy;
@@ -33,10 +34,9 @@ pub mod probe;
 mod prolongator;
 mod settings;
 mod share;
-mod single;
-mod single_fine;
 mod smoother;
 mod tentative;
+mod vcycle_f32;
 mod workspace;
 
 use std::sync::Mutex;
@@ -148,7 +148,7 @@ pub struct AmgLevelInfo {
 /// # Single precision on the fine level
 ///
 /// When the caller's fine operator also has a single-precision product
-/// ([`LinearOperator::single`]; `beam_fem::LatticeOperator` has one on AVX2 builds for
+/// ([`LinearOperator::single_operator`]; `beam_fem::LatticeOperator` has one on AVX2 builds for
 /// `L ≥ 8`) and [`AmgSettings::single_precision`] is set (the default), the V-cycle runs its
 /// fine level in `f32`: the vectors (component-major, [`single_stride`](crate::single_stride)),
 /// the `D⁻¹` blocks (the 21 entries of each symmetric block, eight nodes side by side) and
@@ -705,18 +705,18 @@ impl Amg {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         debug_assert!(ws.fits(&self.hierarchy));
-        let single = fine.and_then(LinearOperator::single).filter(|op| {
+        let f32_op = fine.and_then(LinearOperator::single_operator).filter(|op| {
             self.hierarchy
-                .single
+                .fine_f32
                 .as_ref()
                 .is_some_and(|s| s.fits(op.blocks()))
         });
-        if let Some(op) = single {
-            let Workspace { levels, single } = &mut *ws;
-            let single = single
+        if let Some(op) = f32_op {
+            let Workspace { levels, fine_f32 } = &mut *ws;
+            let work = fine_f32
                 .as_mut()
                 .expect("a hierarchy with a single copy has its work vectors");
-            single::vcycle_single(&self.hierarchy, &self.settings, single, levels, op, r, z);
+            vcycle_f32::vcycle_single(&self.hierarchy, &self.settings, work, levels, op, r, z);
             return;
         }
         for ((b, &ri), &f) in ws.fine_rhs().iter_mut().zip(r).zip(free) {

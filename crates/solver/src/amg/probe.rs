@@ -58,10 +58,10 @@ impl Amg {
         let h = &self.hierarchy;
         let mut out = Vec::new();
         let mut flush = vec![1u64; 8 << 20];
-        let Some(single) = &h.single else {
+        let Some(fine_f32) = &h.fine_f32 else {
             return out;
         };
-        let stride = single.stride();
+        let stride = fine_f32.stride();
         let l0 = &h.levels[0];
         let (nc, nf) = (l0.p.ncols(), l0.blocks.len());
         let mut push = |name: &str, (warm, cold): (f64, f64), fp, vector_bytes| {
@@ -81,7 +81,7 @@ impl Amg {
         push("P (fine)", t, l0.p_rows.footprint(), 8 * nc + 2 * 24 * nf);
         let rf: Vec<f32> = (0..6 * stride).map(|i| (i as f32 * 0.11).cos()).collect();
         let mut bc = vec![0.0f64; nc];
-        let pt = single.pt_rows();
+        let pt = fine_f32.pt_rows();
         let t = time(reps, &mut flush, || pt.apply::<false>(&rf, &mut bc));
         push("Pᵀ (fine)", t, pt.footprint(), 24 * nf + 8 * nc);
         if let Some(l1) = h.levels.get(1) {

@@ -55,7 +55,8 @@ pub struct AmgSettings {
     /// DOFs of the level above (default 0.8).
     pub max_coarsening_ratio: f64,
     /// Run the V-cycle's fine level in single precision when the caller's fine operator
-    /// offers a product for it ([`LinearOperator::single`](crate::LinearOperator::single);
+    /// offers a product for it
+    /// ([`LinearOperator::single_operator`](crate::LinearOperator::single_operator);
     /// blocks of 6 DOFs only; default `true`). CG stays `f64`; see the
     /// [`Amg`](crate::Amg) documentation for what it costs in iterations and gains in time.
     pub single_precision: bool,

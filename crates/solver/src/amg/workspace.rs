@@ -2,15 +2,15 @@
 //! level's in single precision when the hierarchy has its single copy.
 
 use super::hierarchy::Hierarchy;
-use super::single::SingleWork;
 use super::smoother::LevelWork;
+use super::vcycle_f32::WorkF32;
 
 /// Work vectors of every level, allocated once per hierarchy.
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     pub(super) levels: Vec<LevelWork>,
     /// The fine level's in single precision (when the hierarchy has its single copy).
-    pub(super) single: Option<SingleWork>,
+    pub(super) fine_f32: Option<WorkF32>,
 }
 
 impl Workspace {
@@ -31,7 +31,7 @@ impl Workspace {
             .collect();
         Self {
             levels,
-            single: h.single.as_ref().map(SingleWork::new),
+            fine_f32: h.fine_f32.as_ref().map(WorkF32::new),
         }
     }
 
@@ -43,7 +43,7 @@ impl Workspace {
                 .iter()
                 .enumerate()
                 .all(|(l, w)| w.b.len() == h.operator(l).nrows())
-            && match (&self.single, &h.single) {
+            && match (&self.fine_f32, &h.fine_f32) {
                 (Some(w), Some(s)) => w.len() == 6 * s.stride(),
                 (None, None) => true,
                 _ => false,

@@ -1,5 +1,5 @@
-//! The V-cycle with its fine level in single precision (`LinearOperator::single`): close to
-//! the `f64` V-cycle, the same whether the product is streamed or not, refreshed by
+//! The V-cycle with its fine level in single precision (`LinearOperator::single_operator`):
+//! close to the `f64` V-cycle, the same whether the product is streamed or not, refreshed by
 //! `update_rows`, and CG converges as with the `f64` one.
 
 use nalgebra_sparse::CsrMatrix;
@@ -55,7 +55,7 @@ impl<const STREAMS: bool> LinearOperator for Rounded<'_, STREAMS> {
         self.0.diagonal_blocks(block, out);
     }
 
-    fn single(&self) -> Option<&dyn SingleOperator> {
+    fn single_operator(&self) -> Option<&dyn SingleOperator> {
         Some(self)
     }
 }

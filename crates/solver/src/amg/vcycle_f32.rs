@@ -1,28 +1,29 @@
 //! The V-cycle's fine level in single precision, when the caller's fine operator has a
-//! [`SingleOperator`] product ([`LinearOperator::single`](crate::LinearOperator::single)).
+//! [`SingleOperator`] product
+//! ([`LinearOperator::single_operator`](crate::LinearOperator::single_operator)).
 //!
 //! The same V-cycle as in `f64` ([`cycle`](super::cycle)): Chebyshev smoothing in `D⁻¹A`
 //! before and after the coarse correction, the residual updates fused into the next
 //! smoother step and, on one thread, into the streamed product. Only the fine level's
 //! vectors, its `D⁻¹` blocks and its arithmetic are `f32`, in the component-major layout of
-//! [`single`](crate::single) (DOF `c` of node `k` at `c · stride + k`): eight nodes of one
-//! component fill a 256-bit register. The coarse levels stay `f64`; the restriction reads
-//! the `f32` residual and sums in `f64`, the prolongation sums in `f64` and adds in `f32`.
-//! CG, its product and its vectors are `f64` throughout: the preconditioner only has to be
-//! a fixed map close to the `f64` V-cycle.
+//! [`single_operator`](crate::single_operator) (DOF `c` of node `k` at `c · stride + k`):
+//! eight nodes of one component fill a 256-bit register. The coarse levels stay `f64`; the
+//! restriction reads the `f32` residual and sums in `f64`, the prolongation sums in `f64` and
+//! adds in `f32`. CG, its product and its vectors are `f64` throughout: the preconditioner
+//! only has to be a fixed map close to the `f64` V-cycle.
 
 use std::ops::Range;
 
 use super::cycle::descend;
+use super::fine_f32::{FineF32, GROUP, SYM};
 use super::hierarchy::Hierarchy;
 use super::settings::AmgSettings;
-use super::single_fine::{GROUP, SYM, SingleFine};
 use super::smoother::{Chebyshev, Input, LevelWork, Step, Update};
-use crate::single::{SINGLE_LANES, SingleOperator};
+use crate::single_operator::{SINGLE_LANES, SingleOperator};
 
 /// The fine level's single-precision work vectors.
 #[derive(Debug, Clone)]
-pub(crate) struct SingleWork {
+pub(crate) struct WorkF32 {
     b: Vec<f32>,
     x: Vec<f32>,
     r: Vec<f32>,
@@ -30,8 +31,8 @@ pub(crate) struct SingleWork {
     q: Vec<f32>,
 }
 
-impl SingleWork {
-    pub(crate) fn new(fine: &SingleFine) -> Self {
+impl WorkF32 {
+    pub(crate) fn new(fine: &FineF32) -> Self {
         let n = 6 * fine.stride;
         Self {
             b: vec![0.0; n],
@@ -167,7 +168,7 @@ impl<'a> Vectors<'a> {
 /// The smoother step `s` (or, without one, just the pending update of `r`) on the nodes of
 /// `v`; in parallel halves for large vectors on several threads (every entry is computed
 /// alone, so the bits do not depend on the split).
-fn step(fine: &SingleFine, pending: u8, q: Piece<'_>, v: Vectors<'_>, s: Option<Step>) {
+fn step(fine: &FineF32, pending: u8, q: Piece<'_>, v: Vectors<'_>, s: Option<Step>) {
     let n = v.nodes();
     if n > PARALLEL_NODES && rayon::current_num_threads() > 1 {
         let mid = (n / 2).next_multiple_of(SINGLE_LANES);
@@ -221,7 +222,7 @@ fn settle<const P: u8>(q: Piece<'_>, v: Vectors<'_>) {
 }
 
 fn step_with<const ZERO_D: bool, const OVERWRITE: bool, const P: u8>(
-    fine: &SingleFine,
+    fine: &FineF32,
     q: Piece<'_>,
     mut v: Vectors<'_>,
     c_d: f32,
@@ -269,7 +270,7 @@ fn store<const FULL: bool>(s: &mut [f32], v: &Lanes, lanes: usize) {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: bool>(
-    fine: &SingleFine,
+    fine: &FineF32,
     i: usize,
     lanes: usize,
     q: Piece<'_>,
@@ -326,13 +327,13 @@ fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: boo
 /// pieces of a streamed product as they come, or after the whole product.
 fn update_then_step(
     op: &dyn SingleOperator,
-    fine: &SingleFine,
-    w: &mut SingleWork,
+    fine: &FineF32,
+    w: &mut WorkF32,
     input: Input,
     update: Update,
     s: Option<Step>,
 ) {
-    let SingleWork { b, x, r, d, q } = w;
+    let WorkF32 { b, x, r, d, q } = w;
     let stride = fine.stride;
     let (v, other) = match input {
         Input::X => (x, d),
@@ -375,17 +376,17 @@ fn update_then_step(
 /// `w.x`; the levels below in `below` (`f64`).
 pub(crate) fn fine_level(
     h: &Hierarchy,
-    fine: &SingleFine,
+    fine: &FineF32,
     settings: &AmgSettings,
     op: &dyn SingleOperator,
-    w: &mut SingleWork,
+    w: &mut WorkF32,
     below: &mut [LevelWork],
 ) {
     let level = &h.levels[0];
     let cheb = Chebyshev::new(level, 0, settings);
     // pre-smoothing from zero; the residual of its result is restricted
     {
-        let SingleWork { b, x, r, d, .. } = w;
+        let WorkF32 { b, x, r, d, .. } = w;
         // the first step reads `r = b`
         r.copy_from_slice(b);
         let none = Piece {
@@ -420,18 +421,18 @@ pub(crate) fn fine_level(
     }
 }
 
-/// Runs one V-cycle with the fine level in single precision ([`super::single`]) for the
+/// Runs one V-cycle with the fine level in single precision ([`super::vcycle_f32`]) for the
 /// residual `r` (node-major `f64`), leaving `z = M r` (constrained entries `r`).
 pub(crate) fn vcycle_single(
     h: &Hierarchy,
     settings: &AmgSettings,
-    w: &mut SingleWork,
+    w: &mut WorkF32,
     levels: &mut [LevelWork],
     op: &dyn SingleOperator,
     r: &[f64],
     z: &mut [f64],
 ) {
-    let Some(fine) = &h.single else {
+    let Some(fine) = &h.fine_f32 else {
         unreachable!("single-precision V-cycle without its fine copy");
     };
     let stride = fine.stride();

@@ -6,8 +6,8 @@
 //! smoother step) can run in `f32`, twice as many numbers per register and per byte of
 //! cache as in `f64`, while CG itself (its product, residual and the solution) stays `f64`.
 //! An operator offers such a product through
-//! [`LinearOperator::single`](crate::LinearOperator::single); the V-cycle then converts the
-//! residual to `f32` on entry and its correction back to `f64` on exit.
+//! [`LinearOperator::single_operator`](crate::LinearOperator::single_operator); the V-cycle
+//! then converts the residual to `f32` on entry and its correction back to `f64` on exit.
 //!
 //! # Layout
 //!

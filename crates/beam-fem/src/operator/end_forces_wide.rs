@@ -1,6 +1,6 @@
 //! The element arithmetic of the sweeps in lanes, generic over the register type: four
-//! `f64` lanes (`lanes`) or eight `f32` lanes (`single`). Both sweeps compute a beam's end
-//! forces with [`forces`], the same operations in the same order as
+//! `f64` lanes (`sweep_f64x4`) or eight `f32` lanes (`sweep_f32x8`). Both sweeps compute a
+//! beam's end forces with [`forces`], the same operations in the same order as
 //! [`end_forces`](crate::end_forces), so the four-lane sweep keeps the bits of the
 //! node-by-node one; the wrap beams of periodic sides go through it too (`wrap_planes`).
 

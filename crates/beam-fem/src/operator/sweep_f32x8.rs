@@ -2,10 +2,10 @@
 //! (AVX2; compiled only where the build targets it, as `.cargo/config.toml` does): the
 //! [`SingleOperator`] of the V-cycle's fine level.
 //!
-//! The same sweep as the four-lane one (`lanes`), in `f32`: each beam once, at its lower node,
-//! the upper node's share passed on; the element coefficients rounded to `f32` once, and every
-//! lane does the multiplications and additions of [`end_forces`](crate::end_forces) in the
-//! same order, each row summed as `0 + x₊ + x₋ + y₊ + y₋ + z₊ + z₋`. Vectors are
+//! The same sweep as the four-lane one (`sweep_f64x4`), in `f32`: each beam once, at its lower
+//! node, the upper node's share passed on; the element coefficients rounded to `f32` once, and
+//! every lane does the multiplications and additions of [`end_forces`](crate::end_forces) in
+//! the same order, each row summed as `0 + x₊ + x₋ + y₊ + y₋ + z₊ + z₋`. Vectors are
 //! component-major ([`solver::single_stride`]), so component `c` of the eight nodes
 //! `n .. n + 8` (lane `i` = node `n + i`, `n` a multiple of 8) is one plain load, and so are
 //! those of their neighbours `n + s ..` along each axis: no transposes. A broken beam is
@@ -40,7 +40,7 @@ use solver::{SingleOperator, SinglePiece, single_stride};
 
 use lattice::NodeId;
 
-use super::beam_lanes::{Coefficients, add_to, forces};
+use super::end_forces_wide::{Coefficients, add_to, forces};
 use super::wrap_planes::WrapRing;
 use super::{ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES};
 
@@ -57,7 +57,7 @@ const ALL_FREE8: u64 = u64::from_le_bytes([ALL_FREE; 8]);
 
 /// The shares a single-precision sweep passes on (see the module documentation).
 #[derive(Debug, Default)]
-pub(super) struct SingleRings {
+pub(super) struct RingsF32x8 {
     /// The previous group's `+x` upper-end forces, shifted up by one lane (lane 0 = its last).
     carry: Nodes8,
     /// Along `y` and `z`: per component `R + 8` numbers.
@@ -70,7 +70,7 @@ pub(super) struct SingleRings {
     wrap: WrapRing<f32>,
 }
 
-impl SingleRings {
+impl RingsF32x8 {
     /// Rings long enough for the strides (`≥ 8`).
     fn fit(&mut self, strides: [usize; 2]) {
         for a in 0..2 {
@@ -170,7 +170,7 @@ struct Sweep<'a> {
     start: NodeId,
     /// The wrap beams' shares (periodic sides).
     wrap: &'a mut WrapRing<f32>,
-    /// See [`SingleRings::carry`].
+    /// See [`RingsF32x8::carry`].
     carry: Nodes8,
     /// Along `y` and `z`.
     rings: [Ring<'a>; 2],
@@ -299,19 +299,19 @@ impl LatticeOperator {
         from: usize,
         x: &[f32],
         out: [&mut [f32]; 6],
-        rings: &mut SingleRings,
+        rings: &mut RingsF32x8,
     ) {
         let [_, sy, sz] = self.strides;
         let total = self.lattice.node_count();
         let stride = single_stride(total);
         debug_assert!(
             start.is_multiple_of(LANES) && from.is_multiple_of(LANES) && sy >= LANES,
-            "single: misaligned sweep or tiny lattice"
+            "sweep_f32x8: misaligned sweep or tiny lattice"
         );
         assert_eq!(x.len(), 6 * stride, "x has the wrong length");
         rings.fit([sy, sz]);
         let k = Coefficients::new(&self.k);
-        let SingleRings {
+        let RingsF32x8 {
             carry,
             ring,
             len,
@@ -651,7 +651,7 @@ impl SingleOperator for LatticeOperator {
             .for_each(|(ci, (y0, y1, y2, y3, y4, y5))| {
                 RINGS.with_borrow_mut(|rings| {
                     let out = [y0, y1, y2, y3, y4, y5];
-                    self.sweep_single(ci * chunk, 0, x, out, &mut rings.single);
+                    self.sweep_single(ci * chunk, 0, x, out, &mut rings.f32x8);
                 });
             });
     }
@@ -666,7 +666,7 @@ impl SingleOperator for LatticeOperator {
         let total = self.lattice.node_count();
         assert_eq!(x.len(), 6 * single_stride(total), "x has the wrong length");
         // out of the thread-local cell while `finish` runs, which may use it
-        let mut rings = RINGS.with_borrow_mut(|r| std::mem::take(&mut r.single));
+        let mut rings = RINGS.with_borrow_mut(|r| std::mem::take(&mut r.f32x8));
         let mut rows = [0.0; 6 * STREAM_NODES];
         for from in (0..total).step_by(STREAM_NODES) {
             let end = (from + STREAM_NODES).min(total);
@@ -674,7 +674,7 @@ impl SingleOperator for LatticeOperator {
             self.sweep_single(0, from, x, components(rows, end - from), &mut rings);
             finish(from..end, x, rows);
         }
-        RINGS.with_borrow_mut(|r| r.single = rings);
+        RINGS.with_borrow_mut(|r| r.f32x8 = rings);
         true
     }
 }
@@ -683,7 +683,7 @@ impl SingleOperator for LatticeOperator {
 mod tests {
     use super::*;
     use crate::operator::WRAP_X;
-    use crate::operator::lanes::tests::case_with;
+    use crate::operator::sweep_f64x4::tests::case_with;
     use crate::{ElementStiffness, element::global_component};
     use lattice::{IntactBeams, Lattice, Sides};
     use solver::{LinearOperator, to_single};
@@ -796,7 +796,7 @@ mod tests {
         op: &LatticeOperator,
         x: &[f32],
         (start, nodes, piece): (usize, usize, usize),
-        rings: &mut SingleRings,
+        rings: &mut RingsF32x8,
     ) -> Vec<f32> {
         let mut y = vec![f32::NAN; 6 * nodes];
         let mut buf = vec![f32::NAN; 6 * piece];
@@ -842,7 +842,9 @@ mod tests {
             op.apply(&x, &mut y64);
             let xs = to_single(&x);
             let mut ys = vec![f32::NAN; xs.len()];
-            op.single().expect("L ≥ 8").apply_single(&xs, &mut ys);
+            op.single_operator()
+                .expect("L ≥ 8")
+                .apply_single(&xs, &mut ys);
             let global = y64.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let mut worst = 0.0f64;
             for n in 0..total {
@@ -887,7 +889,7 @@ mod tests {
     /// pieces with stale rings; streaming never reads the `x` of a piece it has handed out.
     #[test]
     fn single_rows_are_bit_identical_however_the_sweeps_are_split() {
-        let mut stale = SingleRings::default();
+        let mut stale = RingsF32x8::default();
         let cases = [(8, 11), (9, 12), (12, 13), (13, 14), (16, 15)]
             .into_iter()
             .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
@@ -983,11 +985,11 @@ mod tests {
             let op =
                 LatticeOperator::new(&lat, &crate::BeamParams::default(), &IntactBeams::all(&lat))
                     .unwrap();
-            assert!(op.single().is_none(), "L = {l}");
+            assert!(op.single_operator().is_none(), "L = {l}");
         }
         let lat = Lattice::new(8).unwrap();
         let op = LatticeOperator::new(&lat, &crate::BeamParams::default(), &IntactBeams::all(&lat))
             .unwrap();
-        assert_eq!(op.single().map(SingleOperator::blocks), Some(512));
+        assert_eq!(op.single_operator().map(SingleOperator::blocks), Some(512));
     }
 }

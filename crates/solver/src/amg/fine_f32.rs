@@ -1,10 +1,10 @@
 //! The fine level's single-precision data, built with the hierarchy and kept by its updates:
-//! the `D⁻¹` blocks in the layout of [`crate::single`] and the restriction reading that
-//! layout. The V-cycle that uses them is [`super::single`].
+//! the `D⁻¹` blocks in the layout of [`crate::single_operator`] and the restriction reading that
+//! layout. The V-cycle that uses them is [`super::vcycle_f32`].
 
 use super::blocks::BlockInverse;
 use super::grouped::GroupedRows;
-use crate::single::{SINGLE_LANES, single_index, single_stride};
+use crate::single_operator::{SINGLE_LANES, single_index, single_stride};
 
 /// Entry of row `a`, column `b` of a symmetric `6 × 6` block among its 21 stored ones.
 pub(super) const SYM: [[usize; 6]; 6] = {
@@ -29,7 +29,7 @@ pub(super) const GROUP: usize = 21 * SINGLE_LANES;
 
 /// The fine level's single-precision data: `D⁻¹` and the restriction in its layout.
 #[derive(Debug, Clone)]
-pub(crate) struct SingleFine {
+pub(crate) struct FineF32 {
     /// Nodes (blocks of 6).
     pub(super) nodes: usize,
     /// [`single_stride`] of the nodes.
@@ -41,7 +41,7 @@ pub(crate) struct SingleFine {
     pub(super) pt: GroupedRows,
 }
 
-impl SingleFine {
+impl FineF32 {
     /// The single-precision copy of a fine level of `nodes` nodes (`6 × 6` blocks) with the
     /// restriction `pt_rows` and the block inverses `dinv`.
     pub(crate) fn new(nodes: usize, pt_rows: &GroupedRows, dinv: &BlockInverse) -> Self {

@@ -36,7 +36,7 @@ use safe_arch::{
 
 use lattice::NodeId;
 
-use super::beam_lanes::{Coefficients, add_to, forces};
+use super::end_forces_wide::{Coefficients, add_to, forces};
 use super::wrap_planes::WrapRing;
 use super::{ALL_FREE, LatticeOperator};
 
@@ -50,7 +50,7 @@ const ALL_FREE4: i32 = i32::from_le_bytes([ALL_FREE; 4]);
 
 /// The shares a sweep in lanes passes on (see the module documentation).
 #[derive(Debug, Default)]
-pub(super) struct LaneRings {
+pub(super) struct RingsF64x4 {
     /// Upper-end forces of the previous four nodes' `+x` beams.
     carry: Nodes4,
     /// Along `y` and `z`: the [`Ring`] slots.
@@ -61,7 +61,7 @@ pub(super) struct LaneRings {
     wrap: WrapRing<f64>,
 }
 
-impl LaneRings {
+impl RingsF64x4 {
     /// Rings long enough for the strides (`≥ 4`).
     fn fit(&mut self, strides: [usize; 2]) {
         for (ring, stride) in self.ring.iter_mut().zip(strides) {
@@ -236,17 +236,17 @@ impl LatticeOperator {
         (from, nodes): (usize, usize),
         x: &[f64],
         y: &mut [f64],
-        rings: &mut LaneRings,
+        rings: &mut RingsF64x4,
     ) {
         let [_, sy, sz] = self.strides;
         debug_assert!(
             from % 4 == 0 && sy >= 4,
-            "lanes: misaligned piece or tiny lattice"
+            "sweep_f64x4: misaligned piece or tiny lattice"
         );
         rings.fit([sy, sz]);
         let k = Coefficients::new(&self.k);
         let end = start + nodes;
-        let LaneRings {
+        let RingsF64x4 {
             carry,
             ring,
             next,
@@ -558,7 +558,7 @@ pub(super) mod tests {
         piece: usize,
     ) -> Vec<f64> {
         let mut y = vec![0.0; 6 * nodes];
-        let mut rings = LaneRings::default();
+        let mut rings = RingsF64x4::default();
         for (i, rows) in y.chunks_mut(6 * piece).enumerate() {
             op.sweep_lanes::<MASKED>(start, (i * piece, nodes), x, rows, &mut rings);
         }
@@ -572,7 +572,7 @@ pub(super) mod tests {
     /// against those added node by node (`wrap_rows`), broken ones among them.
     #[test]
     fn lanes_give_the_rows_of_the_node_by_node_sweep_bit_for_bit() {
-        let mut stale = LaneRings::default();
+        let mut stale = RingsF64x4::default();
         let cases = [(4, 1), (5, 2), (6, 3), (7, 4), (9, 5), (12, 6)]
             .into_iter()
             .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
