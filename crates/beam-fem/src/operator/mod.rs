@@ -9,9 +9,9 @@
 //! z planes run in parallel; every row is summed in a fixed order from the same numbers
 //! however the sweeps are split, so the result is bit-identical for any number of threads.
 //! Where the build targets AVX2 (as `.cargo/config.toml` does) and `L ≥ 4`, the sweep takes
-//! four nodes at a time in 256-bit registers (`sweep_f64x4`): the same rows, bit for bit,
-//! 1.4–2× faster from L = 16 on (about as fast below). Breaking a beam clears two bits. On one
-//! thread the product can also be
+//! four nodes at a time in 256-bit registers (`sweep_f64x4`): the same rows, bit for bit, and
+//! faster the larger the lattice (`docs/benchmarks.md` 2c). Breaking a beam
+//! clears two bits. On one thread the product can also be
 //! [streamed](LinearOperator::apply_streamed): handed out 64 nodes at a time as the sweep
 //! goes, for the V-cycle's smoother to consume while the vectors are in cache. Where the build
 //! targets AVX2 and `L ≥ 8` it also has a

@@ -23,9 +23,8 @@
 //! group's sums after its own beams (`wrap_planes`); a lattice without them runs the groups
 //! without that step (`WRAP = false`).
 //!
-//! Measured against the node-by-node sweep in one process (`docs/benchmarks.md`, section 2c;
-//! constrained product, 30 % of the beams removed, one thread): 1.02× at L = 8, 1.11× at 12,
-//! 1.42× at 16, 1.98× at 24, 2.09× at 32 — the lanes take 11.5 ns per node at every size.
+//! Why: the lanes cost the same per node at every size, while the node-by-node sweep's cost
+//! per node grows with L, so the gain grows with L (`docs/benchmarks.md` 2c).
 
 use safe_arch::{
     bitand_m256d, bitand_m256i, blend_varying_m256d, cast_to_m256d_from_m256i,
