@@ -450,54 +450,9 @@ fn descend_with<O: LevelOperator + ?Sized>(
     let cheb = Chebyshev::new(level, l, settings);
     let (here, below) = ws.split_at_mut(1);
     let w = &mut here[0];
-    let rb: usize = if l == 0 {
-        std::env::var("BF_RBGS").ok().and_then(|v| v.parse().ok()).unwrap_or(0)
-    } else {
-        0
-    };
-    if rb > 0 {
-        w.x.iter_mut().for_each(|v| *v = 0.0);
-        for _ in 0..rb {
-            rb_half(level, a, w, 0);
-            rb_half(level, a, w, 1);
-        }
-        let p = a.residual(&w.b, &w.x, &mut w.r, &mut w.q);
-        p.settle(&w.q, &mut w.r);
-    } else {
-        pre_smooth(level, a, cheb, w);
-    }
+    pre_smooth(level, a, cheb, w);
     level.pt_rows.apply::<false>(&w.r, &mut below[0].b);
     descend(h, settings, below, l + 1);
     level.p_rows.apply::<true>(&below[0].x, &mut w.x);
-    if rb > 0 {
-        for _ in 0..rb {
-            rb_half(level, a, w, 1);
-            rb_half(level, a, w, 0);
-        }
-    } else {
-        post_smooth(level, a, cheb, w);
-    }
-}
-
-/// PROTOTYPE: one colour of block Gauss-Seidel, `x_c += D_c⁻¹ (b − A x)_c`.
-fn rb_half<O: LevelOperator + ?Sized>(level: &Level, a: &O, w: &mut LevelWork, colour: usize) {
-    let p = a.residual(&w.b, &w.x, &mut w.r, &mut w.q);
-    p.settle(&w.q, &mut w.r);
-    let n = w.x.len() / 6;
-    let l = (n as f64).cbrt().round() as usize;
-    assert_eq!(l * l * l, n, "cube");
-    for k in 0..n {
-        let (x, y, z) = (k % l, (k / l) % l, k / (l * l));
-        if (x + y + z) % 2 != colour {
-            continue;
-        }
-        let m = level.dinv.block(k);
-        for i in 0..6 {
-            let mut acc = 0.0;
-            for j in 0..6 {
-                acc += m[6 * j + i] * w.r[6 * k + j];
-            }
-            w.x[6 * k + i] += acc;
-        }
-    }
+    post_smooth(level, a, cheb, w);
 }

@@ -710,7 +710,7 @@ impl Amg {
                 .fine_f32
                 .as_ref()
                 .is_some_and(|s| s.fits(op.blocks()))
-        }).filter(|_| std::env::var("BF_RBGS").is_err());
+        });
         if let Some(op) = f32_op {
             let Workspace { levels, fine_f32 } = &mut *ws;
             let work = fine_f32
