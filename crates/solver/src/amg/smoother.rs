@@ -39,14 +39,6 @@ pub(crate) struct Chebyshev {
     delta: f64,
     sigma: f64,
     degree: usize,
-    /// PROTOTYPE: fourth-kind (Lottes) with this upper bound, if set.
-    rho4: Option<f64>,
-}
-
-/// PROTOTYPE switch `BF_CHEB4`: 0 off, 1 fine level only, 2 every level.
-fn cheb4() -> u32 {
-    static V: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
-    *V.get_or_init(|| std::env::var("BF_CHEB4").ok().and_then(|v| v.parse().ok()).unwrap_or(0))
 }
 
 impl Chebyshev {
@@ -54,16 +46,7 @@ impl Chebyshev {
     /// of the current `x`).
     pub(crate) fn steps(self) -> impl Iterator<Item = Step> {
         let mut rho_old = 1.0 / self.sigma;
-        let rho4 = self.rho4;
-        (1..self.degree).map(move |i| {
-            if let Some(r) = rho4 {
-                let i = i as f64;
-                return Step {
-                    c_d: (2.0 * i - 1.0) / (2.0 * i + 3.0),
-                    c_w: (8.0 * i + 4.0) / ((2.0 * i + 3.0) * r),
-                    overwrite: false,
-                };
-            }
+        (1..self.degree).map(move |_| {
             let rho = 1.0 / (2.0 * self.sigma - rho_old);
             let s = Step {
                 c_d: rho * rho_old,
@@ -80,7 +63,7 @@ impl Chebyshev {
     pub(crate) fn first(self, overwrite: bool) -> Step {
         Step {
             c_d: 0.0,
-            c_w: self.rho4.map_or(1.0 / self.theta, |r| 4.0 / (3.0 * r)),
+            c_w: 1.0 / self.theta,
             overwrite,
         }
     }
@@ -99,11 +82,6 @@ impl Chebyshev {
                 settings.smoother_degree
             } else {
                 settings.coarse_smoother_degree
-            },
-            rho4: match cheb4() {
-                1 if l == 0 => Some(hi),
-                2 => Some(hi),
-                _ => None,
             },
         }
     }
