@@ -21,8 +21,8 @@
 //!   ([`correction`], [`analysis`]); errors by bootstrap over samples ([`bootstrap`], fixed
 //!   seed) and from the fits' covariances, all described in the report's "Errors" section
 //!   ([`errors`]).
-//! - Writes `report.md` ([`markdown`]), `report.csv` ([`csv`]), `report.json` (the
-//!   [`model::Report`]), per disorder `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and
+//! - Writes `report.md` ([`markdown`], with the README's results table: [`results_table`]),
+//!   `report.csv` ([`csv`]), `report.json` (the [`model::Report`]), per disorder `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and
 //!   the paper's slope, local slopes below, like the paper's Figs. 3–6) and `W_L_all.svg`/`.png`
 //!   (every disorder) ([`plot`]) into `--out` (default `RESULTS_DIR/report` of the first
 //!   directory), with the crack surfaces of two samples of the largest size as
@@ -50,6 +50,7 @@ mod local;
 mod markdown;
 mod model;
 mod plot;
+mod results_table;
 mod slopes;
 pub mod variants;
 mod windows;

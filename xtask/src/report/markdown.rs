@@ -1,4 +1,5 @@
-//! `report.md`: the summary table, the "Errors" section and per disorder the size table, the
+//! `report.md`: the summary table, the README's results table ([`super::results_table`]), the
+//! "Errors" section and per disorder the size table, the
 //! headline ζ, the local slopes, ζ over windows, the correction-to-scaling fit and the figure.
 
 use std::fmt::Write as _;
@@ -44,6 +45,12 @@ pub fn markdown(report: &Report) -> String {
         let _ = writeln!(md, "- {} duplicate sample files merged", report.duplicates);
     }
     summary(&mut md, report);
+    let _ = writeln!(md, "\n## Results table\n");
+    let _ = writeln!(
+        md,
+        "As in the README: ζ with its quoted error, the last local slope with its bootstrap error, ζ_loc from Δh at the largest size with enough samples (jackknife error), k σ = (ours − paper)/√(σ² + σ_paper²).\n"
+    );
+    md.push_str(&super::results_table::table(report));
     let _ = writeln!(md, "\n## Errors\n");
     for note in &report.errors {
         let _ = writeln!(md, "- {note}");
