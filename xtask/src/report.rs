@@ -22,11 +22,11 @@
 //!   seed) and from the fits' covariances, all described in the report's "Errors" section
 //!   ([`errors`]).
 //! - Writes `report.md` ([`markdown`], with the README's results table: [`results_table`]),
-//!   `report.csv` ([`csv`]), `report.json` (the [`model::Report`]), per disorder `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and
-//!   the paper's slope, local slopes below, like the paper's Figs. 3–6) and `W_L_all.svg`/`.png`
-//!   (every disorder) ([`plot`]) into `--out` (default `RESULTS_DIR/report` of the first
-//!   directory), with the crack surfaces of two samples of the largest size as
-//!   `surface_D{D}_L{L}_{index}.png`; surface pictures there that this report did not write
+//!   `report.csv` ([`csv`]), `report.json` (the [`model::Report`]), per disorder
+//!   `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and the paper's slope, local slopes
+//!   below, like the paper's Figs. 3–6) and `W_L_all.svg`/`.png` (every disorder) ([`plot`])
+//!   into `--out` (default `RESULTS_DIR/report` of the first directory), with the crack
+//!   surfaces of two samples of the largest size as `surface_D{D}_L{L}_{index}.png`; surface pictures there that this report did not write
 //!   (an earlier report's smaller sizes) are removed, other files are left alone.
 //! - The paper's values come from `data/reference/skjetne-2014.json` (compiled in; `--reference`
 //!   reads another file).

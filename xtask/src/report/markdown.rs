@@ -1,6 +1,6 @@
 //! `report.md`: the summary table, the README's results table ([`super::results_table`]), the
-//! "Errors" section and per disorder the size table, the
-//! headline ζ, the local slopes, ζ over windows, the correction-to-scaling fit and the figure.
+//! "Errors" section and per disorder the size table, the headline ζ, the local slopes, ζ over
+//! windows, the correction-to-scaling fit and the figure.
 
 use std::fmt::Write as _;
 
