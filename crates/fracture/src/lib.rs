@@ -36,6 +36,7 @@
 //! process of Section 2, roughness Eq. 25.
 #![warn(missing_docs)]
 
+mod any_simulation;
 mod criterion;
 mod disorder;
 mod engine;
@@ -47,9 +48,10 @@ mod simulation;
 mod statistics;
 mod summary;
 
+pub use any_simulation::AnySimulation;
 pub use criterion::{
-    AnySimulation, AxialBending, AxialBendingVector, CriterionKind, FailureCriterion,
-    LinearTension, Mises, Principal, critical_load,
+    AxialBending, AxialBendingVector, CriterionKind, FailureCriterion, LinearTension, Mises,
+    Principal, critical_load,
 };
 pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
 pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};

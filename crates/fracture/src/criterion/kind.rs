@@ -1,10 +1,11 @@
-//! `--criterion NAME`: the criteria by name, and a sample run with the one named.
+//! `--criterion NAME`: the criteria by name (a sample run with the one named is
+//! [`AnySimulation`](crate::AnySimulation), which builds on this module and the loop).
 
 use std::fmt;
 use std::str::FromStr;
 
 use super::{AxialBending, AxialBendingVector, FailureCriterion, LinearTension, Mises, Principal};
-use crate::{FractureError, Observer, RunResult, RunSettings, RunState, Simulation, ThresholdSet};
+use crate::FractureError;
 
 /// The failure criteria by their names in `--criterion` and campaign files.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -63,78 +64,6 @@ impl CriterionKind {
             CriterionKind::LinearTension => LinearTension.uses_shear_torsion(),
             CriterionKind::Principal => Principal.uses_shear_torsion(),
             CriterionKind::Mises => Mises.uses_shear_torsion(),
-        }
-    }
-
-    /// A sample with this criterion (checked as [`Simulation::with_criterion`] checks it).
-    pub fn simulation<'a>(
-        self,
-        thresholds: &'a ThresholdSet,
-        settings: RunSettings,
-    ) -> Result<AnySimulation<'a>, FractureError> {
-        Ok(match self {
-            CriterionKind::Hhr => AnySimulation::Hhr(Simulation::with_criterion(
-                thresholds,
-                settings,
-                AxialBending,
-            )?),
-            CriterionKind::HhrVector => AnySimulation::HhrVector(Simulation::with_criterion(
-                thresholds,
-                settings,
-                AxialBendingVector,
-            )?),
-            CriterionKind::LinearTension => AnySimulation::LinearTension(
-                Simulation::with_criterion(thresholds, settings, LinearTension)?,
-            ),
-            CriterionKind::Principal => AnySimulation::Principal(Simulation::with_criterion(
-                thresholds, settings, Principal,
-            )?),
-            CriterionKind::Mises => {
-                AnySimulation::Mises(Simulation::with_criterion(thresholds, settings, Mises)?)
-            }
-        })
-    }
-}
-
-/// A [`Simulation`] with one of the criteria of [`CriterionKind`]: each variant is its own
-/// instance of the breaking loop.
-pub enum AnySimulation<'a> {
-    /// `hhr`.
-    Hhr(Simulation<'a, AxialBending>),
-    /// `hhr-vector`.
-    HhrVector(Simulation<'a, AxialBendingVector>),
-    /// `linear-tension`.
-    LinearTension(Simulation<'a, LinearTension>),
-    /// `principal`.
-    Principal(Simulation<'a, Principal>),
-    /// `mises`.
-    Mises(Simulation<'a, Mises>),
-}
-
-impl AnySimulation<'_> {
-    /// [`Simulation::run`].
-    pub fn run(&self, observer: &mut dyn Observer) -> Result<RunResult, FractureError> {
-        match self {
-            AnySimulation::Hhr(s) => s.run(observer),
-            AnySimulation::HhrVector(s) => s.run(observer),
-            AnySimulation::LinearTension(s) => s.run(observer),
-            AnySimulation::Principal(s) => s.run(observer),
-            AnySimulation::Mises(s) => s.run(observer),
-        }
-    }
-
-    /// [`Simulation::resume`].
-    pub fn resume(
-        &self,
-        state: &RunState,
-        observer: &mut dyn Observer,
-    ) -> Result<RunResult, FractureError> {
-        match self {
-            AnySimulation::Hhr(s) => s.resume(state, observer),
-            AnySimulation::HhrVector(s) => s.resume(state, observer),
-            AnySimulation::LinearTension(s) => s.resume(state, observer),
-            AnySimulation::Principal(s) => s.resume(state, observer),
-            AnySimulation::Mises(s) => s.resume(state, observer),
         }
     }
 }

@@ -9,8 +9,9 @@
 //! - Variants beyond the paper (SPEC "Model variants"): [`AxialBendingVector`]
 //!   (`hhr-vector`), [`LinearTension`] (`linear-tension`), [`Principal`] (`principal`) and
 //!   [`Mises`] (`mises`); the last two use the shear and torsion thresholds t_V, t_T.
-//! - [`CriterionKind`] names them (`--criterion NAME`) and runs a sample with one of them,
-//!   so that the breaking loop is compiled once per criterion (no dynamic dispatch per beam).
+//! - [`CriterionKind`] names them (`--criterion NAME`); [`CriterionKind::simulation`] runs a
+//!   sample with one of them (in `any_simulation`, beside the loop it needs), so that the
+//!   breaking loop is compiled once per criterion (no dynamic dispatch per beam).
 //!
 //! ```
 //! use beam_fem::EndForces;
@@ -36,7 +37,7 @@ use beam_fem::EndForces;
 
 use crate::Threshold;
 
-pub use kind::{AnySimulation, CriterionKind};
+pub use kind::CriterionKind;
 pub use variants::{AxialBendingVector, LinearTension, Mises, Principal};
 
 /// A rule that says at what load factor a beam fails.
