@@ -81,13 +81,11 @@ mod error;
 mod jacobi;
 mod masked;
 mod operator;
+mod operator_f32;
 mod preconditioner;
-mod single_operator;
 mod solve;
 pub mod vector;
 
-#[doc(hidden)]
-pub use amg::probe;
 pub use amg::{
     Amg, AmgLevelInfo, AmgSettings, AmgWithFine, MatrixRows, NOT_AGGREGATED, RebuildPolicy,
     box_aggregates, rigid_body_modes_3d,
@@ -100,8 +98,6 @@ pub use error::SolverError;
 pub use jacobi::Jacobi;
 pub use masked::{Masked, copy_constrained};
 pub use operator::{FinishPiece, LinearOperator};
+pub use operator_f32::{LANES_F32, OperatorF32, PieceF32, index_f32, stride_f32, to_f32};
 pub use preconditioner::{IdentityPreconditioner, Preconditioner};
-pub use single_operator::{
-    SINGLE_LANES, SingleOperator, SinglePiece, single_index, single_stride, to_single,
-};
 pub use solve::{CgSolver, SolveReport, SolveSpd};

@@ -6,7 +6,7 @@
 //! preconditioning needs. Implementations must be deterministic: the same `x` gives the same
 //! `y` bit for bit, whatever the number of rayon threads.
 
-use crate::single_operator::SingleOperator;
+use crate::operator_f32::OperatorF32;
 
 /// What [`LinearOperator::apply_streamed`] hands each finished piece of `A x` to:
 /// `(first row, x entries of the piece, A x entries of the piece)`.
@@ -105,10 +105,10 @@ pub trait LinearOperator: Sync {
         false
     }
 
-    /// The same operator's product in single precision on component-major vectors, if it
-    /// has one (see [`SingleOperator`]); used by the [`Amg`](crate::Amg) V-cycle's fine
+    /// The same operator's product in `f32` on component-major vectors, if it
+    /// has one (see [`OperatorF32`]); used by the [`Amg`](crate::Amg) V-cycle's fine
     /// level. Operators with blocks of six DOFs may offer it; the default has none.
-    fn single_operator(&self) -> Option<&dyn SingleOperator> {
+    fn operator_f32(&self) -> Option<&dyn OperatorF32> {
         None
     }
 }
@@ -142,8 +142,8 @@ impl<T: LinearOperator + ?Sized> LinearOperator for &T {
         (**self).apply_streamed(align, x, finish)
     }
 
-    fn single_operator(&self) -> Option<&dyn SingleOperator> {
-        (**self).single_operator()
+    fn operator_f32(&self) -> Option<&dyn OperatorF32> {
+        (**self).operator_f32()
     }
 }
 
@@ -176,7 +176,7 @@ impl<T: LinearOperator + ?Sized> LinearOperator for Box<T> {
         (**self).apply_streamed(align, x, finish)
     }
 
-    fn single_operator(&self) -> Option<&dyn SingleOperator> {
-        (**self).single_operator()
+    fn operator_f32(&self) -> Option<&dyn OperatorF32> {
+        (**self).operator_f32()
     }
 }

@@ -6,7 +6,7 @@ use anyhow::Result;
 use beam_fem::{BlockLayout, Stiffness, StiffnessCsr};
 use nalgebra_sparse::na::{DMatrixView, DMatrixViewMut};
 use nalgebra_sparse::ops::{Op, serial::spmm_csr_dense};
-use solver::{LinearOperator, single_stride, to_single};
+use solver::{LinearOperator, stride_f32, to_f32};
 
 use super::Config;
 use super::fixtures::{Damage, Problem};
@@ -42,8 +42,8 @@ enum Kernel {
     /// `Stiffness::apply_stiffness` of `LatticeOperator`: plain `K`.
     Unconstrained,
     /// The constrained product in `f32` on component-major vectors
-    /// (`LinearOperator::single_operator`): the multigrid V-cycle's fine level.
-    ConstrainedSingle,
+    /// (`LinearOperator::operator_f32`): the multigrid V-cycle's fine level.
+    ConstrainedF32,
 }
 
 impl Kernel {
@@ -53,7 +53,7 @@ impl Kernel {
         Kernel::CsrNalgebra,
         Kernel::Constrained,
         Kernel::Unconstrained,
-        Kernel::ConstrainedSingle,
+        Kernel::ConstrainedF32,
     ];
 
     fn label(self) -> &'static str {
@@ -63,7 +63,7 @@ impl Kernel {
             Kernel::CsrFullNalgebra => "CSR, full 6×6 blocks (nalgebra-sparse serial)",
             Kernel::Constrained => "matrix-free, constrained",
             Kernel::Unconstrained => "matrix-free, unconstrained K",
-            Kernel::ConstrainedSingle => "matrix-free, constrained, f32 (V-cycle fine level)",
+            Kernel::ConstrainedF32 => "matrix-free, constrained, f32 (V-cycle fine level)",
         }
     }
 
@@ -102,9 +102,9 @@ fn work(kernel: Kernel, p: &Problem, m: &Matrices) -> Work {
             bytes: (nnz * (size_of::<f64>() + size_of::<usize>()) + vectors) as f64,
             flops: (2 * nnz) as f64,
         },
-        Kernel::Constrained | Kernel::Unconstrained | Kernel::ConstrainedSingle => Work {
-            bytes: (if kernel == Kernel::ConstrainedSingle {
-                2 * 6 * single_stride(p.lattice.node_count()) * size_of::<f32>()
+        Kernel::Constrained | Kernel::Unconstrained | Kernel::ConstrainedF32 => Work {
+            bytes: (if kernel == Kernel::ConstrainedF32 {
+                2 * 6 * stride_f32(p.lattice.node_count()) * size_of::<f32>()
             } else {
                 vectors
             } + OPERATOR_BYTES_PER_NODE * p.lattice.node_count()) as f64,
@@ -143,7 +143,7 @@ fn apply(kernel: Kernel, p: &Problem, m: &Matrices, x: &[f64], y: &mut [f64]) {
         Kernel::CsrFullNalgebra => nalgebra(&m.full, y),
         Kernel::Constrained => LinearOperator::apply(&p.op, x, y),
         Kernel::Unconstrained => p.op.apply_stiffness(x, y),
-        Kernel::ConstrainedSingle => unreachable!("the f32 product is timed on f32 vectors"),
+        Kernel::ConstrainedF32 => unreachable!("the f32 product is timed on f32 vectors"),
     }
 }
 
@@ -156,18 +156,18 @@ fn time_kernels(
 ) -> Result<Vec<(Kernel, Timing)>> {
     let x = p.test_vector();
     let mut y = vec![0.0; p.dim()];
-    let single = p.op.single_operator();
-    let xs = to_single(&x);
+    let op_f32 = p.op.operator_f32();
+    let xs = to_f32(&x);
     let mut ys = vec![0.0f32; xs.len()];
     with_threads(threads, || {
         Kernel::ALL
             .into_iter()
             .filter(|k| k.runs_on(threads))
             .filter_map(|k| {
-                let t = if k == Kernel::ConstrainedSingle {
-                    let single = single?;
+                let t = if k == Kernel::ConstrainedF32 {
+                    let op_f32 = op_f32?;
                     config.timer.measure(|| {
-                        single.apply_single(black_box(&xs), &mut ys);
+                        op_f32.apply_f32(black_box(&xs), &mut ys);
                         black_box(&mut ys);
                     })
                 } else {
@@ -291,7 +291,7 @@ pub fn section(config: &Config) -> Result<String> {
                     ratio(best(Kernel::CsrParallel) / best(Kernel::Constrained)),
                     ratio(csr_time / plain),
                     of(Kernel::CsrFullNalgebra).map_or("—".into(), |t| ratio(t / fast)),
-                    of(Kernel::ConstrainedSingle).map_or("—".into(), |t| num(t * 1e6)),
+                    of(Kernel::ConstrainedF32).map_or("—".into(), |t| num(t * 1e6)),
                 ]);
             }
         }
@@ -306,8 +306,8 @@ pub fn section(config: &Config) -> Result<String> {
          (252 entries per node; last column, one thread). Matrix-free: `LatticeOperator` as the \
          constrained `LinearOperator` of CG (open-cube boundary conditions, floating nodes \
          constrained) and its plain `Stiffness::apply_stiffness`; \"f32\": the same constrained \
-         product in single precision on component-major vectors \
-         (`LinearOperator::single_operator`, the multigrid V-cycle's fine level; AVX2 builds, \
+         product in `f32` on component-major vectors \
+         (`LinearOperator::operator_f32`, the multigrid V-cycle's fine level; AVX2 builds, \
          L ≥ 8). \"speed-up fast/CSR\" = CSR \
          (solver spmv) time / constrained matrix-free time at the same thread count. Times, \
          ratios, GB/s and GFLOP/s use medians; \"fastest µs\" is the fastest sample (less \

@@ -15,7 +15,7 @@
 //! [streamed](LinearOperator::apply_streamed): handed out 64 nodes at a time as the sweep
 //! goes, for the V-cycle's smoother to consume while the vectors are in cache. Where the build
 //! targets AVX2 and `L ≥ 8` it also has a
-//! [single-precision](LinearOperator::single_operator) product on component-major vectors
+//! [`f32`](LinearOperator::operator_f32) product on component-major vectors
 //! (`sweep_f32x8`: the same sweep in `f32`, eight nodes at a time, no transposes), for the
 //! V-cycle's fine level; deterministic too, but not the rounded `f64` rows.
 //!
@@ -39,10 +39,18 @@
 //! not free (prescribed, or on floating nodes) are identity, so CG solves `K_ff u_f = b_f`
 //! on the full-length vector without any re-assembly. [`Stiffness::apply_stiffness`] is the
 //! plain `K`.
+//!
+//! # Files
+//! This file holds the operator, the node-by-node sweep and the dispatch. The AVX2 files:
+//! `end_forces_wide` (the element arithmetic in lanes), `nodes_f64x4` and `nodes_f32x8` (four
+//! or eight nodes' displacements in lanes: loads, stores, masks), `wrap_planes` (the wrap
+//! beams a z plane at a time, on top of those two), `sweep_f64x4` and `sweep_f32x8` (the
+//! sweeps, on top of all of them). Imports between them run one way, in that order; each
+//! adds methods to [`LatticeOperator`], whose state and per-thread rings live here.
 
 use lattice::{BeamId, IntactBeams, Lattice, NodeId};
 use rayon::prelude::*;
-use solver::{FinishPiece, LinearOperator, SingleOperator};
+use solver::{FinishPiece, LinearOperator, OperatorF32};
 
 use crate::{
     BeamParams, ElementStiffness, FemError, Stiffness,
@@ -63,6 +71,10 @@ const WRAP_Y: u8 = 1 << 7;
 
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod end_forces_wide;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod nodes_f32x8;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod nodes_f64x4;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 mod sweep_f32x8;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
@@ -488,9 +500,9 @@ impl LinearOperator for LatticeOperator {
 
     /// Where the build targets AVX2 and `L ≥ 8`: the product in `f32`, eight nodes at a time
     /// (`sweep_f32x8`).
-    fn single_operator(&self) -> Option<&dyn SingleOperator> {
+    fn operator_f32(&self) -> Option<&dyn OperatorF32> {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-        if self.has_single() {
+        if self.has_f32() {
             return Some(self);
         }
         None

@@ -1,12 +1,12 @@
-//! The constrained product in single precision, eight nodes at a time in 256-bit registers
+//! The constrained product in `f32`, eight nodes at a time in 256-bit registers
 //! (AVX2; compiled only where the build targets it, as `.cargo/config.toml` does): the
-//! [`SingleOperator`] of the V-cycle's fine level.
+//! [`OperatorF32`] of the V-cycle's fine level.
 //!
 //! The same sweep as the four-lane one (`sweep_f64x4`), in `f32`: each beam once, at its lower
 //! node, the upper node's share passed on; the element coefficients rounded to `f32` once, and
 //! every lane does the multiplications and additions of [`end_forces`](crate::end_forces) in
 //! the same order, each row summed as `0 + x₊ + x₋ + y₊ + y₋ + z₊ + z₋`. Vectors are
-//! component-major ([`solver::single_stride`]), so component `c` of the eight nodes
+//! component-major ([`solver::stride_f32`]), so component `c` of the eight nodes
 //! `n .. n + 8` (lane `i` = node `n + i`, `n` a multiple of 8) is one plain load, and so are
 //! those of their neighbours `n + s ..` along each axis: no transposes. A broken beam is
 //! computed all the same and its forces cleared (a bitwise AND with its link mask).
@@ -19,7 +19,7 @@
 //! whose lower node lies before the sweep's start compute that beam afresh from the same two
 //! displacements, so every row has the same bits however the nodes are split into sweeps, and
 //! a sweep never reads the displacements of a node before its own group (what
-//! [streaming](SingleOperator::apply_single_streamed) relies on). The first plane of a sweep,
+//! [streaming](OperatorF32::apply_f32_streamed) relies on). The first plane of a sweep,
 //! the groups whose neighbours may lie past the lattice and the last group take the careful
 //! path (`EDGE`: loads lane by lane, zeros past the last node), every other group the
 //! straight one. Padding lanes come out zero (no free DOF: their row is their `x`, zero).
@@ -31,31 +31,21 @@
 
 use rayon::prelude::*;
 use safe_arch::{
-    bitand_m256, bitand_m256i, blend_m256, blend_varying_m256, cast_to_m256_from_m256i,
-    cmp_eq_mask_i32_m256i, convert_to_i32_m256i_from_lower8_i8_m128i, load_unaligned_m256, m256,
-    m256i, set_i64_m128i_s, set_splat_i32_m256i, shuffle_av_f32_all_m256, store_unaligned_m256,
-    zeroed_m256,
+    blend_m256, blend_varying_m256, load_unaligned_m256, m256, m256i, shuffle_av_f32_all_m256,
+    store_unaligned_m256, zeroed_m256,
 };
-use solver::{SingleOperator, SinglePiece, single_stride};
+use solver::{OperatorF32, PieceF32, stride_f32};
 
 use lattice::NodeId;
 
 use super::end_forces_wide::{Coefficients, add_to, forces};
+use super::nodes_f32x8::{
+    ALL_FREE8, LANES, Nodes8, V, bit_mask, lane_bytes, load, mask_free, store,
+};
 use super::wrap_planes::WrapRing;
-use super::{ALL_FREE, LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES};
+use super::{LatticeOperator, MIN_SWEEP_NODES, RINGS, STREAM_NODES};
 
-/// Eight lanes of `f32`.
-pub(super) type V = m256;
-/// One vector per DOF component (`ux, uy, uz, rx, ry, rz`) of eight nodes.
-pub(super) type Nodes8 = [V; 6];
-
-/// Nodes per group (lanes of a register).
-pub(super) const LANES: usize = 8;
-
-/// The free bytes of eight fully free nodes, as one word.
-const ALL_FREE8: u64 = u64::from_le_bytes([ALL_FREE; 8]);
-
-/// The shares a single-precision sweep passes on (see the module documentation).
+/// The shares an `f32` sweep passes on (see the module documentation).
 #[derive(Debug, Default)]
 pub(super) struct RingsF32x8 {
     /// The previous group's `+x` upper-end forces, shifted up by one lane (lane 0 = its last).
@@ -81,16 +71,6 @@ impl RingsF32x8 {
             }
         }
     }
-}
-
-#[inline(always)]
-pub(super) fn load(s: &[f32]) -> V {
-    load_unaligned_m256(s[..LANES].try_into().expect("eight values"))
-}
-
-#[inline(always)]
-pub(super) fn store(s: &mut [f32], v: V) {
-    store_unaligned_m256((&mut s[..LANES]).try_into().expect("eight values"), v);
 }
 
 /// The eight nodes from `first` of the component-major `x` (one slice per component), zeros
@@ -124,30 +104,6 @@ fn word_in(bytes: &[u8], first: isize, range: std::ops::Range<usize>) -> u64 {
     }))
 }
 
-/// The bytes of `word`, one per `i32` lane.
-#[inline(always)]
-pub(super) fn lane_bytes(word: u64) -> m256i {
-    convert_to_i32_m256i_from_lower8_i8_m128i(set_i64_m128i_s(word as i64))
-}
-
-/// Lane masks (all ones or all zeros) of the lanes whose byte in `bytes` has `bit` set.
-#[inline(always)]
-pub(super) fn bit_mask(bytes: m256i, bit: u8) -> V {
-    let b = set_splat_i32_m256i(i32::from(bit));
-    cast_to_m256_from_m256i(cmp_eq_mask_i32_m256i(bitand_m256i(bytes, b), b))
-}
-
-/// `v` with the DOFs that are not free (per lane, the free byte in `free`) set to `+0.0`.
-#[inline(always)]
-pub(super) fn mask_free(v: Nodes8, free: u64) -> Nodes8 {
-    if free == ALL_FREE8 {
-        v
-    } else {
-        let bytes = lane_bytes(free);
-        std::array::from_fn(|c| bitand_m256(v[c], bit_mask(bytes, 1 << c)))
-    }
-}
-
 /// `b` in the lanes `i < count`, `a` in the others.
 #[inline(always)]
 fn first_lanes(a: &Nodes8, b: &Nodes8, count: usize) -> Nodes8 {
@@ -161,7 +117,7 @@ fn first_lanes(a: &Nodes8, b: &Nodes8, count: usize) -> Nodes8 {
     std::array::from_fn(|c| blend_varying_m256(a[c], b[c], lanes))
 }
 
-/// The state of one single-precision sweep.
+/// The state of one `f32` sweep.
 struct Sweep<'a> {
     k: &'a Coefficients<V>,
     /// `x`, one slice of `stride` numbers per component.
@@ -176,7 +132,7 @@ struct Sweep<'a> {
     rings: [Ring<'a>; 2],
 }
 
-/// One axis's ring of a single-precision sweep (see the module documentation).
+/// One axis's ring of an `f32` sweep (see the module documentation).
 struct Ring<'a> {
     /// Per component `len + 8` numbers.
     data: &'a mut [f32],
@@ -221,8 +177,8 @@ impl Ring<'_> {
 }
 
 impl LatticeOperator {
-    /// Whether the single-precision product is compiled in and fits the lattice (`L ≥ 8`).
-    pub(super) fn has_single(&self) -> bool {
+    /// Whether the `f32` product is compiled in and fits the lattice (`L ≥ 8`).
+    pub(super) fn has_f32(&self) -> bool {
         self.lattice.size() >= LANES
     }
 
@@ -262,7 +218,7 @@ impl LatticeOperator {
     /// the sweep, `kk < stride`) with those of the lanes whose lower node lies before the
     /// sweep's start computed afresh (rare: kept out of line).
     #[inline(never)]
-    fn fresh_down_single<const A: usize>(
+    fn fresh_down_f32<const A: usize>(
         &self,
         sweep: &Sweep<'_>,
         (kk, n): (usize, NodeId),
@@ -286,14 +242,14 @@ impl LatticeOperator {
         first_lanes(down, &fresh, s - kk)
     }
 
-    /// Rows of the constrained product in single precision, in one sweep over consecutive
+    /// Rows of the constrained product in `f32`, in one sweep over consecutive
     /// nodes from `start` (a multiple of 8), or a part of it: `out` (one slice per component,
     /// all of one length) receives the rows of the sweep's nodes `from .. from + len` (`from`
     /// a multiple of 8; a sweep in parts continues with the same `rings`, its parts in order,
     /// all but the last a multiple of 8 long). Rows of padding nodes past the lattice are
-    /// zero. Reads `x` (component-major, [`single_stride`]) of no node before the part's
+    /// zero. Reads `x` (component-major, [`stride_f32`]) of no node before the part's
     /// first but those before `start`.
-    pub(super) fn sweep_single(
+    pub(super) fn sweep_f32(
         &self,
         start: NodeId,
         from: usize,
@@ -303,7 +259,7 @@ impl LatticeOperator {
     ) {
         let [_, sy, sz] = self.strides;
         let total = self.lattice.node_count();
-        let stride = single_stride(total);
+        let stride = stride_f32(total);
         debug_assert!(
             start.is_multiple_of(LANES) && from.is_multiple_of(LANES) && sy >= LANES,
             "sweep_f32x8: misaligned sweep or tiny lattice"
@@ -359,7 +315,7 @@ impl LatticeOperator {
         *next = sweep.rings.map(|r| (r.at, r.below));
     }
 
-    /// The groups of eight of [`sweep_single`](Self::sweep_single)'s part `from ..` (the
+    /// The groups of eight of [`sweep_f32`](Self::sweep_f32)'s part `from ..` (the
     /// sweep from `start`), into `out`; `WRAP` for a lattice with wrap beams.
     fn groups8<const WRAP: bool>(
         &self,
@@ -430,14 +386,14 @@ impl LatticeOperator {
         let shifted: Nodes8 = std::array::from_fn(|c| shuffle_av_f32_all_m256(hi[c], rotate));
         let mut down: Nodes8 = std::array::from_fn(|c| blend_m256::<1>(shifted[c], sweep.carry[c]));
         if EDGE && kk == 0 {
-            down = self.fresh_down_single::<0>(sweep, (kk, n), &xn, links, &down);
+            down = self.fresh_down_f32::<0>(sweep, (kk, n), &xn, links, &down);
         }
         add_to(&mut acc, &down);
         sweep.carry = shifted;
         let up = src.up(1);
-        self.ring_axis_single::<1, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
+        self.ring_axis_f32::<1, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
         let up = src.up(2);
-        self.ring_axis_single::<2, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
+        self.ring_axis_f32::<2, EDGE>(sweep, (kk, n), (&xn, &up), links, &mut acc);
         if WRAP {
             Self::wrap_eight(sweep.wrap, links, &mut acc);
         }
@@ -454,7 +410,7 @@ impl LatticeOperator {
     /// ring, the `−A` beams' share taken from it (or computed afresh for lower nodes before
     /// the sweep).
     #[inline(always)]
-    fn ring_axis_single<const A: usize, const EDGE: bool>(
+    fn ring_axis_f32<const A: usize, const EDGE: bool>(
         &self,
         sweep: &mut Sweep<'_>,
         (kk, n): (usize, NodeId),
@@ -467,7 +423,7 @@ impl LatticeOperator {
         add_to(acc, &lo);
         let mut down = sweep.rings[A - 1].below();
         if EDGE && kk < s {
-            down = self.fresh_down_single::<A>(sweep, (kk, n), xn, links, &down);
+            down = self.fresh_down_f32::<A>(sweep, (kk, n), xn, links, &down);
         }
         add_to(acc, &down);
         sweep.rings[A - 1].push(&hi);
@@ -606,23 +562,23 @@ impl LatticeOperator {
     }
 }
 
-/// The six components of a single-precision vector of `stride` numbers per component.
+/// The six components of an `f32` vector of `stride` numbers per component.
 fn components(v: &mut [f32], stride: usize) -> [&mut [f32]; 6] {
     assert_eq!(v.len(), 6 * stride, "vector of the wrong length");
     let mut it = v.chunks_exact_mut(stride);
     std::array::from_fn(|_| it.next().expect("six components"))
 }
 
-impl SingleOperator for LatticeOperator {
+impl OperatorF32 for LatticeOperator {
     fn blocks(&self) -> usize {
         self.lattice.node_count()
     }
 
     /// Sweeps of whole z planes (rounded up to whole groups of 8 nodes) in parallel, one sweep
     /// on one thread; the same bits either way.
-    fn apply_single(&self, x: &[f32], y: &mut [f32]) {
+    fn apply_f32(&self, x: &[f32], y: &mut [f32]) {
         let total = self.lattice.node_count();
-        let stride = single_stride(total);
+        let stride = stride_f32(total);
         assert_eq!(x.len(), 6 * stride, "x has the wrong length");
         let sz = self.strides[2];
         let l = self.lattice.size();
@@ -651,7 +607,7 @@ impl SingleOperator for LatticeOperator {
             .for_each(|(ci, (y0, y1, y2, y3, y4, y5))| {
                 RINGS.with_borrow_mut(|rings| {
                     let out = [y0, y1, y2, y3, y4, y5];
-                    self.sweep_single(ci * chunk, 0, x, out, &mut rings.f32x8);
+                    self.sweep_f32(ci * chunk, 0, x, out, &mut rings.f32x8);
                 });
             });
     }
@@ -659,19 +615,19 @@ impl SingleOperator for LatticeOperator {
     /// One sweep over all nodes, handed out 64 nodes at a time: a node's displacements are
     /// read at its own group and by the groups below it, never after (no sweep but the one
     /// from node 0, so no beam is computed afresh). Not on several threads.
-    fn apply_single_streamed(&self, x: &mut [f32], finish: &mut SinglePiece<'_>) -> bool {
+    fn apply_f32_streamed(&self, x: &mut [f32], finish: &mut PieceF32<'_>) -> bool {
         if rayon::current_num_threads() > 1 {
             return false;
         }
         let total = self.lattice.node_count();
-        assert_eq!(x.len(), 6 * single_stride(total), "x has the wrong length");
+        assert_eq!(x.len(), 6 * stride_f32(total), "x has the wrong length");
         // out of the thread-local cell while `finish` runs, which may use it
         let mut rings = RINGS.with_borrow_mut(|r| std::mem::take(&mut r.f32x8));
         let mut rows = [0.0; 6 * STREAM_NODES];
         for from in (0..total).step_by(STREAM_NODES) {
             let end = (from + STREAM_NODES).min(total);
             let rows = &mut rows[..6 * (end - from)];
-            self.sweep_single(0, from, x, components(rows, end - from), &mut rings);
+            self.sweep_f32(0, from, x, components(rows, end - from), &mut rings);
             finish(from..end, x, rows);
         }
         RINGS.with_borrow_mut(|r| r.f32x8 = rings);
@@ -686,7 +642,7 @@ mod tests {
     use crate::operator::sweep_f64x4::tests::case_with;
     use crate::{ElementStiffness, element::global_component};
     use lattice::{IntactBeams, Lattice, Sides};
-    use solver::{LinearOperator, to_single};
+    use solver::{LinearOperator, to_f32};
 
     fn bits(v: &[f32]) -> Vec<u32> {
         v.iter().map(|a| a.to_bits()).collect()
@@ -738,11 +694,11 @@ mod tests {
         f
     }
 
-    /// The single-precision product node by node, in plain scalar `f32` arithmetic, each row
+    /// The `f32` product node by node, in plain scalar `f32` arithmetic, each row
     /// summed in the order of the module documentation: what the sweeps must give bit for bit.
     fn scalar_rows(op: &LatticeOperator, x: &[f32]) -> Vec<f32> {
         let total = op.lattice.node_count();
-        let stride = single_stride(total);
+        let stride = stride_f32(total);
         let masked = |m: usize| -> [f32; 6] {
             std::array::from_fn(|c| {
                 if op.free[m] & (1 << c) != 0 {
@@ -803,7 +759,7 @@ mod tests {
         for from in (0..nodes).step_by(piece) {
             let len = piece.min(nodes - from);
             let rows = &mut buf[..6 * len];
-            op.sweep_single(start, from, x, components(rows, len), rings);
+            op.sweep_f32(start, from, x, components(rows, len), rings);
             for c in 0..6 {
                 y[c * nodes + from..][..len].copy_from_slice(&rows[c * len..][..len]);
             }
@@ -830,21 +786,19 @@ mod tests {
     /// The product is the constrained `f64` one to `f32` accuracy; constrained DOFs and nodes
     /// without a free DOF give exactly their `x`, padding exactly zero.
     #[test]
-    fn single_product_is_the_f64_product_to_f32_accuracy() {
+    fn f32_product_is_the_f64_product_to_f32_accuracy() {
         let cases = [(8, 1), (9, 2), (12, 3), (13, 4), (16, 5)]
             .into_iter()
             .flat_map(|(l, seed)| Sides::ALL.map(|s| (l, seed, s)));
         for (l, seed, sides) in cases {
             let (op, x) = case_with(l, seed, sides);
             let total = l * l * l;
-            let stride = single_stride(total);
+            let stride = stride_f32(total);
             let mut y64 = vec![0.0; x.len()];
             op.apply(&x, &mut y64);
-            let xs = to_single(&x);
+            let xs = to_f32(&x);
             let mut ys = vec![f32::NAN; xs.len()];
-            op.single_operator()
-                .expect("L ≥ 8")
-                .apply_single(&xs, &mut ys);
+            op.operator_f32().expect("L ≥ 8").apply_f32(&xs, &mut ys);
             let global = y64.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let mut worst = 0.0f64;
             for n in 0..total {
@@ -888,7 +842,7 @@ mod tests {
     /// parallel ones on 2 and 3 threads, streamed, or sweeps from other starts in other
     /// pieces with stale rings; streaming never reads the `x` of a piece it has handed out.
     #[test]
-    fn single_rows_are_bit_identical_however_the_sweeps_are_split() {
+    fn f32_rows_are_bit_identical_however_the_sweeps_are_split() {
         let mut stale = RingsF32x8::default();
         let cases = [(8, 11), (9, 12), (12, 13), (13, 14), (16, 15)]
             .into_iter()
@@ -897,15 +851,15 @@ mod tests {
             let (op, x) = case_with(l, seed, sides);
             let (_, other) = case_with(l, seed + 100, sides);
             let total = l * l * l;
-            let stride = single_stride(total);
-            let (xs, other) = (to_single(&x), to_single(&other));
+            let stride = stride_f32(total);
+            let (xs, other) = (to_f32(&x), to_f32(&other));
             let expected = scalar_rows(&op, &xs);
             for threads in [1, 2, 3] {
                 let mut y = vec![f32::NAN; xs.len()];
                 on_threads(threads, || {
                     // first another vector, so that nothing left over from `x` can pass
-                    op.apply_single(&other, &mut y);
-                    op.apply_single(&xs, &mut y);
+                    op.apply_f32(&other, &mut y);
+                    op.apply_f32(&xs, &mut y);
                 });
                 assert_eq!(
                     first_difference(&y, &expected, stride),
@@ -918,7 +872,7 @@ mod tests {
             let mut y = vec![f32::NAN; xs.len()];
             let mut next = 0;
             let done = on_threads(1, || {
-                op.apply_single_streamed(&mut streamed, &mut |nodes, x, rows| {
+                op.apply_f32_streamed(&mut streamed, &mut |nodes, x, rows| {
                     assert_eq!(nodes.start, next, "pieces in order");
                     let len = nodes.len();
                     assert!(nodes.start % LANES == 0 && (len % LANES == 0 || nodes.end == total));
@@ -943,7 +897,7 @@ mod tests {
             );
             let mut untouched = xs.clone();
             assert!(!on_threads(2, || op
-                .apply_single_streamed(&mut untouched, &mut |_, _, _| panic!(
+                .apply_f32_streamed(&mut untouched, &mut |_, _, _| panic!(
                     "called"
                 ))));
             assert_eq!(bits(&untouched), bits(&xs));
@@ -977,19 +931,19 @@ mod tests {
         }
     }
 
-    /// Below L = 8 there is no single-precision product (a y stride below one group).
+    /// Below L = 8 there is no `f32` product (a y stride below one group).
     #[test]
-    fn no_single_product_below_eight() {
+    fn no_f32_product_below_eight() {
         for l in [2, 4, 7] {
             let lat = Lattice::new(l).unwrap();
             let op =
                 LatticeOperator::new(&lat, &crate::BeamParams::default(), &IntactBeams::all(&lat))
                     .unwrap();
-            assert!(op.single_operator().is_none(), "L = {l}");
+            assert!(op.operator_f32().is_none(), "L = {l}");
         }
         let lat = Lattice::new(8).unwrap();
         let op = LatticeOperator::new(&lat, &crate::BeamParams::default(), &IntactBeams::all(&lat))
             .unwrap();
-        assert_eq!(op.single_operator().map(SingleOperator::blocks), Some(512));
+        assert_eq!(op.operator_f32().map(OperatorF32::blocks), Some(512));
     }
 }

@@ -1,6 +1,8 @@
 //! The wrap beams of periodic sides in the sweeps in lanes, a z plane at a time (AVX2;
 //! compiled only where the build targets it, as `.cargo/config.toml` does): part of the
 //! four-node `f64` sweep (`sweep_f64x4`) and of the eight-node `f32` one (`sweep_f32x8`).
+//! The sweeps import the ring and its steps from here; this module takes the lanes' loads
+//! and masks from `nodes_f64x4` and `nodes_f32x8`, never anything from the sweeps.
 //!
 //! Every wrap beam lies in one z plane: the `L` X wraps from `(L−1, y)` to `(0, y)` and the
 //! `L` Y wraps from `(x, L−1)` to `(x, 0)`. Before a sweep's group of nodes reaches into a
@@ -36,7 +38,9 @@ use safe_arch::{load_unaligned_m256, load_unaligned_m256d, m256, m256d, store_un
 use lattice::NodeId;
 
 use super::end_forces_wide::{Coefficients, add_to, forces};
-use super::{LatticeOperator, WRAP_X, WRAP_Y, sweep_f32x8, sweep_f64x4};
+use super::nodes_f32x8::{self, Nodes8};
+use super::nodes_f64x4::{self, Nodes4};
+use super::{LatticeOperator, WRAP_X, WRAP_Y};
 
 /// The shares of the wrap beams of the planes a sweep in lanes is in, at their nodes'
 /// places (module docs); `f64` with four lanes or `f32` with eight.
@@ -200,10 +204,10 @@ impl LatticeOperator {
     /// `links`; their planes computed by [`wraps_ahead4`](Self::wraps_ahead4)) to their
     /// sums `acc`, `x` wrap then `y` wrap, and moves the ring on.
     #[inline(always)]
-    pub(super) fn wrap_four(ring: &mut WrapRing<f64>, links: i32, acc: &mut sweep_f64x4::Nodes4) {
+    pub(super) fn wrap_four(ring: &mut WrapRing<f64>, links: i32, acc: &mut Nodes4) {
         let at = ring.advance::<4>();
         let row = ring.row();
-        let load = |v: &[f64]| -> sweep_f64x4::Nodes4 {
+        let load = |v: &[f64]| -> Nodes4 {
             std::array::from_fn(|c| {
                 load_unaligned_m256d(v[c * row + at..][..4].try_into().expect("four"))
             })
@@ -219,7 +223,7 @@ impl LatticeOperator {
 
     /// The displacements of the four `nodes` (node-major `x`), masked by their free DOFs
     /// when `MASKED`.
-    fn gather4<const MASKED: bool>(&self, x: &[f64], nodes: &[NodeId; 4]) -> sweep_f64x4::Nodes4 {
+    fn gather4<const MASKED: bool>(&self, x: &[f64], nodes: &[NodeId; 4]) -> Nodes4 {
         let mut four = [0.0; 24];
         let mut free = [0; 4];
         for j in 0..4 {
@@ -227,9 +231,9 @@ impl LatticeOperator {
             four[6 * j..6 * j + 6].copy_from_slice(&x[6 * m..6 * m + 6]);
             free[j] = self.free[m];
         }
-        let v = sweep_f64x4::transpose_in(&four);
+        let v = nodes_f64x4::transpose_in(&four);
         if MASKED {
-            sweep_f64x4::mask_free(v, i32::from_le_bytes(free))
+            nodes_f64x4::mask_free(v, i32::from_le_bytes(free))
         } else {
             v
         }
@@ -298,7 +302,7 @@ impl LatticeOperator {
         ring.computed(l);
     }
 
-    /// [`wraps_ahead4`](Self::wraps_ahead4) for groups of eight of a single-precision sweep
+    /// [`wraps_ahead4`](Self::wraps_ahead4) for groups of eight of an `f32` sweep
     /// (`x` one slice per component).
     #[inline(always)]
     pub(super) fn wraps_ahead8(
@@ -326,12 +330,12 @@ impl LatticeOperator {
         }
     }
 
-    /// [`wrap_four`](Self::wrap_four) for the eight nodes of a single-precision sweep.
+    /// [`wrap_four`](Self::wrap_four) for the eight nodes of an `f32` sweep.
     #[inline(always)]
-    pub(super) fn wrap_eight(ring: &mut WrapRing<f32>, links: u64, acc: &mut sweep_f32x8::Nodes8) {
+    pub(super) fn wrap_eight(ring: &mut WrapRing<f32>, links: u64, acc: &mut Nodes8) {
         let at = ring.advance::<8>();
         let row = ring.row();
-        let load = |v: &[f32]| -> sweep_f32x8::Nodes8 {
+        let load = |v: &[f32]| -> Nodes8 {
             std::array::from_fn(|c| {
                 load_unaligned_m256(v[c * row + at..][..8].try_into().expect("eight"))
             })
@@ -345,7 +349,7 @@ impl LatticeOperator {
     }
 
     /// The masked displacements of the eight `nodes`, from the component-major `x`.
-    fn gather8(&self, x: &[&[f32]; 6], nodes: &[NodeId; 8]) -> sweep_f32x8::Nodes8 {
+    fn gather8(&self, x: &[&[f32]; 6], nodes: &[NodeId; 8]) -> Nodes8 {
         let mut lanes = [[0.0; 8]; 6];
         let mut free = [0; 8];
         for j in 0..8 {
@@ -359,15 +363,15 @@ impl LatticeOperator {
         for c in 0..6 {
             v[c] = m256::from_array(lanes[c]);
         }
-        sweep_f32x8::mask_free(v, u64::from_le_bytes(free))
+        nodes_f32x8::mask_free(v, u64::from_le_bytes(free))
     }
 
     /// The masked displacements of the eight consecutive nodes from `first` (all in the
     /// lattice), from the component-major `x`.
-    fn consecutive8(&self, x: &[&[f32]; 6], first: NodeId) -> sweep_f32x8::Nodes8 {
-        let v = std::array::from_fn(|c| sweep_f32x8::load(&x[c][first..]));
+    fn consecutive8(&self, x: &[&[f32]; 6], first: NodeId) -> Nodes8 {
+        let v = std::array::from_fn(|c| nodes_f32x8::load(&x[c][first..]));
         let free = u64::from_le_bytes(self.free[first..first + 8].try_into().expect("8"));
-        sweep_f32x8::mask_free(v, free)
+        nodes_f32x8::mask_free(v, free)
     }
 
     /// The wrap beams of plane `ring.next` into `ring` in `f32`, eight at a time.
@@ -403,8 +407,8 @@ impl LatticeOperator {
                 );
                 for c in 0..6 {
                     let to = &mut ring.y[c * row..][..row];
-                    sweep_f32x8::store(&mut to[p..], hi[c]);
-                    sweep_f32x8::store(&mut to[p + sz - l..], lo[c]);
+                    nodes_f32x8::store(&mut to[p..], hi[c]);
+                    nodes_f32x8::store(&mut to[p + sz - l..], lo[c]);
                 }
             } else {
                 let (lo, hi) =

@@ -261,37 +261,37 @@ pub fn streams_without_reading_handed_out_entries(lat: &Lattice, op: &LatticeOpe
     assert_eq!(bits(&untouched), bits(&x));
 }
 
-/// The single-precision product (where the build has it: AVX2, L ≥ 8) is the constrained
+/// The `f32` product (where the build has it: AVX2, L ≥ 8) is the constrained
 /// `f64` product to `f32` accuracy on component-major vectors, constrained DOFs exactly their
 /// `x`, padding zero; streamed, it gives the same bits.
 #[test]
-fn single_precision_product_is_the_constrained_product_in_f32() {
+fn the_f32_product_is_the_constrained_product_in_f32() {
     let (lat, op, free) = open_cube_operator(5, (3, 5, 4));
-    single_is_the_product_in_f32(&lat, &op, &free);
+    check_the_f32_product(&lat, &op, &free);
 }
 
-/// The body of [`single_precision_product_is_the_constrained_product_in_f32`].
-pub fn single_is_the_product_in_f32(lat: &Lattice, op: &LatticeOperator, free: &[bool]) {
+/// The body of [`the_f32_product_is_the_constrained_product_in_f32`].
+pub fn check_the_f32_product(lat: &Lattice, op: &LatticeOperator, free: &[bool]) {
     assert_eq!(
-        op.single_operator().is_some(),
+        op.operator_f32().is_some(),
         cfg!(all(target_arch = "x86_64", target_feature = "avx2")),
-        "an AVX2 build has the single-precision product, others none"
+        "an AVX2 build has the f32 product, others none"
     );
-    let Some(single) = op.single_operator() else {
+    let Some(op_f32) = op.operator_f32() else {
         return;
     };
     let nodes = lat.node_count();
-    assert_eq!(single.blocks(), nodes);
-    let stride = solver::single_stride(nodes);
+    assert_eq!(op_f32.blocks(), nodes);
+    let stride = solver::stride_f32(nodes);
     let x = random_vec(&mut rng(41), lat.dof_count());
     let mut y = vec![0.0; x.len()];
     op.apply(&x, &mut y);
-    let xs = solver::to_single(&x);
+    let xs = solver::to_f32(&x);
     let mut ys = vec![f32::NAN; xs.len()];
-    single.apply_single(&xs, &mut ys);
+    op_f32.apply_f32(&xs, &mut ys);
     let scale = max_abs(&y);
     for d in 0..x.len() {
-        let got = ys[solver::single_index(d, stride)];
+        let got = ys[solver::index_f32(d, stride)];
         if free[d] {
             assert!(
                 (f64::from(got) - y[d]).abs() < 1e-5 * scale,
@@ -299,11 +299,7 @@ pub fn single_is_the_product_in_f32(lat: &Lattice, op: &LatticeOperator, free: &
                 y[d]
             );
         } else {
-            assert_eq!(
-                got,
-                xs[solver::single_index(d, stride)],
-                "constrained DOF {d}"
-            );
+            assert_eq!(got, xs[solver::index_f32(d, stride)], "constrained DOF {d}");
         }
     }
     for c in 0..6 {
@@ -319,7 +315,7 @@ pub fn single_is_the_product_in_f32(lat: &Lattice, op: &LatticeOperator, free: &
         .unwrap();
     let mut streamed = vec![0.0f32; xs.len()];
     let done = one.install(|| {
-        single.apply_single_streamed(&mut xs.clone(), &mut |blocks, _, rows| {
+        op_f32.apply_f32_streamed(&mut xs.clone(), &mut |blocks, _, rows| {
             let len = blocks.len();
             for c in 0..6 {
                 streamed[c * stride + blocks.start..][..len]

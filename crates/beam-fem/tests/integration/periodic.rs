@@ -9,8 +9,8 @@ use solver::{
 
 use super::common::*;
 use super::lattice_operator::{
-    bits, damaged_with, loaded_operator, rigid_modes, rows_are_bit_for_bit_at_any_thread_count,
-    single_is_the_product_in_f32, streams_without_reading_handed_out_entries,
+    bits, check_the_f32_product, damaged_with, loaded_operator, rigid_modes,
+    rows_are_bit_for_bit_at_any_thread_count, streams_without_reading_handed_out_entries,
 };
 
 /// The intact periodic cube under unit load is in uniform tension, as the open one:
@@ -224,7 +224,7 @@ fn periodic_sweeps_keep_their_bits_however_split() {
     let all_free = LatticeOperator::new(&lat, &BeamParams::default(), &intact).unwrap();
     streams_without_reading_handed_out_entries(&lat, &all_free);
     let (lat, op, free) = loaded_operator(5, (0, 8, 4), Sides::Periodic);
-    single_is_the_product_in_f32(&lat, &op, &free);
+    check_the_f32_product(&lat, &op, &free);
 }
 
 /// The products in lanes (`f64` whole and streamed, `f32` whole and streamed, one thread and
@@ -278,18 +278,18 @@ fn periodic_products_in_lanes_equal_the_assembled_matrix() {
         });
         assert!(done);
         assert_eq!(bits(&streamed), bits(&whole), "L = {l}, f64 streamed");
-        let Some(single) = op.single_operator() else {
+        let Some(op_f32) = op.operator_f32() else {
             continue; // L < 8, or a build without AVX2
         };
-        let stride = solver::single_stride(lat.node_count());
-        let xs = solver::to_single(&x);
+        let stride = solver::stride_f32(lat.node_count());
+        let xs = solver::to_f32(&x);
         let (mut ys, mut ys2) = (vec![0.0f32; xs.len()], vec![0.0f32; xs.len()]);
-        pool(1).install(|| single.apply_single(&xs, &mut ys));
-        pool(2).install(|| single.apply_single(&xs, &mut ys2));
+        pool(1).install(|| op_f32.apply_f32(&xs, &mut ys));
+        pool(2).install(|| op_f32.apply_f32(&xs, &mut ys2));
         let bits32 = |v: &[f32]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits32(&ys2), bits32(&ys), "L = {l}, f32 on two threads");
         for d in 0..x.len() {
-            let got = f64::from(ys[solver::single_index(d, stride)]);
+            let got = f64::from(ys[solver::index_f32(d, stride)]);
             assert!(
                 (got - want[d]).abs() < 1e-5 * scale,
                 "L = {l}, f32, DOF {d}: {got} against {}",
@@ -298,7 +298,7 @@ fn periodic_products_in_lanes_equal_the_assembled_matrix() {
         }
         let mut s32 = vec![0.0f32; xs.len()];
         let done = pool(1).install(|| {
-            single.apply_single_streamed(&mut xs.clone(), &mut |nodes, _, rows| {
+            op_f32.apply_f32_streamed(&mut xs.clone(), &mut |nodes, _, rows| {
                 let len = nodes.len();
                 for c in 0..6 {
                     s32[c * stride + nodes.start..][..len].copy_from_slice(&rows[c * len..][..len]);

@@ -24,7 +24,7 @@
 //! entry by entry, so the same bits, and the vectors are read once where they were read twice
 //! (`docs/benchmarks.md` 5c, §11).
 //!
-//! When the caller's operator has a single-precision product, the fine level runs in `f32`
+//! When the caller's operator has an `f32` product, the fine level runs in `f32`
 //! instead, with the same structure ([`super::vcycle_f32`]), and calls [`descend`] for the
 //! coarse levels: `vcycle_f32` builds on this module, never the other way round. The smoother's
 //! vocabulary both use is [`super::smoother`].
@@ -108,7 +108,7 @@ fn step(
                 Pending::Nothing => &[][..],
                 _ => &q[6 * range.start..6 * range.end],
             };
-            step6(dinv, range, pending, q, r, d, x, s);
+            step_6x6(dinv, range, pending, q, r, d, x, s);
         };
         for_block_groups(blocks.ptr(), (x, d, r), &group);
         return;
@@ -164,11 +164,14 @@ fn step(
 }
 
 /// [`step`] over the `6 × 6` blocks `nodes` (the fine level of a frame lattice); `q`, `r`,
-/// `d` and `x` hold just their entries (`q` may be empty if nothing is `pending`). The
-/// branches are resolved at compile time.
+/// `d` and `x` hold just their entries (`q` may be empty if nothing is `pending`). The step's
+/// two branches (`c_d = 0`, `overwrite`) are picked once, and the loop over the blocks is
+/// compiled once per choice with them as constants. Same arithmetic as the generic path of
+/// [`step`]: `D⁻¹` blocks are exactly symmetric, so row `a` of a block is read as its
+/// column `a`, summed in the same order.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn step6(
+fn step_6x6(
     dinv: &BlockInverse,
     nodes: Range<usize>,
     pending: Pending<'_>,
@@ -178,61 +181,59 @@ fn step6(
     x: &mut [f64],
     s: Step,
 ) {
+    /// The loop over the blocks, the branches as constants.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn each_block<const ZERO_D: bool, const OVERWRITE: bool>(
+        dinv: &BlockInverse,
+        nodes: Range<usize>,
+        pending: Pending<'_>,
+        q: &[f64],
+        r: &mut [f64],
+        d: &mut [f64],
+        x: &mut [f64],
+        c_d: f64,
+        c_w: f64,
+    ) {
+        let first = nodes.start;
+        for k in nodes {
+            let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
+            let o = 6 * (k - first);
+            let rk: &mut [f64; 6] = (&mut r[o..o + 6]).try_into().expect("6 entries");
+            if !matches!(pending, Pending::Nothing) {
+                pending.apply_to(6 * k, &q[o..o + 6], rk);
+            }
+            let rk: &[f64; 6] = rk;
+            let mut acc = [0.0f64; 6];
+            for b in 0..6 {
+                let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
+                for a in 0..6 {
+                    acc[a] += col[a] * rk[b];
+                }
+            }
+            let dk: &mut [f64; 6] = (&mut d[o..o + 6]).try_into().expect("6 entries");
+            let xk: &mut [f64; 6] = (&mut x[o..o + 6]).try_into().expect("6 entries");
+            for a in 0..6 {
+                dk[a] = if ZERO_D {
+                    c_w * acc[a]
+                } else {
+                    c_d * dk[a] + c_w * acc[a]
+                };
+                xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
+            }
+        }
+    }
+
     let Step {
         c_d,
         c_w,
         overwrite,
     } = s;
     match (c_d == 0.0, overwrite) {
-        (true, true) => step6_with::<true, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
-        (true, false) => step6_with::<true, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
-        (false, true) => step6_with::<false, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
-        (false, false) => step6_with::<false, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
-    }
-}
-
-/// [`step6`] with its branches as constants. Same arithmetic as the generic path of
-/// [`step`]: `D⁻¹` blocks are exactly symmetric, so row `a` of a block is read as its
-/// column `a`, summed in the same order.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn step6_with<const ZERO_D: bool, const OVERWRITE: bool>(
-    dinv: &BlockInverse,
-    nodes: Range<usize>,
-    pending: Pending<'_>,
-    q: &[f64],
-    r: &mut [f64],
-    d: &mut [f64],
-    x: &mut [f64],
-    c_d: f64,
-    c_w: f64,
-) {
-    let first = nodes.start;
-    for k in nodes {
-        let m: &[f64; 36] = dinv.block(k).try_into().expect("6 × 6 block");
-        let o = 6 * (k - first);
-        let rk: &mut [f64; 6] = (&mut r[o..o + 6]).try_into().expect("6 entries");
-        if !matches!(pending, Pending::Nothing) {
-            pending.apply_to(6 * k, &q[o..o + 6], rk);
-        }
-        let rk: &[f64; 6] = rk;
-        let mut acc = [0.0f64; 6];
-        for b in 0..6 {
-            let col: &[f64; 6] = m[6 * b..6 * b + 6].try_into().expect("6 entries");
-            for a in 0..6 {
-                acc[a] += col[a] * rk[b];
-            }
-        }
-        let dk: &mut [f64; 6] = (&mut d[o..o + 6]).try_into().expect("6 entries");
-        let xk: &mut [f64; 6] = (&mut x[o..o + 6]).try_into().expect("6 entries");
-        for a in 0..6 {
-            dk[a] = if ZERO_D {
-                c_w * acc[a]
-            } else {
-                c_d * dk[a] + c_w * acc[a]
-            };
-            xk[a] = if OVERWRITE { dk[a] } else { xk[a] + dk[a] };
-        }
+        (true, true) => each_block::<true, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (true, false) => each_block::<true, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (false, true) => each_block::<false, true>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
+        (false, false) => each_block::<false, false>(dinv, nodes, pending, q, r, d, x, c_d, c_w),
     }
 }
 
@@ -373,7 +374,7 @@ fn stream<A: LinearOperator + ?Sized>(
                     Input::X => (v, other),
                     Input::D => (other, v),
                 };
-                step6(dinv, dofs.start / 6..dofs.end / 6, pending, q, r, d, x, s);
+                step_6x6(dinv, dofs.start / 6..dofs.end / 6, pending, q, r, d, x, s);
             }
         }
     })

@@ -1,10 +1,10 @@
-//! The fine level's single-precision data, built with the hierarchy and kept by its updates:
-//! the `D⁻¹` blocks in the layout of [`crate::single_operator`] and the restriction reading that
+//! The fine level's `f32` data, built with the hierarchy and kept by its updates:
+//! the `D⁻¹` blocks in the layout of [`crate::operator_f32`] and the restriction reading that
 //! layout. The V-cycle that uses them is [`super::vcycle_f32`].
 
 use super::blocks::BlockInverse;
 use super::grouped::GroupedRows;
-use crate::single_operator::{SINGLE_LANES, single_index, single_stride};
+use crate::operator_f32::{LANES_F32, index_f32, stride_f32};
 
 /// Entry of row `a`, column `b` of a symmetric `6 × 6` block among its 21 stored ones.
 pub(super) const SYM: [[usize; 6]; 6] = {
@@ -25,28 +25,28 @@ pub(super) const SYM: [[usize; 6]; 6] = {
 };
 
 /// Entries of `D⁻¹` per group of eight nodes.
-pub(super) const GROUP: usize = 21 * SINGLE_LANES;
+pub(super) const GROUP: usize = 21 * LANES_F32;
 
-/// The fine level's single-precision data: `D⁻¹` and the restriction in its layout.
+/// The fine level's `f32` data: `D⁻¹` and the restriction in its layout.
 #[derive(Debug, Clone)]
 pub(crate) struct FineF32 {
     /// Nodes (blocks of 6).
     pub(super) nodes: usize,
-    /// [`single_stride`] of the nodes.
+    /// [`stride_f32`] of the nodes.
     pub(super) stride: usize,
     /// The 21 entries of every node's (symmetric) `D⁻¹` block, rounded, eight nodes at a
     /// time: entry `e` of node `k` at `GROUP · (k / 8) + 8 e + k % 8` (zero for the padding).
     pub(super) dinv: Vec<f32>,
-    /// `Pᵀ` reading the single layout.
+    /// `Pᵀ` reading the `f32` layout.
     pub(super) pt: GroupedRows,
 }
 
 impl FineF32 {
-    /// The single-precision copy of a fine level of `nodes` nodes (`6 × 6` blocks) with the
+    /// The `f32` copy of a fine level of `nodes` nodes (`6 × 6` blocks) with the
     /// restriction `pt_rows` and the block inverses `dinv`.
     pub(crate) fn new(nodes: usize, pt_rows: &GroupedRows, dinv: &BlockInverse) -> Self {
-        let stride = single_stride(nodes);
-        let pt = pt_rows.with_columns(6 * stride, |j| single_index(j, stride));
+        let stride = stride_f32(nodes);
+        let pt = pt_rows.with_columns(6 * stride, |j| index_f32(j, stride));
         let mut s = Self {
             nodes,
             stride,
@@ -70,15 +70,10 @@ impl FineF32 {
         let m = dinv.block(k);
         for a in 0..6 {
             for b in a..6 {
-                let at = GROUP * (k / SINGLE_LANES) + SINGLE_LANES * SYM[a][b] + k % SINGLE_LANES;
+                let at = GROUP * (k / LANES_F32) + LANES_F32 * SYM[a][b] + k % LANES_F32;
                 self.dinv[at] = m[6 * a + b] as f32;
             }
         }
-    }
-
-    /// The restriction reading the single layout.
-    pub(crate) fn pt_rows(&self) -> &GroupedRows {
-        &self.pt
     }
 
     /// The layout's stride.
@@ -86,7 +81,7 @@ impl FineF32 {
         self.stride
     }
 
-    /// Whether this is the single copy of a fine level of `nodes` nodes.
+    /// Whether this is the `f32` copy of a fine level of `nodes` nodes.
     pub(crate) fn fits(&self, nodes: usize) -> bool {
         self.nodes == nodes
     }

@@ -3,19 +3,19 @@
 //! union of their patterns) and a dense column-major value block, so a product reads one
 //! column index per group instead of per entry and updates the group's rows together.
 //!
-//! The values are stored in single precision (`f32`, rounded once from the `f64` matrix)
+//! The values are stored in `f32` (rounded once from the `f64` matrix)
 //! and every product is computed in `f64`: these matrices are only ever the V-cycle's, which
 //! needs a fixed linear map close to the exact one, not the exact one, and their values are
-//! what the V-cycle reads most (at `L = 16`, the two transfers read ~7 MB per cycle in
-//! `f64`). `Pᵀ` built from `P` rounds the same numbers, so it stays the exact transpose of the
-//! stored `P` and the V-cycle stays symmetric.
+//! what the V-cycle reads most (`docs/benchmarks.md`, "Figures moved from the type docs",
+//! "transfers"). `Pᵀ` built from `P` rounds the same numbers, so it stays the exact
+//! transpose of the stored `P` and the V-cycle stays symmetric.
 //!
 //! The transfers never change between rebuilds ([`GroupedRows::fixed`]), and on a regular
 //! lattice most of their row groups repeat the same values in other columns (a fine node's
 //! prolongator rows depend on its place in its aggregate and on the beams around it): a
 //! fixed matrix keeps one copy of each distinct value block, bit for bit, and its groups
-//! point to it. At `L = 32` this makes a sample's first breaks ~20 % faster (the transfers
-//! are read from memory at that size), with the same bits.
+//! point to it. Where the transfers no longer fit in the caches this makes the breaks
+//! faster, with the same bits (`docs/benchmarks.md` §11, "Cost of a V-cycle").
 //!
 //! Each row is summed over its columns in increasing order, as
 //! [`par::matvec`](super::par::matvec) sums a CSR row; the padding entries are zeros, so the
@@ -169,17 +169,17 @@ impl GroupedRows {
         }
     }
 
-    /// `y ← y + A x` for row groups of 6 (the fine nodes of `P`), `y` in the single-precision
-    /// layout with `stride` ([`single_stride`](crate::single_stride)): row `a` of group `g`
+    /// `y ← y + A x` for row groups of 6 (the fine nodes of `P`), `y` in the `f32`
+    /// layout with `stride` ([`stride_f32`](crate::stride_f32)): row `a` of group `g`
     /// at `a · stride + g`, each row summed in `f64` as [`apply`](Self::apply) does and
     /// added in `f32`.
-    pub(crate) fn add_to_single(&self, x: &[f64], y: &mut [f32], stride: usize) {
+    pub(crate) fn add_to_f32(&self, x: &[f64], y: &mut [f32], stride: usize) {
         assert!(
             self.rows.uniform_size() == Some(6)
                 && x.len() == self.ncols
                 && y.len() == 6 * stride
                 && stride >= self.rows.len(),
-            "grouped single product: length mismatch"
+            "grouped f32 product: length mismatch"
         );
         for g in 0..self.rows.len() {
             let cols = &self.cols[self.col_ptr[g]..self.col_ptr[g + 1]];
@@ -244,7 +244,7 @@ impl GroupedRows {
     }
 }
 
-/// The vector entries a product reads (`f64`, or `f32` on a single-precision fine level).
+/// The vector entries a product reads (`f64`, or `f32` on an `f32` fine level).
 pub(crate) trait Entry: Copy + Into<f64> + Sync {}
 
 impl Entry for f64 {}
@@ -322,7 +322,7 @@ mod tests {
     use crate::amg::par;
 
     #[test]
-    fn values_are_stored_rounded_to_single_precision() {
+    fn values_are_stored_rounded_to_f32() {
         let mut coo = CooMatrix::new(2, 2);
         coo.push(0, 0, 0.1);
         coo.push(0, 1, 1.0 / 3.0);
@@ -442,42 +442,6 @@ mod tests {
             g.apply_sub(&x, &mut r);
             par::matvec_sub(&a, &x, &mut r_ref);
             assert_eq!(r, r_ref);
-        }
-    }
-}
-
-/// Size figures of a grouped matrix (the transfer probe of `docs/benchmarks.md` 5m).
-#[derive(Debug, Clone, Copy)]
-pub struct Footprint {
-    /// Row groups.
-    pub groups: usize,
-    /// Sum over the groups of their column counts.
-    pub group_columns: usize,
-    /// Bytes of column indices.
-    pub index_bytes: usize,
-    /// Bytes of the per-group pointers (`col_ptr`, `val_start`, the row blocks).
-    pub meta_bytes: usize,
-    /// Bytes of the distinct value blocks.
-    pub value_bytes: usize,
-}
-
-impl GroupedRows {
-    /// Size figures.
-    pub(crate) fn footprint(&self) -> Footprint {
-        let mut distinct = std::collections::HashSet::new();
-        let mut value_bytes = 0;
-        for g in 0..self.rows.len() {
-            let n = self.col_ptr[g + 1] - self.col_ptr[g];
-            if distinct.insert(self.val_start[g]) {
-                value_bytes += 4 * self.rows.range(g).len() * n;
-            }
-        }
-        Footprint {
-            groups: self.rows.len(),
-            group_columns: self.cols.len(),
-            index_bytes: 4 * self.cols.len(),
-            meta_bytes: 24 * self.rows.len(),
-            value_bytes,
         }
     }
 }

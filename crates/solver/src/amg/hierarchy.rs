@@ -7,12 +7,13 @@ use super::aggregation::{compact, greedy, split_disconnected};
 use super::blocks::{BlockInverse, Blocks};
 use super::coarse::DenseCholesky;
 use super::fine_f32::FineF32;
+use super::fine_rows::FineRows;
 use super::galerkin::{LocalDelta, add_delta, galerkin, restrict_delta};
 use super::grouped::GroupedRows;
 use super::low_rank::LowRank;
 use super::settings::AmgSettings;
 use super::tentative::tentative;
-use super::{MatrixRows, eigen, par, prolongator};
+use super::{eigen, par, prolongator};
 use crate::error::SolverError;
 
 /// The coarsest level may exceed `max_coarse_dofs` (when coarsening stalls or `max_levels`
@@ -66,18 +67,8 @@ pub(crate) struct Hierarchy {
     pub(crate) free: Vec<bool>,
     /// DOFs per fine block.
     pub(crate) block: usize,
-    /// The fine level in single precision (`6 × 6` blocks, [`AmgSettings::single_precision`]).
+    /// The fine level in `f32` (`6 × 6` blocks, [`AmgSettings::fine_f32`]).
     pub(crate) fine_f32: Option<FineF32>,
-}
-
-/// Where [`Hierarchy::update`] reads the new values of the changed fine rows.
-#[derive(Clone, Copy)]
-pub(crate) enum FineRows<'a> {
-    /// The caller's whole matrix (same pattern as the fine copy).
-    Csr(&'a CsrMatrix<f64>),
-    /// `rows(i, cols, out)`: `out[k] = A[i, cols[k]]` over the fine copy's pattern; the
-    /// entries of unchanged rows in changed columns follow by symmetry.
-    Computed(&'a MatrixRows<'a>),
 }
 
 /// Reusable buffers of [`Hierarchy::update`].
@@ -232,7 +223,7 @@ impl Hierarchy {
         }
         let coarse_free = if levels.is_empty() { Some(free) } else { None };
         let chol = DenseCholesky::new(&cur_a, coarse_free)?;
-        let fine_f32 = (block == 6 && settings.single_precision)
+        let fine_f32 = (block == 6 && settings.fine_f32)
             .then(|| {
                 levels
                     .first()

@@ -7,13 +7,17 @@
 //! coarse aggregation, splitting at cracks), `tentative` (per-aggregate QR), `eigen`
 //! (Lanczos `λ_max(D⁻¹A)`), `blocks` (block inverses), `prolongator` (smoothing),
 //! `galerkin` (`Pᵀ A P` and its incremental update), `hierarchy` (setup and updates),
-//! `smoother` (a level's work vectors, Chebyshev coefficients and steps), `cycle` (the
-//! V-cycle), `vcycle_f32` (its fine level in `f32`, on top of `cycle`), `fine_f32` (the
-//! fine level's `f32` data), `workspace` (the V-cycle's work vectors),
-//! `grouped` (the transfers stored by row groups), `share` (one copy of equal value
-//! blocks), `coarse` (dense Cholesky), `low_rank` (its rank-one updates after a break),
-//! `par` (deterministic parallel kernels), `policy` (rebuild rule), `nullspace` (rigid-body
-//! modes), and the hidden `probe` (times the transfers alone, `docs/benchmarks.md` 5m).
+//! `fine_rows` (where an update reads the changed fine rows: [`MatrixRows`]), `smoother` (a
+//! level's work vectors, Chebyshev coefficients and steps), `cycle` (the V-cycle),
+//! `vcycle_f32` (its fine level in `f32`, on top of `cycle`), `fine_f32` (the fine level's
+//! `f32` data), `workspace` (the V-cycle's work vectors), `grouped` (the transfers stored by
+//! row groups), `share` (one copy of equal value blocks), `coarse` (dense Cholesky),
+//! `low_rank` (its rank-one updates after a break), `par` (deterministic parallel kernels),
+//! `policy` (rebuild rule) and `nullspace` (rigid-body modes).
+//!
+//! Imports run one way: `mod.rs` (the [`Amg`] type) uses the files, none of them uses
+//! `mod.rs`; `hierarchy` and `mod.rs` share `fine_rows`, `cycle` and `vcycle_f32` share
+//! `smoother`, and `vcycle_f32` builds on `cycle`, never the other way round.
 
 mod aggregation;
 mod blocks;
@@ -21,6 +25,7 @@ mod coarse;
 mod cycle;
 mod eigen;
 mod fine_f32;
+mod fine_rows;
 mod galerkin;
 mod grouped;
 mod hierarchy;
@@ -28,9 +33,6 @@ mod low_rank;
 mod nullspace;
 mod par;
 mod policy;
-/// Times the V-cycle's transfers alone (`docs/benchmarks.md` 5m; not part of the API).
-#[doc(hidden)]
-pub mod probe;
 mod prolongator;
 mod settings;
 mod share;
@@ -44,18 +46,16 @@ use std::sync::Mutex;
 use nalgebra_sparse::CsrMatrix;
 
 pub use aggregation::{NOT_AGGREGATED, box_aggregates};
+pub use fine_rows::MatrixRows;
 pub use nullspace::rigid_body_modes_3d;
 pub use policy::RebuildPolicy;
 pub use settings::AmgSettings;
 
-/// Entries of a matrix computed on demand: `rows(i, cols, out)` sets `out[k] = A[i, cols[k]]`
-/// (see [`Amg::update_rows_with`]).
-pub type MatrixRows<'a> = dyn Fn(usize, &[usize], &mut [f64]) + 'a;
-
 use crate::error::SolverError;
 use crate::operator::LinearOperator;
 use crate::preconditioner::Preconditioner;
-use hierarchy::{FineRows, Hierarchy, UpdateScratch};
+use fine_rows::FineRows;
+use hierarchy::{Hierarchy, UpdateScratch};
 use workspace::Workspace;
 
 /// Size and cost figures of one level of an [`Amg`] hierarchy.
@@ -131,10 +131,11 @@ pub struct AmgLevelInfo {
 /// applications each (the first step from the zero guess is free, the last pre-smoothing
 /// step delivers the residual to restrict), one application of `Pᵀ` and one of `P`, and
 /// `2k` applications of `D⁻¹` (dense block products, 6 entries per row). On a beam lattice
-/// stored with its element pattern (78 entries per node), `3 × 3 × 3` aggregates give a `P`
-/// with about 0.7 times the entries of `A` and a first coarse operator with about 0.4
-/// times; [`Amg::vcycle_cost`] reports the cost of a V-cycle in fine-operator
-/// applications for a given hierarchy. A CG iteration adds one operator application.
+/// stored with its element pattern, `3 × 3 × 3` aggregates give a `P` and a first coarse
+/// operator with fewer entries than `A` (`docs/benchmarks.md`, "Figures moved from the type
+/// docs", "`Amg` sizes"); [`Amg::vcycle_cost`] reports the cost of a V-cycle in
+/// fine-operator applications for a given hierarchy. A CG iteration adds one operator
+/// application.
 ///
 /// The kernels are limited by moving data through the caches rather than by arithmetic,
 /// which is why the transfers and coarse operators keep their values in `f32`, why the
@@ -145,21 +146,20 @@ pub struct AmgLevelInfo {
 /// count by more than it saves; on the coarse levels it saves nothing measurable. The
 /// measured shares and gains are in `docs/benchmarks.md` §11.
 ///
-/// # Single precision on the fine level
+/// # The fine level in `f32`
 ///
-/// When the caller's fine operator also has a single-precision product
-/// ([`LinearOperator::single_operator`]; `beam_fem::LatticeOperator` has one on AVX2 builds for
-/// `L ≥ 8`) and [`AmgSettings::single_precision`] is set (the default), the V-cycle runs its
-/// fine level in `f32`: the vectors (component-major, [`single_stride`](crate::single_stride)),
+/// When the caller's fine operator also has an `f32` product
+/// ([`LinearOperator::operator_f32`]; `beam_fem::LatticeOperator` has one on AVX2 builds for
+/// `L ≥ 8`) and [`AmgSettings::fine_f32`] is set (the default), the V-cycle runs its
+/// fine level in `f32`: the vectors (component-major, [`stride_f32`](crate::stride_f32)),
 /// the `D⁻¹` blocks (the 21 entries of each symmetric block, eight nodes side by side) and
 /// the arithmetic, twice the numbers per register and per byte of cache. The coarse levels,
 /// CG and its own product stay `f64`, and CG checks its true residual before it reports
 /// convergence, so the precision of the V-cycle can only change how fast CG converges,
-/// never what it converges to. The map is then symmetric up to `f32` rounding only (~1e-7
-/// relative), which CG does not notice: on whole fracture samples the iteration counts are
-/// those of the `f64` fine level to the last digit and the same beams break, in less time
-/// (`docs/benchmarks.md` 5f, §11).
-/// Operators without a single product (and [`Amg::apply`]) use the `f64` fine level.
+/// never what it converges to. The map is then symmetric up to `f32` rounding only, which
+/// CG does not notice: on whole fracture samples the iteration counts are those of the `f64`
+/// fine level and the same beams break, in less time (`docs/benchmarks.md` 5f, §11).
+/// Operators without an `f32` product (and [`Amg::apply`]) use the `f64` fine level.
 ///
 /// # Updates after a break, and rebuilds
 ///
@@ -167,7 +167,7 @@ pub struct AmgLevelInfo {
 /// changed (the two end nodes of a broken beam; newly constrained blocks are detected from
 /// the mask). The prolongators stay fixed; the fine copy, the Galerkin operators
 /// (`A_c += Pᵀ ΔA P`, level by level, as `Pᵀ (ΔA P)` with `ΔA P` dense on the changed
-/// rows: exact up to rounding, ≤ 1e-12 relative from a fresh product with the same `P`), the
+/// rows: equal to a fresh product with the same `P` up to rounding), the
 /// affected block inverses and the coarsest factorization are refreshed. The coarsest
 /// factor is not refactored (`n_c³/3` flops) when the fine change is small (a broken beam:
 /// 12 DOFs): the change is factored as signed outer products `Σ ± w wᵀ` (rank ≤ 6 for a
@@ -705,7 +705,7 @@ impl Amg {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         debug_assert!(ws.fits(&self.hierarchy));
-        let f32_op = fine.and_then(LinearOperator::single_operator).filter(|op| {
+        let f32_op = fine.and_then(LinearOperator::operator_f32).filter(|op| {
             self.hierarchy
                 .fine_f32
                 .as_ref()
@@ -715,8 +715,8 @@ impl Amg {
             let Workspace { levels, fine_f32 } = &mut *ws;
             let work = fine_f32
                 .as_mut()
-                .expect("a hierarchy with a single copy has its work vectors");
-            vcycle_f32::vcycle_single(&self.hierarchy, &self.settings, work, levels, op, r, z);
+                .expect("a hierarchy with an f32 copy has its work vectors");
+            vcycle_f32::vcycle(&self.hierarchy, &self.settings, work, levels, op, r, z);
             return;
         }
         for ((b, &ri), &f) in ws.fine_rhs().iter_mut().zip(r).zip(free) {

@@ -18,10 +18,9 @@ pub struct AmgSettings {
     /// block-Jacobi. One V-cycle costs about `2 · degree + 1` fine-operator applications.
     pub smoother_degree: usize,
     /// Degree of the Chebyshev smoother on the levels below the fine one (default 2, as on
-    /// the fine level). Degree 1 there halves the cost of the coarse smoothing; measured on
-    /// whole `D = 4` fracture runs it changes the CG iterations per break from 18.2 to 18.1
-    /// at `L = 12` and from 18.4 to 19.0 at `L = 16`, and the time per sample by less than
-    /// the run-to-run noise of the development machine (±10 %), so the default stays 2.
+    /// the fine level). Degree 1 there halves the cost of the coarse smoothing but did not
+    /// make whole fracture runs measurably faster, so the default stays 2
+    /// (`docs/benchmarks.md`, "Figures moved from the type docs", "coarse smoother degree").
     pub coarse_smoother_degree: usize,
     /// The Chebyshev smoother targets the interval `[λ_max / ratio, λ_max]` of `D⁻¹A`
     /// (default 20): the upper part of the spectrum, the lower part being left to the
@@ -54,12 +53,12 @@ pub struct AmgSettings {
     /// Coarsening also stops when a coarse level would keep more than this fraction of the
     /// DOFs of the level above (default 0.8).
     pub max_coarsening_ratio: f64,
-    /// Run the V-cycle's fine level in single precision when the caller's fine operator
+    /// Run the V-cycle's fine level in `f32` when the caller's fine operator
     /// offers a product for it
-    /// ([`LinearOperator::single_operator`](crate::LinearOperator::single_operator);
+    /// ([`LinearOperator::operator_f32`](crate::LinearOperator::operator_f32);
     /// blocks of 6 DOFs only; default `true`). CG stays `f64`; see the
     /// [`Amg`](crate::Amg) documentation for what it costs in iterations and gains in time.
-    pub single_precision: bool,
+    pub fine_f32: bool,
 }
 
 impl Default for AmgSettings {
@@ -77,7 +76,7 @@ impl Default for AmgSettings {
             drop_tolerance: 1e-8,
             split_disconnected: true,
             max_coarsening_ratio: 0.8,
-            single_precision: true,
+            fine_f32: true,
         }
     }
 }

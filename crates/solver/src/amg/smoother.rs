@@ -1,5 +1,5 @@
 //! The smoother's vocabulary, shared by the `f64` V-cycle ([`super::cycle`]) and its
-//! single-precision fine level ([`super::vcycle_f32`]): a level's work vectors, its Chebyshev
+//! `f32` fine level ([`super::vcycle_f32`]): a level's work vectors, its Chebyshev
 //! coefficients and the steps and products they are made of.
 
 use super::hierarchy::Level;

@@ -1,12 +1,11 @@
-//! The V-cycle's fine level in single precision, when the caller's fine operator has a
-//! [`SingleOperator`] product
-//! ([`LinearOperator::single_operator`](crate::LinearOperator::single_operator)).
+//! The V-cycle's fine level in `f32`, when the caller's fine operator has a product in `f32`
+//! ([`OperatorF32`], [`LinearOperator::operator_f32`](crate::LinearOperator::operator_f32)).
 //!
 //! The same V-cycle as in `f64` ([`cycle`](super::cycle)): Chebyshev smoothing in `D⁻¹A`
 //! before and after the coarse correction, the residual updates fused into the next
 //! smoother step and, on one thread, into the streamed product. Only the fine level's
 //! vectors, its `D⁻¹` blocks and its arithmetic are `f32`, in the component-major layout of
-//! [`single_operator`](crate::single_operator) (DOF `c` of node `k` at `c · stride + k`):
+//! [`operator_f32`](crate::operator_f32) (DOF `c` of node `k` at `c · stride + k`):
 //! eight nodes of one component fill a 256-bit register. The coarse levels stay `f64`; the
 //! restriction reads the `f32` residual and sums in `f64`, the prolongation sums in `f64` and
 //! adds in `f32`. CG, its product and its vectors are `f64` throughout: the preconditioner
@@ -19,9 +18,9 @@ use super::fine_f32::{FineF32, GROUP, SYM};
 use super::hierarchy::Hierarchy;
 use super::settings::AmgSettings;
 use super::smoother::{Chebyshev, Input, LevelWork, Step, Update};
-use crate::single_operator::{SINGLE_LANES, SingleOperator};
+use crate::operator_f32::{LANES_F32, OperatorF32};
 
-/// The fine level's single-precision work vectors.
+/// The fine level's `f32` work vectors.
 #[derive(Debug, Clone)]
 pub(crate) struct WorkF32 {
     b: Vec<f32>,
@@ -171,7 +170,7 @@ impl<'a> Vectors<'a> {
 fn step(fine: &FineF32, pending: u8, q: Piece<'_>, v: Vectors<'_>, s: Option<Step>) {
     let n = v.nodes();
     if n > PARALLEL_NODES && rayon::current_num_threads() > 1 {
-        let mid = (n / 2).next_multiple_of(SINGLE_LANES);
+        let mid = (n / 2).next_multiple_of(LANES_F32);
         let (lo, hi) = v.split(mid);
         rayon::join(
             || step(fine, pending, q, lo, s),
@@ -230,9 +229,9 @@ fn step_with<const ZERO_D: bool, const OVERWRITE: bool, const P: u8>(
 ) {
     let n = v.nodes();
     let mut i = 0;
-    while i + SINGLE_LANES <= n {
-        group::<ZERO_D, OVERWRITE, P, true>(fine, i, SINGLE_LANES, q, &mut v, c_d, c_w);
-        i += SINGLE_LANES;
+    while i + LANES_F32 <= n {
+        group::<ZERO_D, OVERWRITE, P, true>(fine, i, LANES_F32, q, &mut v, c_d, c_w);
+        i += LANES_F32;
     }
     if i < n {
         group::<ZERO_D, OVERWRITE, P, false>(fine, i, n - i, q, &mut v, c_d, c_w);
@@ -240,15 +239,15 @@ fn step_with<const ZERO_D: bool, const OVERWRITE: bool, const P: u8>(
 }
 
 /// Eight lanes of `f32`.
-type Lanes = [f32; SINGLE_LANES];
+type Lanes = [f32; LANES_F32];
 
 /// The first `lanes` entries of `s` (all eight when `FULL`), the others zero.
 #[inline(always)]
 fn load<const FULL: bool>(s: &[f32], lanes: usize) -> Lanes {
     if FULL {
-        s[..SINGLE_LANES].try_into().expect("eight lanes")
+        s[..LANES_F32].try_into().expect("eight lanes")
     } else {
-        let mut v = [0.0; SINGLE_LANES];
+        let mut v = [0.0; LANES_F32];
         v[..lanes].copy_from_slice(&s[..lanes]);
         v
     }
@@ -258,7 +257,7 @@ fn load<const FULL: bool>(s: &[f32], lanes: usize) -> Lanes {
 #[inline(always)]
 fn store<const FULL: bool>(s: &mut [f32], v: &Lanes, lanes: usize) {
     if FULL {
-        s[..SINGLE_LANES].copy_from_slice(v);
+        s[..LANES_F32].copy_from_slice(v);
     } else {
         s[..lanes].copy_from_slice(&v[..lanes]);
     }
@@ -279,7 +278,7 @@ fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: boo
     c_w: f32,
 ) {
     let k = v.base + i;
-    let m: &[f32; GROUP] = fine.dinv[GROUP * (k / SINGLE_LANES)..][..GROUP]
+    let m: &[f32; GROUP] = fine.dinv[GROUP * (k / LANES_F32)..][..GROUP]
         .try_into()
         .expect("one group");
     let rk: [Lanes; 6] = std::array::from_fn(|c| {
@@ -288,11 +287,11 @@ fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: boo
             let qc = load::<FULL>(&q.q[c][k - q.first..], lanes);
             if P == RESIDUAL {
                 let b = load::<FULL>(&v.b[c][i..], lanes);
-                for l in 0..SINGLE_LANES {
+                for l in 0..LANES_F32 {
                     r[l] = b[l] - qc[l];
                 }
             } else {
-                for l in 0..SINGLE_LANES {
+                for l in 0..LANES_F32 {
                     r[l] -= qc[l];
                 }
             }
@@ -301,16 +300,16 @@ fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: boo
         r
     });
     for (a, row) in SYM.iter().enumerate() {
-        let mut acc = [0.0f32; SINGLE_LANES];
+        let mut acc = [0.0f32; LANES_F32];
         for (&e, rb) in row.iter().zip(&rk) {
-            let me = &m[SINGLE_LANES * e..][..SINGLE_LANES];
-            for l in 0..SINGLE_LANES {
+            let me = &m[LANES_F32 * e..][..LANES_F32];
+            for l in 0..LANES_F32 {
                 acc[l] += me[l] * rb[l];
             }
         }
         let mut d = load::<FULL>(&v.d[a][i..], lanes);
         let mut x = load::<FULL>(&v.x[a][i..], lanes);
-        for l in 0..SINGLE_LANES {
+        for l in 0..LANES_F32 {
             d[l] = if ZERO_D {
                 c_w * acc[l]
             } else {
@@ -326,7 +325,7 @@ fn group<const ZERO_D: bool, const OVERWRITE: bool, const P: u8, const FULL: boo
 /// The product of `input` with its `update` of `r`, then the step `s` (if any): on the
 /// pieces of a streamed product as they come, or after the whole product.
 fn update_then_step(
-    op: &dyn SingleOperator,
+    op: &dyn OperatorF32,
     fine: &FineF32,
     w: &mut WorkF32,
     input: Input,
@@ -343,7 +342,7 @@ fn update_then_step(
         Update::Residual => RESIDUAL,
         Update::Sub => SUB,
     };
-    let streamed = op.apply_single_streamed(v, &mut |nodes, v: &mut [f32], q: &[f32]| {
+    let streamed = op.apply_f32_streamed(v, &mut |nodes, v: &mut [f32], q: &[f32]| {
         let mut qs = q.chunks_exact(nodes.len());
         let piece = Piece {
             q: std::array::from_fn(|_| qs.next().expect("six components")),
@@ -357,7 +356,7 @@ fn update_then_step(
         step(fine, pending, piece, vectors, s);
     });
     if !streamed {
-        op.apply_single(v, q);
+        op.apply_f32(v, q);
         let mut qs = q.chunks_exact(stride);
         let piece = Piece {
             q: std::array::from_fn(|_| qs.next().expect("six components")),
@@ -372,13 +371,13 @@ fn update_then_step(
     }
 }
 
-/// The fine level of the V-cycle in single precision: right-hand side in `w.b`, result in
+/// The fine level of the V-cycle in `f32`: right-hand side in `w.b`, result in
 /// `w.x`; the levels below in `below` (`f64`).
 pub(crate) fn fine_level(
     h: &Hierarchy,
     fine: &FineF32,
     settings: &AmgSettings,
-    op: &dyn SingleOperator,
+    op: &dyn OperatorF32,
     w: &mut WorkF32,
     below: &mut [LevelWork],
 ) {
@@ -404,9 +403,7 @@ pub(crate) fn fine_level(
     update_then_step(op, fine, w, input, update, None);
     fine.pt.apply::<false>(&w.r, below[0].b_mut());
     descend(h, settings, below, 1);
-    level
-        .p_rows
-        .add_to_single(below[0].x(), &mut w.x, fine.stride);
+    level.p_rows.add_to_f32(below[0].x(), &mut w.x, fine.stride);
     // post-smoothing from the current `x`
     update_then_step(
         op,
@@ -421,19 +418,19 @@ pub(crate) fn fine_level(
     }
 }
 
-/// Runs one V-cycle with the fine level in single precision ([`super::vcycle_f32`]) for the
+/// Runs one V-cycle with the fine level in `f32` ([`super::vcycle_f32`]) for the
 /// residual `r` (node-major `f64`), leaving `z = M r` (constrained entries `r`).
-pub(crate) fn vcycle_single(
+pub(crate) fn vcycle(
     h: &Hierarchy,
     settings: &AmgSettings,
     w: &mut WorkF32,
     levels: &mut [LevelWork],
-    op: &dyn SingleOperator,
+    op: &dyn OperatorF32,
     r: &[f64],
     z: &mut [f64],
 ) {
     let Some(fine) = &h.fine_f32 else {
-        unreachable!("single-precision V-cycle without its fine copy");
+        unreachable!("f32 V-cycle without its fine copy");
     };
     let stride = fine.stride();
     w.set_rhs(r, &h.free, stride);

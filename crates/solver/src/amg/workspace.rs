@@ -1,5 +1,5 @@
 //! The V-cycle's work vectors, allocated once per hierarchy: every level's, and the fine
-//! level's in single precision when the hierarchy has its single copy.
+//! level's in `f32` when the hierarchy has its `f32` copy.
 
 use super::hierarchy::Hierarchy;
 use super::smoother::LevelWork;
@@ -9,7 +9,7 @@ use super::vcycle_f32::WorkF32;
 #[derive(Debug, Clone)]
 pub(crate) struct Workspace {
     pub(super) levels: Vec<LevelWork>,
-    /// The fine level's in single precision (when the hierarchy has its single copy).
+    /// The fine level's in `f32` (when the hierarchy has its `f32` copy).
     pub(super) fine_f32: Option<WorkF32>,
 }
 

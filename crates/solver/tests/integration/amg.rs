@@ -11,9 +11,9 @@ mod determinism;
 mod errors;
 #[path = "amg_fine.rs"]
 mod fine;
+#[path = "amg_f32.rs"]
+mod fine_f32;
 #[path = "amg_iterations.rs"]
 mod iterations;
-#[path = "amg_single.rs"]
-mod single;
 #[path = "amg_update.rs"]
 mod update;

@@ -233,67 +233,6 @@ fn amg_crack_growth() {
     }
 }
 
-/// The V-cycle's transfers and first coarse operator timed alone against the bytes they
-/// read (`docs/benchmarks.md` 5m), on the lattice intact and with 30 % of its beams broken.
-/// Run with `AMG_SIZES=16,24 cargo test --release -p solver --test integration amg_transfers
-/// -- --ignored --nocapture`.
-#[test]
-#[ignore = "measurement, prints a table"]
-fn amg_transfers() {
-    let sizes = sizes_from_env(&[16, 24]);
-    for &l in &sizes {
-        for (label, fraction) in [("intact", 0.0), ("30% broken", 0.3)] {
-            let mut lat = Lattice::new(l);
-            if fraction > 0.0 {
-                lat.damage(fraction, 32);
-            }
-            let (a, free) = (lat.assemble(), lat.mask());
-            // the fracture loop's settings (`fracture::loop_amg_settings`)
-            let settings = AmgSettings {
-                smoother_degree: 3,
-                chebyshev_ratio: 30.0,
-                max_coarse_dofs: 300,
-                ..AmgSettings::default()
-            };
-            let amg = lat.amg_with(&a, &free, settings);
-            let dofs: Vec<usize> = amg.levels().iter().map(|i| i.dofs).collect();
-            println!("L = {l}, {label}: DOFs per level {dofs:?}");
-            println!(
-                "{:<12} {:>8} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7}",
-                "kernel",
-                "warm µs",
-                "cold µs",
-                "groups",
-                "columns",
-                "index kB",
-                "value kB",
-                "total kB",
-                "GB/s w",
-                "GB/s c",
-                "ns/col"
-            );
-            for p in amg.probe_kernels(300) {
-                let fp = p.fp;
-                let total = fp.index_bytes + fp.meta_bytes + fp.value_bytes + p.vector_bytes;
-                println!(
-                    "{:<12} {:>8.2} {:>8.2} {:>7} {:>8} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>7.1} {:>7.2}",
-                    p.name,
-                    p.warm * 1e6,
-                    p.cold * 1e6,
-                    fp.groups,
-                    fp.group_columns,
-                    fp.index_bytes as f64 / 1e3,
-                    fp.value_bytes as f64 / 1e3,
-                    total as f64 / 1e3,
-                    total as f64 / p.warm / 1e9,
-                    total as f64 / p.cold / 1e9,
-                    p.warm * 1e9 / fp.group_columns.max(1) as f64,
-                );
-            }
-        }
-    }
-}
-
 /// The lattice sizes of a measurement: `AMG_SIZES` (comma-separated) or `default`.
 fn sizes_from_env(default: &[usize]) -> Vec<usize> {
     std::env::var("AMG_SIZES").ok().map_or_else(

@@ -1,4 +1,4 @@
-//! Single-precision products on component-major vectors, for the [`Amg`](crate::Amg)
+//! Products in `f32` on component-major vectors, for the [`Amg`](crate::Amg)
 //! V-cycle's fine level.
 //!
 //! The V-cycle only has to be a fixed linear map close to the exact inverse, not the exact
@@ -6,13 +6,13 @@
 //! smoother step) can run in `f32`, twice as many numbers per register and per byte of
 //! cache as in `f64`, while CG itself (its product, residual and the solution) stays `f64`.
 //! An operator offers such a product through
-//! [`LinearOperator::single_operator`](crate::LinearOperator::single_operator); the V-cycle
+//! [`LinearOperator::operator_f32`](crate::LinearOperator::operator_f32); the V-cycle
 //! then converts the residual to `f32` on entry and its correction back to `f64` on exit.
 //!
 //! # Layout
 //!
 //! A vector of `blocks` blocks of six DOFs is stored component-major: DOF `c` of block `k`
-//! at `c · stride + k`, with `stride = `[`single_stride`]`(blocks)` (a multiple of 8, so that
+//! at `c · stride + k`, with `stride = `[`stride_f32`]`(blocks)` (a multiple of 8, so that
 //! eight consecutive blocks of one component fill a 256-bit register). The padding entries
 //! `blocks .. stride` of every component are zero in every vector the V-cycle hands over and
 //! must be zero in every product.
@@ -33,14 +33,14 @@
 
 use std::ops::Range;
 
-/// Blocks of a single-precision vector per register-wide group.
-pub const SINGLE_LANES: usize = 8;
+/// Blocks of an `f32` vector per register-wide group.
+pub const LANES_F32: usize = 8;
 
-/// The stride of one component in the single-precision layout of `blocks` blocks: the
-/// smallest multiple of [`SINGLE_LANES`] that holds them and lies 168 entries past a multiple
+/// The stride of one component in the `f32` layout of `blocks` blocks: the
+/// smallest multiple of [`LANES_F32`] that holds them and lies 168 entries past a multiple
 /// of 1024 (4 KiB of `f32`; module documentation, "Layout").
-pub fn single_stride(blocks: usize) -> usize {
-    let least = blocks.next_multiple_of(SINGLE_LANES);
+pub fn stride_f32(blocks: usize) -> usize {
+    let least = blocks.next_multiple_of(LANES_F32);
     least + (COMPONENT_SKEW + PAGE_ENTRIES - least % PAGE_ENTRIES) % PAGE_ENTRIES
 }
 
@@ -51,41 +51,41 @@ const PAGE_ENTRIES: usize = 1024;
 /// the six components of a block spread over the page, a multiple of 32 bytes apart).
 const COMPONENT_SKEW: usize = 168;
 
-/// Where DOF `dof` (node-major: `6 k + c`) lies in the single-precision layout of component
+/// Where DOF `dof` (node-major: `6 k + c`) lies in the `f32` layout of component
 /// stride `stride`.
-pub fn single_index(dof: usize, stride: usize) -> usize {
+pub fn index_f32(dof: usize, stride: usize) -> usize {
     (dof % 6) * stride + dof / 6
 }
 
-/// The node-major `v` (`6 k + c`), rounded, in the single-precision layout (padding zero).
-pub fn to_single(v: &[f64]) -> Vec<f32> {
-    let stride = single_stride(v.len() / 6);
+/// The node-major `v` (`6 k + c`), rounded, in the `f32` layout (padding zero).
+pub fn to_f32(v: &[f64]) -> Vec<f32> {
+    let stride = stride_f32(v.len() / 6);
     let mut out = vec![0.0; 6 * stride];
     for (dof, &a) in v.iter().enumerate() {
-        out[single_index(dof, stride)] = a as f32;
+        out[index_f32(dof, stride)] = a as f32;
     }
     out
 }
 
-/// What [`SingleOperator::apply_single_streamed`] hands each finished piece of `A x` to:
+/// What [`OperatorF32::apply_f32_streamed`] hands each finished piece of `A x` to:
 /// `(blocks of the piece, the whole of x, A x of the piece)`. `A x` of the piece is
 /// component-major with the piece's length as stride: entry `c · len + i` is DOF `c` of block
 /// `blocks.start + i`. The closure may overwrite the piece's entries of `x` (those of
 /// `blocks`, in every component), which the operator never reads again, and no others.
-pub type SinglePiece<'a> = dyn FnMut(Range<usize>, &mut [f32], &[f32]) + 'a;
+pub type PieceF32<'a> = dyn FnMut(Range<usize>, &mut [f32], &[f32]) + 'a;
 
-/// A `6 × 6`-block operator's product in single precision (see the module documentation).
-pub trait SingleOperator: Sync {
+/// A `6 × 6`-block operator's product in `f32` (see the module documentation).
+pub trait OperatorF32: Sync {
     /// Number of blocks (the operator's dimension over 6).
     fn blocks(&self) -> usize;
 
-    /// `y = A x` on single-precision vectors (length `6 · single_stride(blocks)`).
-    fn apply_single(&self, x: &[f32], y: &mut [f32]);
+    /// `y = A x` on `f32` vectors (length `6 · stride_f32(blocks)`).
+    fn apply_f32(&self, x: &[f32], y: &mut [f32]);
 
-    /// `y = A x` in pieces of whole groups of [`SINGLE_LANES`] blocks (the last one maybe
+    /// `y = A x` in pieces of whole groups of [`LANES_F32`] blocks (the last one maybe
     /// shorter), in increasing order, each handed to `finish` as soon as it is computed
-    /// (see [`SinglePiece`]); the same bits as [`apply_single`](Self::apply_single). Returns
+    /// (see [`PieceF32`]); the same bits as [`apply_f32`](Self::apply_f32). Returns
     /// `false`, without calling `finish`, when it does not compute the rows in order (a
     /// parallel product).
-    fn apply_single_streamed(&self, x: &mut [f32], finish: &mut SinglePiece<'_>) -> bool;
+    fn apply_f32_streamed(&self, x: &mut [f32], finish: &mut PieceF32<'_>) -> bool;
 }

@@ -1,17 +1,17 @@
-//! The V-cycle with its fine level in single precision (`LinearOperator::single_operator`):
+//! The V-cycle with its fine level in `f32` (`LinearOperator::operator_f32`):
 //! close to the `f64` V-cycle, the same whether the product is streamed or not, refreshed by
 //! `update_rows`, and CG converges as with the `f64` one.
 
 use nalgebra_sparse::CsrMatrix;
 use solver::{
-    AmgSettings, FinishPiece, LinearOperator, Masked, SingleOperator, SinglePiece, single_index,
-    single_stride, to_single,
+    AmgSettings, FinishPiece, LinearOperator, Masked, OperatorF32, PieceF32, index_f32, stride_f32,
+    to_f32,
 };
 
 use super::super::common::{bits, random_vector, rel_diff};
 use super::lattice::{Lattice, cg_solve};
 
-/// The crate's masked operator, with a single-precision product: the `f64` product of the
+/// The crate's masked operator, with an `f32` product: the `f64` product of the
 /// widened input, rounded (the contract allows any deterministic `f32` product). With
 /// `STREAMS` it hands the product out in pieces of 8, 16, 24, … nodes.
 struct Rounded<'a, const STREAMS: bool>(Masked<'a, &'a CsrMatrix<f64>>);
@@ -21,16 +21,14 @@ impl<const STREAMS: bool> Rounded<'_, STREAMS> {
         self.0.dim() / 6
     }
 
-    /// `A x` of a single-precision vector, in the same layout.
+    /// `A x` of an `f32` vector, in the same layout.
     fn product(&self, x: &[f32]) -> Vec<f32> {
-        let (n, stride) = (self.0.dim(), single_stride(self.nodes()));
-        assert_eq!(x.len(), 6 * stride, "single layout length");
-        let wide: Vec<f64> = (0..n)
-            .map(|i| f64::from(x[single_index(i, stride)]))
-            .collect();
+        let (n, stride) = (self.0.dim(), stride_f32(self.nodes()));
+        assert_eq!(x.len(), 6 * stride, "f32 layout length");
+        let wide: Vec<f64> = (0..n).map(|i| f64::from(x[index_f32(i, stride)])).collect();
         let mut y = vec![0.0; n];
         self.0.apply(&wide, &mut y);
-        to_single(&y)
+        to_f32(&y)
     }
 }
 
@@ -55,25 +53,25 @@ impl<const STREAMS: bool> LinearOperator for Rounded<'_, STREAMS> {
         self.0.diagonal_blocks(block, out);
     }
 
-    fn single_operator(&self) -> Option<&dyn SingleOperator> {
+    fn operator_f32(&self) -> Option<&dyn OperatorF32> {
         Some(self)
     }
 }
 
-impl<const STREAMS: bool> SingleOperator for Rounded<'_, STREAMS> {
+impl<const STREAMS: bool> OperatorF32 for Rounded<'_, STREAMS> {
     fn blocks(&self) -> usize {
         self.nodes()
     }
 
-    fn apply_single(&self, x: &[f32], y: &mut [f32]) {
+    fn apply_f32(&self, x: &[f32], y: &mut [f32]) {
         y.copy_from_slice(&self.product(x));
     }
 
-    fn apply_single_streamed(&self, x: &mut [f32], finish: &mut SinglePiece<'_>) -> bool {
+    fn apply_f32_streamed(&self, x: &mut [f32], finish: &mut PieceF32<'_>) -> bool {
         if !STREAMS {
             return false;
         }
-        let (nodes, stride) = (self.nodes(), single_stride(self.nodes()));
+        let (nodes, stride) = (self.nodes(), stride_f32(self.nodes()));
         let y = self.product(x);
         let (mut first, mut size) = (0, 0);
         while first < nodes {
@@ -108,30 +106,30 @@ fn cases() -> Vec<(Lattice, CsrMatrix<f64>, Vec<bool>)> {
 }
 
 #[test]
-fn the_single_precision_vcycle_is_close_to_the_double_one() {
+fn the_f32_vcycle_is_close_to_the_f64_one() {
     for (lat, a, free) in cases() {
         let amg = lat.amg(&a, &free);
         let n = a.nrows();
         let double = Masked::new(&a, &free).expect("mask length");
-        let single = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
+        let op_f32 = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
         for s in 0..3 {
             let r = random_vector(n, 70 + s);
-            let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+            let (mut z, mut z_f32) = (vec![0.0; n], vec![0.0; n]);
             amg.apply_with(&double, &r, &mut z);
-            amg.apply_with(&single, &r, &mut z_single);
-            let diff = rel_diff(&z_single, &z);
+            amg.apply_with(&op_f32, &r, &mut z_f32);
+            let diff = rel_diff(&z_f32, &z);
             println!("L = {}, vector {s}: rel. diff {diff:e}", lat.l);
             assert!(diff <= 1e-5, "{diff:e}");
-            assert!(diff > 0.0, "the single path was not taken");
+            assert!(diff > 0.0, "the f32 path was not taken");
             for i in (0..n).filter(|&i| !free[i]) {
-                assert_eq!(z_single[i], r[i], "constrained entries pass through");
+                assert_eq!(z_f32[i], r[i], "constrained entries pass through");
             }
         }
     }
 }
 
 #[test]
-fn a_streamed_single_product_gives_the_vcycle_bit_for_bit() {
+fn a_streamed_f32_product_gives_the_vcycle_bit_for_bit() {
     for (lat, a, free) in cases() {
         let amg = lat.amg(&a, &free);
         let n = a.nrows();
@@ -148,14 +146,14 @@ fn a_streamed_single_product_gives_the_vcycle_bit_for_bit() {
 }
 
 #[test]
-fn cg_with_the_single_precision_vcycle_converges_like_the_double_one() {
+fn cg_with_the_f32_vcycle_converges_like_the_f64_one() {
     for (lat, a, free) in cases() {
         let amg = lat.amg(&a, &free);
         let double = Masked::new(&a, &free).expect("mask length");
-        let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+        let op_f32 = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
         let (b, x0) = lat.tension_rhs(&a, &free);
         let (x, iterations) = cg_solve(&a, &free, &amg.with_fine(&double), &b, &x0, 1e-10);
-        let (x_s, iterations_s) = cg_solve(&a, &free, &amg.with_fine(&single), &b, &x0, 1e-10);
+        let (x_s, iterations_s) = cg_solve(&a, &free, &amg.with_fine(&op_f32), &b, &x0, 1e-10);
         println!(
             "L = {}: {iterations} iterations in f64, {iterations_s} in f32",
             lat.l
@@ -169,27 +167,27 @@ fn cg_with_the_single_precision_vcycle_converges_like_the_double_one() {
 }
 
 #[test]
-fn without_single_precision_the_double_vcycle_runs() {
+fn without_the_f32_fine_level_the_f64_vcycle_runs() {
     let (lat, a, free) = cases().swap_remove(0);
     let settings = AmgSettings {
-        single_precision: false,
+        fine_f32: false,
         ..AmgSettings::default()
     };
     let amg = lat.amg_with(&a, &free, settings);
     let n = a.nrows();
     let double = Masked::new(&a, &free).expect("mask length");
-    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    let op_f32 = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
     let r = random_vector(n, 90);
-    let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+    let (mut z, mut z_f32) = (vec![0.0; n], vec![0.0; n]);
     amg.apply_with(&double, &r, &mut z);
-    amg.apply_with(&single, &r, &mut z_single);
-    assert_eq!(bits(&z_single), bits(&z));
+    amg.apply_with(&op_f32, &r, &mut z_f32);
+    assert_eq!(bits(&z_f32), bits(&z));
 }
 
-/// After beams break (`update_rows`) and after `recompute_operators` the single-precision
+/// After beams break (`update_rows`) and after `recompute_operators` the `f32`
 /// level follows: still close to the `f64` V-cycle.
 #[test]
-fn the_single_precision_level_follows_updates() {
+fn the_f32_fine_level_follows_updates() {
     let (mut lat, _, _) = cases().swap_remove(1);
     let a0 = lat.assemble();
     let free0 = lat.mask();
@@ -197,12 +195,12 @@ fn the_single_precision_level_follows_updates() {
     let (a, free, broken) = lat.break_every(41, 12, &mut amg);
     let n = a.nrows();
     let double = Masked::new(&a, &free).expect("mask length");
-    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    let op_f32 = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
     let r = random_vector(n, 95);
-    let (mut z, mut z_single) = (vec![0.0; n], vec![0.0; n]);
+    let (mut z, mut z_f32) = (vec![0.0; n], vec![0.0; n]);
     amg.apply_with(&double, &r, &mut z);
-    amg.apply_with(&single, &r, &mut z_single);
-    let diff = rel_diff(&z_single, &z);
+    amg.apply_with(&op_f32, &r, &mut z_f32);
+    let diff = rel_diff(&z_f32, &z);
     println!("after {} breaks: rel. diff {diff:e}", broken.len());
     assert!(diff <= 1e-5, "{diff:e}");
     // and after more breaks, with the operators recomputed from scratch instead (same
@@ -218,21 +216,21 @@ fn the_single_precision_level_follows_updates() {
     let (a, free) = (lat.assemble(), lat.mask());
     amg.recompute_operators(&a, &free).expect("recompute");
     let double = Masked::new(&a, &free).expect("mask length");
-    let single = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
+    let op_f32 = Rounded::<true>(Masked::new(&a, &free).expect("mask length"));
     amg.apply_with(&double, &r, &mut z);
-    amg.apply_with(&single, &r, &mut z_single);
-    let diff = rel_diff(&z_single, &z);
+    amg.apply_with(&op_f32, &r, &mut z_f32);
+    let diff = rel_diff(&z_f32, &z);
     println!("recomputed: rel. diff {diff:e}");
     assert!(diff <= 1e-5, "{diff:e}");
 }
 
-/// The single-precision V-cycle has the same bits on any number of threads.
+/// The `f32` V-cycle has the same bits on any number of threads.
 #[test]
-fn the_single_precision_vcycle_does_not_depend_on_the_thread_count() {
+fn the_f32_vcycle_does_not_depend_on_the_thread_count() {
     for (lat, a, free) in cases() {
         let amg = lat.amg(&a, &free);
         let n = a.nrows();
-        let single = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
+        let op_f32 = Rounded::<false>(Masked::new(&a, &free).expect("mask length"));
         let r = random_vector(n, 99);
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -240,7 +238,7 @@ fn the_single_precision_vcycle_does_not_depend_on_the_thread_count() {
                 .build()
                 .expect("thread pool");
             let mut z = vec![0.0; n];
-            pool.install(|| amg.apply_with(&single, &r, &mut z));
+            pool.install(|| amg.apply_with(&op_f32, &r, &mut z));
             bits(&z)
         };
         let one = run(1);
@@ -257,7 +255,7 @@ fn the_single_precision_vcycle_does_not_depend_on_the_thread_count() {
 fn the_components_of_a_block_never_share_their_place_in_a_page() {
     let sizes = (1..5000).chain([4096 * 2, 13_824, 32_768, 110_592, 262_144, 1 << 21]);
     for blocks in sizes {
-        let stride = single_stride(blocks);
+        let stride = stride_f32(blocks);
         assert!(
             stride.is_multiple_of(8) && stride >= blocks && stride < blocks + 1024 + 8,
             "{blocks} blocks: stride {stride}"
@@ -269,10 +267,10 @@ fn the_components_of_a_block_never_share_their_place_in_a_page() {
                 "{blocks} blocks: components {apart} apart are {bytes} bytes apart in a page"
             );
         }
-        // the padding of `to_single` is zero, whatever its length
-        let v = to_single(&vec![1.0; 6 * blocks]);
+        // the padding of `to_f32` is zero, whatever its length
+        let v = to_f32(&vec![1.0; 6 * blocks]);
         assert_eq!(v.len(), 6 * stride);
         assert_eq!(v.iter().filter(|&&a| a == 1.0).count(), 6 * blocks);
-        assert_eq!(v[single_index(6 * blocks - 1, stride)], 1.0);
+        assert_eq!(v[index_f32(6 * blocks - 1, stride)], 1.0);
     }
 }
