@@ -14,8 +14,9 @@ pub enum PreconditionerKind {
     /// Smoothed-aggregation multigrid: 3×3×3 node aggregates, rigid-body modes as near-null
     /// space, a degree-3 Chebyshev smoother on the fine level
     /// ([`loop_amg_settings`](crate::loop_amg_settings)), Galerkin coarse operators updated
-    /// per break, rebuilt when the iteration count doubles (default: faster than
-    /// block-Jacobi from L = 8 on, about 2× at L = 16, D = 4; 4–8× its memory).
+    /// per break, rebuilt when the iteration count doubles. The default: faster than
+    /// block-Jacobi from L = 8 on, by a factor that grows with L, for several times its
+    /// memory (`docs/benchmarks.md` §11).
     Amg,
 }
 
@@ -48,20 +49,18 @@ pub enum SolverSettings {
 }
 
 /// Largest lattice size at which the first-pass tolerance 1e-8 kept every λ_c within 1e-6
-/// of the exact one (L = 16, D = 4: 7.8e-7; see [`default_rel_tol`]).
+/// of the exact one (see [`default_rel_tol`]; the measured errors are in
+/// `docs/benchmarks.md` 5j).
 pub const LARGEST_L_AT_BASE_TOL: usize = 16;
 
 /// The default first-pass residual tolerance for an `l`×`l`×`l` lattice: 1e-8 up to
-/// [`LARGEST_L_AT_BASE_TOL`] (16), `1e-8 · (16 / l)^2.5` above (3.6e-9 at L = 24, 1.8e-9 at
-/// L = 32, 3.1e-10 at L = 64).
+/// [`LARGEST_L_AT_BASE_TOL`] (16), `1e-8 · (16 / l)^2.5` above.
 ///
-/// The λ_c error left by a solve grows with L at a fixed relative residual, roughly as
-/// `0.1 · rel_tol · L^2.5` (D = 4, against solves to 1e-12: largest error over a whole
-/// sample 7.8e-7 at L = 16 with 1e-8, but 3.1e-6 at L = 24). Scaling the tolerance so
-/// keeps λ_c to about 1e-6, the accuracy the decision check is set to: 6.6e-7 at L = 24
-/// (whole sample, 7 % more CG iterations than 1e-8) and 6.9e-7 at L = 32 (first 6516
-/// breaks, 13 % more). Measured at D = 4, seed 1 (`fracture::simulation` module docs, "How
-/// accurate each solve is"; `docs/benchmarks.md` 5j).
+/// The λ_c error left by a solve grows with L at a fixed relative residual, roughly in
+/// proportion to `rel_tol · L^2.5`; scaling the tolerance so keeps λ_c to about 1e-6, the
+/// accuracy the decision check is set to, for a few per cent more CG iterations
+/// (`fracture::simulation` module docs, "How accurate each solve is"; the measured errors
+/// and iteration counts are in `docs/benchmarks.md` 5j).
 ///
 /// ```
 /// use fracture::default_rel_tol;

@@ -14,15 +14,14 @@
 //! successive checkpoints pick the same beam with λ_c changed by at most `lambda_tol`
 //! (default 1e-6) and by at most 1 % of the gap (of the tie window for ties), or at a
 //! residual of 1e-15. Continuing the iteration instead of restarting keeps the Krylov space,
-//! so the check costs a few iterations (about a fifth of a break, `docs/benchmarks.md` 5u), not
-//! a second solve.
+//! so the check costs a few iterations, not a second solve (`docs/benchmarks.md` 5u).
 //!
-//! Both stages are needed. The first pass alone leaves λ_c errors of about 1e-5 at L = 12 and
-//! 6e-5 at L = 16 (D = 4, `rel_tol` 1e-8), at a few per cent of the breaks; and with the check
-//! the largest λ_c error still grows with L at a fixed `rel_tol`, roughly as
-//! `0.1 · rel_tol · L^2.5`, so the default falls as `L^-2.5` above L = 16 and keeps λ_c within
-//! 1e-6 of a solve to 1e-12 (`docs/benchmarks.md` 5i, 5j, 5u). The break sequences equal the
-//! direct solver's (`cargo xtask compare`).
+//! Both stages are needed. The first pass alone leaves λ_c errors well above `lambda_tol` at
+//! some of the breaks; and with the check the largest λ_c error still grows with L at a fixed
+//! `rel_tol`, roughly in proportion to `rel_tol · L^2.5`, so the default falls as `L^-2.5`
+//! above L = 16 and keeps λ_c within about 1e-6 of an exact solve (the measured errors:
+//! `docs/benchmarks.md` 5i, 5j, 5u and "Figures moved from the type docs", "decision
+//! check"). The break sequences equal the direct solver's (`cargo xtask compare`).
 //!
 //! # Pieces that carry no force
 //! A piece joined to the loaded body by a single beam carries no force: in equilibrium that

@@ -197,7 +197,7 @@ fn jacobi_gives_the_same_sequence() {
     assert_same_sequence(&a, &b, 1e-6, "jacobi vs block-jacobi");
 }
 
-/// Also at L = 9, where the multigrid's fine level runs in single precision (AVX2 builds,
+/// Also at L = 9, where the multigrid's fine level runs in `f32` (AVX2 builds,
 /// L ≥ 8): streamed on one thread, in parallel sweeps on two.
 #[test]
 fn same_seed_same_events_bit_for_bit_on_1_and_2_threads() {
