@@ -2,9 +2,10 @@
 //! instance of the breaking loop once per run, so no criterion costs a dynamic call per beam.
 //!
 //! Its own module because it needs both the criteria (`criterion`) and the loop
-//! (`simulation`), while the loop needs only the [`FailureCriterion`](crate::FailureCriterion)
-//! trait: with it here the imports run one way, `any_simulation` → `simulation` →
-//! `criterion`.
+//! (`simulation`), while the loop needs of the criteria only the
+//! [`FailureCriterion`](crate::FailureCriterion) trait and its default,
+//! [`AxialBending`](crate::AxialBending): with it here the imports run one way,
+//! `any_simulation` → `simulation` → `criterion`.
 
 use crate::{
     AxialBending, AxialBendingVector, CriterionKind, FractureError, LinearTension, Mises, Observer,
