@@ -76,13 +76,13 @@ pub enum PreconditionerChoice {
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
     /// Lattice size L (nodes per edge). Taken from the file with --thresholds.
-    #[arg(long, short = 'L')]
+    #[arg(long, short = 'L', allow_negative_numbers = true, value_parser = parse_size)]
     pub size: Option<usize>,
     /// Disorder exponent D (thresholds t = r^D). Taken from the file with --thresholds.
     #[arg(long, short = 'D', allow_negative_numbers = true)]
     pub disorder: Option<f64>,
     /// Seed of the threshold stream. Taken from the file with --thresholds.
-    #[arg(long, short = 's')]
+    #[arg(long, short = 's', allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Output directory.
     #[arg(long, short = 'o')]
@@ -108,12 +108,19 @@ pub struct RunArgs {
     /// 1.8e-9.
     ///
     /// [default: 1e-8 up to L = 16, 1e-8·(16/L)^2.5 above: 3.6e-9 at L = 24, 1.8e-9 at 32]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_tol)]
     pub tol: Option<f64>,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest
-    /// beam's λ_c is stable to this relative amount (0 turns the check off).
-    #[arg(long, default_value_t = 1e-6)]
-    pub lambda_tol: f64,
+    /// beam's λ_c is stable to this relative amount (a positive number), or `off` for no
+    /// check (each solve stops at --tol: λ_c is then only as accurate as --tol alone gives).
+    #[arg(
+        long,
+        default_value = "1e-6",
+        value_name = "TOL|off",
+        allow_negative_numbers = true,
+        value_parser = parse_lambda_tol
+    )]
+    pub lambda_tol: LambdaTol,
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]
     pub max_iter: usize,
@@ -137,7 +144,13 @@ pub struct RunArgs {
     pub criterion: fracture::CriterionKind,
     /// Edge notch: remove the Z beams (x, y, ⌊L/2⌋ − 1) with x < N for every y before
     /// loading (0 = none; N < L).
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 0,
+        value_name = "N",
+        allow_negative_numbers = true,
+        value_parser = parse_notch
+    )]
     pub notch: usize,
     /// Side faces (SPEC "Model variants"): open (the paper's, default) or periodic (X and Y
     /// beams wrap around from x = L−1 to x = 0 and y = L−1 to y = 0; needs L ≥ 3). Taken
@@ -207,6 +220,55 @@ pub enum SidesChoice {
     Open,
     /// Mean removed; lags and windows wrap around.
     Periodic,
+}
+
+/// `--lambda-tol`: the relative tolerance of the decision check, `None` for `off`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LambdaTol(pub Option<f64>);
+
+fn parse_lambda_tol(text: &str) -> Result<LambdaTol, String> {
+    if text.trim() == "off" {
+        return Ok(LambdaTol(None));
+    }
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(LambdaTol(Some(v))),
+        Ok(v) if v == 0.0 => Err(format!(
+            "--lambda-tol must be a positive number, got {text} (to turn the decision check \
+             off, write --lambda-tol off)"
+        )),
+        _ => Err(format!(
+            "--lambda-tol must be a positive finite number or `off`, got {text}"
+        )),
+    }
+}
+
+/// A whole number ≥ 0 for `flag`, with a message that says so (a bare `-1` would otherwise
+/// meet the generic "invalid digit").
+fn non_negative_integer<T: std::str::FromStr>(flag: &str, text: &str) -> Result<T, String> {
+    text.trim()
+        .parse::<T>()
+        .map_err(|_| format!("{flag} must be a non-negative integer, got {text}"))
+}
+
+fn parse_seed(text: &str) -> Result<u64, String> {
+    non_negative_integer("--seed", text)
+}
+
+fn parse_size(text: &str) -> Result<usize, String> {
+    non_negative_integer("--size", text)
+}
+
+fn parse_notch(text: &str) -> Result<usize, String> {
+    non_negative_integer("--notch", text)
+}
+
+fn parse_tol(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "--tol must be a positive finite number, got {text}"
+        )),
+    }
 }
 
 fn parse_window(text: &str) -> Result<(f64, f64), String> {

@@ -7,6 +7,7 @@ mod progress;
 mod render_cmd;
 mod roughness_cmd;
 mod run;
+mod stop;
 mod vtk;
 
 use clap::Parser;
@@ -45,6 +46,10 @@ fn beamfrac() -> std::process::ExitCode {
     match outcome {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(stopped) = e.downcast_ref::<stop::Interrupted>() {
+                eprintln!("{stopped}");
+                return std::process::ExitCode::from(stopped.exit_code());
+            }
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }

@@ -94,3 +94,12 @@ impl AtomicFile {
         Ok(())
     }
 }
+
+impl Drop for AtomicFile {
+    /// A file never committed (the run failed or was stopped) leaves nothing behind.
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = fs::remove_file(&self.temp);
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Progress bar on stderr, and event streaming, as a fracture observer.
+//! Progress bar on stderr, event streaming and the stop on a signal, as a fracture observer.
 
 use std::io::Write;
 
@@ -6,16 +6,19 @@ use fracture::{BreakEvent, Control, Observer, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::output::AtomicFile;
+use crate::stop::StopSignal;
 
 /// Shows progress and streams events to `events.jsonl` (under its temporary name).
 pub struct RunObserver {
     bar: Option<ProgressBar>,
     events: AtomicFile,
     error: Option<std::io::Error>,
+    stop: Option<StopSignal>,
 }
 
 impl RunObserver {
-    pub fn new(beams: usize, events: AtomicFile, quiet: bool) -> Self {
+    /// Stops the run after the break during which `stop` (if given) received a signal.
+    pub fn new(beams: usize, events: AtomicFile, quiet: bool, stop: Option<StopSignal>) -> Self {
         let bar = (!quiet).then(|| {
             let bar = ProgressBar::new(beams as u64);
             bar.set_style(
@@ -30,6 +33,7 @@ impl RunObserver {
             bar,
             events,
             error: None,
+            stop,
         }
     }
 
@@ -55,6 +59,9 @@ impl Observer for RunObserver {
                 "force {:.4} (peak {:.4}), λ {:.4}, {} CG iterations",
                 p.force, p.peak_force, p.lambda, p.iterations
             ));
+        }
+        if self.stop.as_ref().is_some_and(|s| s.received().is_some()) {
+            return Control::Stop;
         }
         Control::Continue
     }

@@ -11,11 +11,19 @@
 //! `{"l": [...], "value": [...]}`, `spectrum` as `{"k": [...], "value": [...]}` and `zeta`
 //! with `dh`, `w_local`, `spectrum`, each `{"value", "error", "l_min", "l_max"}` (ℓ = 2π/k
 //! for the spectrum; `error` is the jackknife error, `null` for a single trace).
+//!
+//! Every measure the map allows is given: a ζ that cannot be fitted (traces too short for
+//! the window, e.g. S(k) of a map below 12 × 12, or flat traces) is `null`, and an object
+//! `zeta_notes` beside `zeta` holds the reason for each such measure (left out when every ζ
+//! is fitted, so the output of those maps is as before). Widths of traces too short to have
+//! one (`roughness::Boundary::min_width_points`) are refused without `--local` and `null`
+//! with a `widths_note` with it. Maps whose traces are too short for any local measure are
+//! refused.
 
 use anyhow::{Context, Result};
 use roughness::{
     Along, Boundary, FitWindow, HeightMap, LocalCurves, LocalEnsemble, LocalOptions, Measure,
-    Roughness, SpectrumDetrend, ZetaFit, parse_height_map,
+    Roughness, RoughnessError, SpectrumDetrend, ZetaFit, parse_height_map,
 };
 use serde::Serialize;
 
@@ -30,8 +38,9 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
         SidesChoice::Open => Boundary::Open,
         SidesChoice::Periodic => Boundary::Periodic,
     };
-    let r = Roughness::of_traces(&map, boundary);
+    let widths = Roughness::try_of_traces(&map, boundary);
     if !args.local {
+        let r = widths.with_context(|| format!("in {file}"))?;
         if args.json {
             println!("{}", serde_json::to_string(&r)?);
         } else {
@@ -54,12 +63,19 @@ pub fn roughness(args: RoughnessArgs) -> Result<()> {
     let local = local_report(&map, options, args.window).with_context(|| format!("in {file}"))?;
     if args.json {
         let out = LocalOutput {
-            widths: r,
+            widths: Widths::of(&widths),
             local: &local,
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {
-        println!("{}", widths_line(&map, &r));
+        match &widths {
+            Ok(r) => println!("{}", widths_line(&map, r)),
+            Err(e) => println!(
+                "{} × {} height map: W not defined ({e})",
+                map.lx(),
+                map.ly()
+            ),
+        }
         print!("{}", local_table(&local));
     }
     Ok(())
@@ -79,8 +95,39 @@ fn widths_line(map: &HeightMap, r: &Roughness) -> String {
 #[derive(Serialize)]
 struct LocalOutput<'a> {
     #[serde(flatten)]
-    widths: Roughness,
+    widths: Widths,
     local: &'a LocalReport,
+}
+
+/// `w_x`, `w_y`, `w` as without `--local`; `null` with `widths_note` saying why when the map's
+/// traces are too short to have a width (the local measures may still be defined, e.g. of
+/// one measured profile with `--along y`).
+#[derive(Serialize)]
+struct Widths {
+    w_x: Option<f64>,
+    w_y: Option<f64>,
+    w: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    widths_note: Option<String>,
+}
+
+impl Widths {
+    fn of(r: &Result<Roughness, RoughnessError>) -> Widths {
+        match r {
+            Ok(r) => Widths {
+                w_x: Some(r.w_x),
+                w_y: Some(r.w_y),
+                w: Some(r.w),
+                widths_note: None,
+            },
+            Err(e) => Widths {
+                w_x: None,
+                w_y: None,
+                w: None,
+                widths_note: Some(e.to_string()),
+            },
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -92,13 +139,33 @@ struct LocalReport {
     #[serde(flatten)]
     curves: LocalCurves,
     zeta: Zetas,
+    #[serde(skip_serializing_if = "ZetaNotes::is_empty")]
+    zeta_notes: ZetaNotes,
 }
 
+/// ζ of each measure; `null` where the map does not allow a fit ([`ZetaNotes`] says why).
 #[derive(Serialize)]
 struct Zetas {
-    dh: ZetaFit,
-    w_local: ZetaFit,
-    spectrum: ZetaFit,
+    dh: Option<ZetaFit>,
+    w_local: Option<ZetaFit>,
+    spectrum: Option<ZetaFit>,
+}
+
+/// Why a ζ of [`Zetas`] is `null`; only the measures without a fit.
+#[derive(Serialize)]
+struct ZetaNotes {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dh: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    w_local: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spectrum: Option<String>,
+}
+
+impl ZetaNotes {
+    fn is_empty(&self) -> bool {
+        self.dh.is_none() && self.w_local.is_none() && self.spectrum.is_none()
+    }
 }
 
 fn local_report(
@@ -107,38 +174,47 @@ fn local_report(
     window: Option<(f64, f64)>,
 ) -> Result<LocalReport> {
     let e = LocalEnsemble::of(map, options)?;
-    let fit = |m: Measure| -> Result<ZetaFit> {
-        let f = match window {
-            Some((lo, hi)) => e.zeta(m, FitWindow::new(lo, hi)),
-            None => e.zeta_default(m),
-        };
-        f.with_context(|| format!("map too small for a ζ fit of {}", m.name()))
-    };
+    let zetas = e.zetas(window.map(|(lo, hi)| FitWindow::new(lo, hi)));
+    let fit = |m: Measure| zetas.get(m).as_ref().ok().copied();
+    let note = |m: Measure| zetas.get(m).as_ref().err().map(|e| e.to_string());
     Ok(LocalReport {
         along: options.along.name(),
         sides: options.boundary.name(),
         traces: e.traces(),
         points: e.shortest_trace().unwrap_or(0),
         zeta: Zetas {
-            dh: fit(Measure::Dh)?,
-            w_local: fit(Measure::WLocal)?,
-            spectrum: fit(Measure::Spectrum)?,
+            dh: fit(Measure::Dh),
+            w_local: fit(Measure::WLocal),
+            spectrum: fit(Measure::Spectrum),
+        },
+        zeta_notes: ZetaNotes {
+            dh: note(Measure::Dh),
+            w_local: note(Measure::WLocal),
+            spectrum: note(Measure::Spectrum),
         },
         curves: e.curves()?,
     })
 }
 
-/// The short human table: the three ζ, then the measures at ℓ = 1, 2, 4, 8, ….
+/// The short human table: the three ζ (or why one has none), then the measures at
+/// ℓ = 1, 2, 4, 8, ….
 fn local_table(r: &LocalReport) -> String {
     let mut out = format!(
         "local roughness along {} ({} {} traces, shortest {} points):\n",
         r.along, r.traces, r.sides, r.points
     );
-    for (name, f) in [
-        ("Δh(ℓ)", &r.zeta.dh),
-        ("w(ℓ) ", &r.zeta.w_local),
-        ("S(k) ", &r.zeta.spectrum),
+    for (name, f, note) in [
+        ("Δh(ℓ)", &r.zeta.dh, &r.zeta_notes.dh),
+        ("w(ℓ) ", &r.zeta.w_local, &r.zeta_notes.w_local),
+        ("S(k) ", &r.zeta.spectrum, &r.zeta_notes.spectrum),
     ] {
+        let Some(f) = f else {
+            out.push_str(&format!(
+                "  ζ from {name} not fitted: {}\n",
+                note.as_deref().unwrap_or("no fit")
+            ));
+            continue;
+        };
         let err = f
             .error
             .map_or("(no error: one trace)".to_owned(), |e| format!("± {e:.4}"));

@@ -12,6 +12,7 @@ use lattice::Lattice;
 use crate::args::{PreconditionerChoice, RunArgs, SolverChoice};
 use crate::output::{AtomicFile, prepare_dir, write_atomic};
 use crate::progress::RunObserver;
+use crate::stop::{Interrupted, StopSignal};
 
 /// Default size, disorder and seed when neither flags nor a thresholds file give them.
 const DEFAULT_SIZE: usize = 8;
@@ -80,7 +81,7 @@ fn solver_settings(args: &RunArgs, l: usize) -> SolverSettings {
                 PreconditionerChoice::Amg => PreconditionerKind::Amg,
             },
             rel_tol: args.tol.unwrap_or_else(|| default_rel_tol(l)),
-            lambda_tol: (args.lambda_tol > 0.0).then_some(args.lambda_tol),
+            lambda_tol: args.lambda_tol.0,
             max_iter: args.max_iter,
         },
     }
@@ -98,6 +99,8 @@ pub fn run(args: RunArgs) -> Result<()> {
     if args.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
+    // Before anything is written: a signal from here on stops the run cleanly (`stop`).
+    let stop = StopSignal::install()?;
     // The run executes inside the pool, so that with one thread no work crosses threads.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(DEFAULT_THREADS))
@@ -128,7 +131,8 @@ pub fn run(args: RunArgs) -> Result<()> {
 
     let lattice = *thresholds.lattice();
     let events = AtomicFile::create(&args.out.join("events.jsonl"))?;
-    let mut observer = RunObserver::new(lattice.beam_count(), events, args.quiet);
+    let mut observer =
+        RunObserver::new(lattice.beam_count(), events, args.quiet, Some(stop.clone()));
     let start = Instant::now();
     let result = pool.install(|| simulation.run(&mut observer));
     let (events, write_error) = observer.finish();
@@ -137,6 +141,15 @@ pub fn run(args: RunArgs) -> Result<()> {
         return Err(e).context("cannot write events.jsonl");
     }
     if result.ending != Ending::Split {
+        // `events` is dropped uncommitted: its temporary file goes with it.
+        if let Some(signal) = stop.received() {
+            return Err(Interrupted {
+                signal,
+                breaks: result.events.len(),
+                last_lambda: result.events.last().map(|e| e.lambda),
+            }
+            .into());
+        }
         bail!("the run stopped before the cube split; no results written");
     }
     events.commit()?;
@@ -223,6 +236,10 @@ mod tests {
             settings_of(&["--tol", "3e-9"], 32).initial_tolerance(),
             3e-9
         );
-        assert_eq!(settings_of(&["--lambda-tol", "0"], 8).refinement(), None);
+        assert_eq!(settings_of(&["--lambda-tol", "off"], 8).refinement(), None);
+        assert_eq!(
+            settings_of(&["--lambda-tol", "1e-7"], 8).refinement(),
+            Some(1e-7)
+        );
     }
 }

@@ -245,7 +245,8 @@ fn roughness_of_height_map_files() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["w"].as_f64().unwrap().abs() < 1e-12);
     // a step along X: W_x² = mean variance of the detrended trace [0, 0, 1, 1]
-    std::fs::write(&csv, "0,0\n0,0\n1,1\n1,1\n").unwrap();
+    // (three points per Y trace: two would lie on their own line, W_y = 0 by construction)
+    std::fs::write(&csv, "0,0,0\n0,0,0\n1,1,1\n1,1,1\n").unwrap();
     let out = beamfrac(&["roughness", csv.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // residuals of [0,0,1,1] about its least-squares line: 0.1, -0.3, 0.3, -0.1 → variance 0.05
@@ -476,7 +477,9 @@ fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
 }
 
 mod integration {
+    mod arguments;
     mod export;
     mod render;
     mod roughness_local;
+    mod signals;
 }

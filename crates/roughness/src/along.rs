@@ -64,6 +64,17 @@ impl Boundary {
             Boundary::Periodic => "periodic",
         }
     }
+
+    /// The fewest points of a trace whose width is not zero by construction: 3 for open
+    /// traces (the least-squares line passes through any two points), 2 for periodic ones
+    /// (only the mean is removed). Shorter traces make the width of
+    /// [`Roughness::try_of_traces`](crate::Roughness::try_of_traces) refused.
+    pub fn min_width_points(self) -> usize {
+        match self {
+            Boundary::Open => 3,
+            Boundary::Periodic => 2,
+        }
+    }
 }
 
 /// The fewest points a trace of a local measure may have: Δh then has lags

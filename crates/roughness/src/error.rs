@@ -187,6 +187,22 @@ pub enum RoughnessError {
         l: f64,
     },
 
+    /// Traces too short to have a width: W of them is zero by construction.
+    #[error(
+        "the traces along {along} have {len} point(s): {boundary} traces of fewer than {needed} \
+         points have zero width whatever their heights, so W is not defined"
+    )]
+    DegenerateTraces {
+        /// The direction (`x` or `y`).
+        along: &'static str,
+        /// Points per trace.
+        len: usize,
+        /// `open` or `periodic`.
+        boundary: &'static str,
+        /// The fewest points with a width ([`Boundary::min_width_points`](crate::Boundary::min_width_points)).
+        needed: usize,
+    },
+
     /// A trace of a local measure is too short.
     #[error(
         "traces along {along} have {len} points; local roughness needs at least {needed} \

@@ -264,7 +264,7 @@ fn fit_selected(points: &[&SizePoint], kind: FitKind) -> Result<PowerLawFit, Rou
 }
 
 /// Weighted least-squares straight line `y ≈ intercept + slope · x`, shared by
-/// the size fits here and the local-exponent fits of [`crate::local_fit`].
+/// the size fits here and the local-exponent fits of `local_fit.rs`.
 pub(crate) struct WeightedLine {
     pub(crate) slope: f64,
     pub(crate) intercept: f64,

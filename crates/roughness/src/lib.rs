@@ -16,7 +16,7 @@
 //! | `W(L)` at several sizes, want ζ | [`fit_power_law`] (weighted when errors are known), [`fit_power_law_weighted`], [`fit_power_law_unweighted`] |
 //! | one surface or a set of 1-D profiles, want Δh(ℓ), w(ℓ), kurtosis of p(Δh), S(k) | [`LocalEnsemble::of`] (choose traces with [`Along`], [`Boundary`]), [`LocalEnsemble::of_profiles`], then [`LocalEnsemble::curves`] |
 //! | many samples, want the pooled local measures | [`LocalEnsemble::new`] + [`LocalEnsemble::push_map`] per sample |
-//! | the local exponent ζ_loc with its error | [`LocalEnsemble::zeta_default`] (documented window, [`FitWindow::default_for`]) or [`LocalEnsemble::zeta`] with your [`FitWindow`] |
+//! | the local exponent ζ_loc with its error | [`LocalEnsemble::zeta_default`] (documented window, [`FitWindow::default_for`]) or [`LocalEnsemble::zeta`] with your [`FitWindow`]; all three at once, each fitted or with the reason it cannot be: [`LocalEnsemble::zetas`] |
 //! | the height differences behind p(Δh(ℓ)) | [`height_differences()`] |
 //! | the exact DFT of a real trace | [`dft_power`] |
 //!
@@ -48,9 +48,9 @@
 //! * `S(k_m) = ⟨|Σ_j h̃(j) e^(−2πi jm/n)|²⟩/n`, m = 1 … ⌊n/2⌋, by an exact DFT.
 //!
 //! Means are over all pairs, windows or traces with that ℓ (k) in all samples,
-//! square roots at the end; [`local_sums`] states the details (rectangular maps,
+//! square roots at the end; [`LocalCurves`] states the details (rectangular maps,
 //! periodic windows). A self-affine surface has `Δh ∝ ℓ^ζ`, `w ∝ ℓ^ζ`,
-//! `S ∝ k^−(1+2ζ)`; [`local_fit`] fits ζ over a window of ℓ (for S, ℓ = 2π/k)
+//! `S ∝ k^−(1+2ζ)`; [`LocalEnsemble::zeta`] fits ζ over a window of ℓ (for S, ℓ = 2π/k)
 //! with weights even in ln ℓ, and gives a delete-one jackknife error over
 //! samples (from 8 samples) or over 8 strips of traces per sample (fewer).
 //! The strip error sees the scatter between bands of traces of one map, not
@@ -136,28 +136,29 @@
 
 #![warn(missing_docs)]
 
-pub mod along;
-pub mod anisotropy;
-pub mod dft;
-pub mod ensemble;
-pub mod error;
-pub mod fit;
-pub mod height_differences;
-pub mod height_map;
-pub mod io;
-pub mod local;
-pub mod local_fit;
-pub mod local_sums;
-pub mod trace;
-pub mod width;
+mod along;
+mod anisotropy;
+mod curves;
+mod dft;
+mod ensemble;
+mod error;
+mod fit;
+mod height_differences;
+mod height_map;
+mod io;
+mod local;
+mod local_fit;
+mod local_sums;
+mod trace;
+mod width;
 
 pub use along::{Along, Boundary, MIN_TRACE_POINTS, check_traces};
 pub use anisotropy::{Anisotropy, anisotropy};
+pub use curves::{Curve, LocalCurves, SpectrumCurve};
 pub use dft::dft_power;
 pub use height_differences::height_differences;
 pub use local::{
-    Curve, LocalCurves, LocalEnsemble, LocalOptions, MIN_SAMPLES_TO_JACKKNIFE_SAMPLES,
-    STRIPS_PER_SAMPLE, SpectrumCurve,
+    LocalEnsemble, LocalOptions, LocalZetas, MIN_SAMPLES_TO_JACKKNIFE_SAMPLES, STRIPS_PER_SAMPLE,
 };
 pub use local_fit::{FitWindow, MIN_FIT_POINTS, Measure, ZetaFit};
 pub use local_sums::SpectrumDetrend;

@@ -2,11 +2,12 @@
 //! ensemble of samples: Δh(ℓ), w(ℓ), the kurtosis of p(Δh(ℓ)) and S(k)
 //! (SPEC "Local roughness and fracture statistics").
 //!
-//! A [`LocalEnsemble`] collects the sums of [`crate::local_sums`] over every
+//! A [`LocalEnsemble`] collects the sums of `local_sums.rs` over every
 //! trace of every sample pushed; [`LocalEnsemble::curves`] turns the pooled
 //! sums into the measures (means of squares over all traces of all samples,
 //! square-rooted at the end) and [`LocalEnsemble::zeta`] fits ζ with a
-//! jackknife error (see [`crate::local_fit`]).
+//! jackknife error (see `local_fit.rs`). The curves themselves, the vocabulary this
+//! file and the fit share, are in `curves.rs`.
 //!
 //! Each sample's traces are kept in [`STRIPS_PER_SAMPLE`] contiguous strips
 //! (strip `s` holds the X traces of the `s`-th band of `y` and the Y traces of
@@ -17,6 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::along::{Along, Boundary, check_traces, trace, trace_shape};
+use crate::curves::LocalCurves;
 use crate::error::RoughnessError;
 use crate::height_map::HeightMap;
 use crate::local_fit::{FitWindow, Measure, ZetaFit, fit_zeta};
@@ -61,36 +63,27 @@ impl LocalOptions {
     }
 }
 
-/// A measure against the lag ℓ: `value[i]` at `l[i]`, ℓ increasing.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Curve {
-    /// Lags ℓ (window lengths for w).
-    pub l: Vec<f64>,
-    /// The measure at each lag.
-    pub value: Vec<f64>,
+/// ζ from each local measure: the fit, or why there is none
+/// ([`LocalEnsemble::zetas`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalZetas {
+    /// From Δh(ℓ).
+    pub dh: Result<ZetaFit, RoughnessError>,
+    /// From w(ℓ).
+    pub w_local: Result<ZetaFit, RoughnessError>,
+    /// From S(k), ℓ = 2π/k.
+    pub spectrum: Result<ZetaFit, RoughnessError>,
 }
 
-/// The power spectrum: `value[i] = S(k[i])`, k increasing.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct SpectrumCurve {
-    /// Wavenumbers k = 2πm/n.
-    pub k: Vec<f64>,
-    /// S(k).
-    pub value: Vec<f64>,
-}
-
-/// All local measures of an ensemble.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct LocalCurves {
-    /// Δh(ℓ) = √⟨(h(i+ℓ) − h(i))²⟩, ℓ = 1 … ⌊n/2⌋.
-    pub dh: Curve,
-    /// w(ℓ) = √⟨variance of a detrended window of ℓ points⟩, ℓ = 3 … n.
-    pub w_local: Curve,
-    /// Excess kurtosis of p(Δh(ℓ)), `⟨δ⁴⟩/⟨δ²⟩² − 3` with δ = h(i+ℓ) − h(i)
-    /// (moments about zero, as Δh itself); lags where Δh = 0 are left out.
-    pub kurtosis: Curve,
-    /// S(k) = ⟨|Σ_j h̃(j) e^(−2πi jm/n)|²⟩ / n.
-    pub spectrum: SpectrumCurve,
+impl LocalZetas {
+    /// The outcome for one measure.
+    pub fn get(&self, measure: Measure) -> &Result<ZetaFit, RoughnessError> {
+        match measure {
+            Measure::Dh => &self.dh,
+            Measure::WLocal => &self.w_local,
+            Measure::Spectrum => &self.spectrum,
+        }
+    }
 }
 
 /// Local-roughness sums of one or more samples.
@@ -226,6 +219,26 @@ impl LocalEnsemble {
     pub fn zeta_default(&self, measure: Measure) -> Result<ZetaFit, RoughnessError> {
         let n = self.shortest.ok_or(RoughnessError::EmptyEnsemble)?;
         self.zeta(measure, FitWindow::default_for(measure, n))
+    }
+
+    /// ζ from each of the three measures, each fitted over `window` (`None`: each
+    /// measure's default window, as [`LocalEnsemble::zeta_default`]), or the reason it
+    /// could not be.
+    ///
+    /// One measure that the traces are too short (or too flat) for does not take the others
+    /// with it: traces of 8 points give ζ from Δh and w but have too few modes for a fit of
+    /// S(k) (the default windows hold [`MIN_FIT_POINTS`](crate::MIN_FIT_POINTS) lags of
+    /// every measure only from n = 12 on).
+    pub fn zetas(&self, window: Option<FitWindow>) -> LocalZetas {
+        let fit = |m: Measure| match window {
+            Some(w) => self.zeta(m, w),
+            None => self.zeta_default(m),
+        };
+        LocalZetas {
+            dh: fit(Measure::Dh),
+            w_local: fit(Measure::WLocal),
+            spectrum: fit(Measure::Spectrum),
+        }
     }
 
     fn total(&self) -> LocalSums {

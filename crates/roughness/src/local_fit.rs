@@ -1,29 +1,13 @@
 //! Local roughness exponents: ζ from Δh(ℓ), w(ℓ) or S(k) over a window of ℓ,
 //! with a jackknife error.
 //!
-//! * The fit: weighted least squares of `ln value` against `ln ℓ` over the
-//!   lags inside the window (for the spectrum `ℓ = 2π/k = n/m`). Lags are
-//!   evenly spaced in ℓ, so each point is weighted by the stretch of `ln ℓ`
-//!   it stands for (trapezoid weights: half the log-distance to each
-//!   neighbour in the window): the fit minimises `∫ residual² d ln ℓ` and
-//!   every decade counts the same, not the many large lags.
-//!   Δh and w give ζ = slope; S ∝ k^−(1+2ζ) = ℓ^(1+2ζ) gives ζ = (slope − 1)/2.
-//! * The error: delete-one jackknife over units of the ensemble (whole samples
-//!   from [`MIN_SAMPLES_TO_JACKKNIFE_SAMPLES`](crate::MIN_SAMPLES_TO_JACKKNIFE_SAMPLES) samples
-//!   on, else [`STRIPS_PER_SAMPLE`](crate::STRIPS_PER_SAMPLE) strips of traces per sample):
-//!   `σ² = (G − 1)/G Σ_u (ζ_(−u) − ζ̄)²`, each ζ_(−u) refitted on the measures
-//!   pooled without unit `u`. Points of one curve are strongly correlated (the
-//!   same traces make every lag), so a least-squares error from the scatter
-//!   about the line would mean nothing; the jackknife sees the
-//!   sample-to-sample fluctuation of the whole curve. It is the statistical
-//!   error only: the bias of a window (crate docs, "Biases") comes on top.
-//!   `None` with a single unit (one trace).
+//! How the fit is weighted and where its error comes from: stated on [`ZetaFit`].
 
 use serde::{Deserialize, Serialize};
 
+use crate::curves::LocalCurves;
 use crate::error::RoughnessError;
 use crate::fit::WeightedLine;
-use crate::local::LocalCurves;
 
 /// A local measure ζ can be fitted to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -91,6 +75,24 @@ impl FitWindow {
 }
 
 /// A fitted local exponent.
+///
+/// * The fit: weighted least squares of `ln value` against `ln ℓ` over the
+///   lags inside the window (for the spectrum `ℓ = 2π/k = n/m`). Lags are
+///   evenly spaced in ℓ, so each point is weighted by the stretch of `ln ℓ`
+///   it stands for (trapezoid weights: half the log-distance to each
+///   neighbour in the window): the fit minimises `∫ residual² d ln ℓ` and
+///   every decade counts the same, not the many large lags.
+///   Δh and w give ζ = slope; S ∝ k^−(1+2ζ) = ℓ^(1+2ζ) gives ζ = (slope − 1)/2.
+/// * The error: delete-one jackknife over units of the ensemble (whole samples
+///   from [`MIN_SAMPLES_TO_JACKKNIFE_SAMPLES`](crate::MIN_SAMPLES_TO_JACKKNIFE_SAMPLES) samples
+///   on, else [`STRIPS_PER_SAMPLE`](crate::STRIPS_PER_SAMPLE) strips of traces per sample):
+///   `σ² = (G − 1)/G Σ_u (ζ_(−u) − ζ̄)²`, each ζ_(−u) refitted on the measures
+///   pooled without unit `u`. Points of one curve are strongly correlated (the
+///   same traces make every lag), so a least-squares error from the scatter
+///   about the line would mean nothing; the jackknife sees the
+///   sample-to-sample fluctuation of the whole curve. It is the statistical
+///   error only: the bias of a window (crate docs, "Biases") comes on top.
+///   `None` with a single unit (one trace).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ZetaFit {
     /// ζ.

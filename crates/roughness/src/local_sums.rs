@@ -1,24 +1,8 @@
 //! Sums over traces behind Δh(ℓ), w(ℓ), p(Δh) and S(k): the formulas of SPEC
 //! "Local roughness and fracture statistics", one trace at a time.
 //!
-//! Every measure is a mean over *all* pairs, windows or traces that have the
-//! lag ℓ (wavenumber k), pooled over traces and samples: the sums and counts
-//! here are added, and the square root is taken only at the end
-//! ([`crate::LocalEnsemble::curves`]). For traces of one length this equals the
-//! mean over traces of each trace's own mean; for traces of different lengths
-//! (a rectangular map along both directions) each pair/window/trace counts once.
-//!
-//! * Δh: lags ℓ = 1 … ⌊n/2⌋ of the heights as given (a difference does not see
-//!   the mean; SPEC writes Δh with `h`, not `h̃`); open traces use the `n − ℓ`
-//!   pairs inside the trace, periodic ones all `n` pairs with `i + ℓ` mod `n`.
-//!   The second and fourth moments about zero are kept for the kurtosis.
-//! * w: windows of ℓ = 3 … n consecutive points; open traces: the `n − ℓ + 1`
-//!   windows inside, each with its own least-squares line removed; periodic
-//!   traces: the `n` wrapped windows (one for ℓ = n), each with its mean
-//!   removed (the periodic rule of SPEC applied per window, so w(n) = W).
-//! * S: `|Σ_j h̃(j) e^(−2πi jm/n)|² / n` of the detrended trace, m = 1 … ⌊n/2⌋,
-//!   keyed by the reduced fraction m/n so traces of different lengths meet at
-//!   equal k.
+//! How the sums are pooled and which lags, windows and modes each trace gives: stated
+//! on [`crate::LocalCurves`], the curves they become.
 
 use std::cmp::Ordering;
 use std::collections::BTreeMap;

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::along::Boundary;
+use crate::error::RoughnessError;
 use crate::height_map::HeightMap;
 use crate::trace::{detrended_variance_by, periodic_variance_by};
 
@@ -61,6 +62,41 @@ impl Roughness {
                 Roughness::from_squares(wx2, wy2)
             }
         }
+    }
+
+    /// The widths as [`Roughness::of_traces`], refused where a direction's traces are too
+    /// short to have a width: a trace of fewer than [`Boundary::min_width_points`] points
+    /// (1 point; 2 points of an open trace) has width 0 whatever its heights, so W_x, W_y
+    /// and W would be a zero that measures nothing. [`Roughness::of_traces`] returns that
+    /// zero; use this function on maps from outside (files, measured profiles).
+    ///
+    /// ```
+    /// use roughness::{Boundary, HeightMap, Roughness};
+    /// let one = HeightMap::new(1, 1, vec![5.0]).unwrap();
+    /// assert!(Roughness::try_of_traces(&one, Boundary::Open).is_err());
+    /// let map = HeightMap::from_fn(3, 3, |x, _| (x % 2) as f64).unwrap();
+    /// assert_eq!(
+    ///     Roughness::try_of_traces(&map, Boundary::Open),
+    ///     Ok(Roughness::of_traces(&map, Boundary::Open))
+    /// );
+    /// ```
+    ///
+    /// # Errors
+    /// [`RoughnessError::DegenerateTraces`] naming the first direction (x, then y) whose
+    /// traces are too short.
+    pub fn try_of_traces(map: &HeightMap, boundary: Boundary) -> Result<Roughness, RoughnessError> {
+        let needed = boundary.min_width_points();
+        for (along, len) in [("x", map.lx()), ("y", map.ly())] {
+            if len < needed {
+                return Err(RoughnessError::DegenerateTraces {
+                    along,
+                    len,
+                    boundary: boundary.name(),
+                    needed,
+                });
+            }
+        }
+        Ok(Roughness::of_traces(map, boundary))
     }
 
     /// Builds the widths from the squared directional widths `W_x²`, `W_y²`.

@@ -287,39 +287,157 @@ fn bad_maps_are_one_line_errors_naming_the_file() {
         "no height data",
     );
     assert_one_line_error(&["roughness", &empty], "empty.csv", "no height data");
-    // 5 × 5: lags 1 and 2 only, too few for a ζ fit
+    // 3 × 3: too short for any local measure
+    let tiny = write(&dir, "tiny.csv", "0,1,0\n1,0,2\n0,2,1\n");
+    assert_one_line_error(&["roughness", &tiny, "--local"], "tiny.csv", "at least 4");
+    // 1 × 1 and 2 × 2: W = 0 whatever the heights, refused (issue #38)
+    for (name, text) in [("one.csv", "5\n"), ("two.csv", "0,1\n3,2\n")] {
+        let f = write(&dir, name, text);
+        assert_one_line_error(&["roughness", &f], name, "W is not defined");
+        assert_one_line_error(&["roughness", &f, "--json"], name, "zero width");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The ζ of each measure in the JSON and text outputs: the fit, or `null` with the reason in
+/// `zeta_notes` (text: "not fitted" and the reason).
+fn zeta_outcomes(v: &Value) -> Vec<(&'static str, Option<String>)> {
+    ["dh", "w_local", "spectrum"]
+        .into_iter()
+        .map(|m| {
+            let z = &v["local"]["zeta"][m];
+            let note = &v["local"]["zeta_notes"][m];
+            if z.is_null() {
+                assert!(note.is_string(), "{m}: null without a note in {v}");
+                (m, Some(note.as_str().unwrap().to_owned()))
+            } else {
+                assert!(z["value"].as_f64().unwrap().is_finite(), "{m}: {z}");
+                assert!(note.is_null(), "{m}: a note beside a fit: {note}");
+                (m, None)
+            }
+        })
+        .collect()
+}
+
+/// Issue #38: the crack surface of an L = 8 run has too few modes for a fit of S(k) but fits
+/// Δh and w; `--local` gives those, the spectrum's ζ as null with the reason, and exit 0.
+#[test]
+fn small_maps_give_every_measure_they_allow() {
+    let dir = scratch("local-small");
+    let run = dir.join("run");
+    let o = beamfrac(&[
+        "run",
+        "--size",
+        "8",
+        "--disorder",
+        "2",
+        "--seed",
+        "1",
+        "--out",
+        run.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = run.join("summary.json");
+    let summary = summary.to_str().unwrap();
+    let v = run_json(&["roughness", summary, "--local", "--json"]);
+    let outcomes = zeta_outcomes(&v);
+    assert_eq!(outcomes[0], ("dh", None));
+    assert_eq!(outcomes[1], ("w_local", None));
+    let (_, note) = &outcomes[2];
+    assert!(
+        note.as_deref().unwrap().contains("lag(s) of spectrum"),
+        "{v}"
+    );
+    // the figures that are there are the library's
+    let heights: Vec<Vec<f64>> =
+        serde_json::from_value(v_summary(summary)["heights"].clone()).unwrap();
+    let map = roughness::HeightMap::from_nested(&heights).unwrap();
+    let e = LocalEnsemble::of(&map, LocalOptions::default()).unwrap();
+    assert_eq!(
+        v["local"]["zeta"]["dh"]["value"].as_f64().unwrap(),
+        e.zeta_default(Measure::Dh).unwrap().value
+    );
+    assert_eq!(v["w"], v_summary(summary)["w"]);
+    // the text says so too
+    let out = beamfrac(&["roughness", summary, "--local"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("ζ from Δh(ℓ) = "), "{text}");
+    assert!(
+        text.contains("ζ from S(k)  not fitted: only 1 lag(s) of spectrum"),
+        "{text}"
+    );
+    // 5 × 5: no default window of any measure holds three lags
     let small = write(
         &dir,
         "small.csv",
         "0,1,0,2,1\n1,0,2,0,1\n0,1,0,2,1\n1,0,2,0,1\n3,1,2,0,0\n",
     );
-    assert_one_line_error(
-        &["roughness", &small, "--local"],
-        "small.csv",
-        "too small for a ζ fit",
-    );
-    assert_one_line_error(
-        &["roughness", &small, "--local", "--json"],
-        "small.csv",
-        "only 2 lag(s) of dh",
-    );
-    // flat traces have nothing to fit
+    let v = run_json(&["roughness", &small, "--local", "--json"]);
+    for (m, note) in zeta_outcomes(&v) {
+        let note = note.unwrap_or_else(|| panic!("{m} fitted on 5 points"));
+        assert!(note.contains("a ζ fit needs at least 3"), "{m}: {note}");
+    }
+    assert_eq!(v["local"]["points"], 5);
+    assert!(!floats(&v["local"]["dh"]["value"]).is_empty());
+    // flat traces: curves of zeros, no ζ, said why
     let flat = write(&dir, "flat.csv", &"1,1,1,1,1,1,1,1,1,1,1,1\n".repeat(12));
-    assert_one_line_error(&["roughness", &flat, "--local"], "flat.csv", "values > 0");
-    // a window without lags
+    let v = run_json(&["roughness", &flat, "--local", "--json"]);
+    for (m, note) in zeta_outcomes(&v) {
+        assert!(note.unwrap().contains("values > 0"), "{m}");
+    }
+    // one window for all three: those with lags in it are fitted
     let rough = write(&dir, "rough.csv", &profiles_csv());
-    assert_one_line_error(
-        &[
-            "roughness",
-            &rough,
-            "--local",
-            "--along",
-            "y",
-            "--window",
-            "30:39",
-        ],
-        "rough.csv",
-        "only 0 lag(s) of dh",
+    let v = run_json(&[
+        "roughness",
+        &rough,
+        "--local",
+        "--json",
+        "--along",
+        "y",
+        "--window",
+        "30:39",
+    ]);
+    let outcomes = zeta_outcomes(&v);
+    assert!(
+        outcomes[0]
+            .1
+            .as_deref()
+            .unwrap()
+            .contains("only 0 lag(s) of dh")
     );
+    assert_eq!(outcomes[1], ("w_local", None));
+    // a map with every ζ fitted has no zeta_notes (the output of before)
+    let v = run_json(&["roughness", &rough, "--local", "--json"]);
+    assert!(v["local"].get("zeta_notes").is_none(), "{v}");
+    assert!(v.get("widths_note").is_none());
+    // one measured profile (1 × 40) along y: the local measures, but no W (X traces of 1 point)
+    let first: String = profiles_csv().lines().next().unwrap().to_owned() + "\n";
+    let profile = write(&dir, "profile.csv", &first);
+    let v = run_json(&["roughness", &profile, "--local", "--json", "--along", "y"]);
+    assert!(
+        v["w"].is_null() && v["w_x"].is_null() && v["w_y"].is_null(),
+        "{v}"
+    );
+    assert!(
+        v["widths_note"]
+            .as_str()
+            .unwrap()
+            .contains("along x have 1 point"),
+        "{v}"
+    );
+    assert_eq!(zeta_outcomes(&v)[0], ("dh", None));
+    let out = beamfrac(&["roughness", &profile, "--local", "--along", "y"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("1 × 40 height map: W not defined"));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn v_summary(path: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }

@@ -149,6 +149,64 @@ fn short_traces_have_zero_variance() {
     assert_close(r.w_y_squared(), expected, 1e-14);
 }
 
+/// Issue #38: a map whose traces are too short to have a width (W = 0 whatever the heights)
+/// is refused by `try_of_traces`, naming the direction; from the shortest trace with a width
+/// on, it gives what `of_traces` gives.
+#[test]
+fn traces_too_short_for_a_width_are_refused() {
+    let one = HeightMap::new(1, 1, vec![2.0]).unwrap();
+    for boundary in [Boundary::Open, Boundary::Periodic] {
+        assert!(matches!(
+            Roughness::try_of_traces(&one, boundary),
+            Err(RoughnessError::DegenerateTraces {
+                along: "x",
+                len: 1,
+                ..
+            })
+        ));
+    }
+    // 2 × 3: the open X traces of 2 points lie on their line; periodic ones keep a width
+    let map = HeightMap::from_nested(&[vec![0.0, 1.0, 0.0], vec![5.0, -1.0, 2.0]]).unwrap();
+    let refused = Roughness::try_of_traces(&map, Boundary::Open).unwrap_err();
+    assert!(matches!(
+        refused,
+        RoughnessError::DegenerateTraces {
+            along: "x",
+            len: 2,
+            needed: 3,
+            ..
+        }
+    ));
+    assert!(refused.to_string().contains("zero width"), "{refused}");
+    let periodic = Roughness::try_of_traces(&map, Boundary::Periodic).unwrap();
+    assert_eq!(periodic, Roughness::of_traces(&map, Boundary::Periodic));
+    assert!(periodic.w_x > 0.0);
+    // one profile (1 × n): the Y trace has a width, the X traces do not
+    let profile = HeightMap::new(1, 8, (0..8).map(|i| (i % 3) as f64).collect()).unwrap();
+    assert!(matches!(
+        Roughness::try_of_traces(&profile, Boundary::Open),
+        Err(RoughnessError::DegenerateTraces {
+            along: "x",
+            len: 1,
+            ..
+        })
+    ));
+    let tall = HeightMap::from_fn(8, 2, |x, y| (x * y) as f64).unwrap();
+    assert!(matches!(
+        Roughness::try_of_traces(&tall, Boundary::Open),
+        Err(RoughnessError::DegenerateTraces {
+            along: "y",
+            len: 2,
+            ..
+        })
+    ));
+    // 3 × 3 open: the smallest map with a width, equal to of_traces
+    let zigzag = HeightMap::from_fn(3, 3, |x, y| ((x + 2 * y) % 3) as f64).unwrap();
+    let r = Roughness::try_of_traces(&zigzag, Boundary::Open).unwrap();
+    assert_eq!(r, Roughness::of(&zigzag));
+    assert!(r.w_x > 0.0 && r.w_y > 0.0);
+}
+
 #[test]
 fn widths_equal_explicit_trace_averages_on_a_random_rectangular_map() {
     let mut g = rng(3);

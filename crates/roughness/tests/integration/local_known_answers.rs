@@ -335,6 +335,60 @@ fn exact_power_law_gives_its_exponent_in_any_window() {
     }
 }
 
+/// Issue #38: an 8 × 8 map (a crack surface of L = 8) has too few modes for the default S(k)
+/// window but fits Δh and w; `zetas` gives each measure its own outcome, equal to the
+/// single-measure fits.
+#[test]
+fn each_measure_is_fitted_where_the_map_allows() {
+    let map = HeightMap::from_fn(8, 8, |x, y| {
+        ((x * 5 + y * 3) % 7) as f64 + 0.1 * (x * y) as f64
+    })
+    .unwrap();
+    let e = LocalEnsemble::of(&map, LocalOptions::default()).unwrap();
+    let z = e.zetas(None);
+    assert_eq!(z.dh, e.zeta_default(Measure::Dh));
+    assert_eq!(z.w_local, e.zeta_default(Measure::WLocal));
+    assert!(z.dh.as_ref().unwrap().value.is_finite());
+    assert!(z.w_local.as_ref().unwrap().value.is_finite());
+    // 2π/k = 8/m inside min(8, 8/6) … 2: only m = 4
+    assert!(matches!(
+        z.spectrum,
+        Err(RoughnessError::TooFewLags {
+            measure: "spectrum",
+            found: 1,
+            needed: 3,
+            ..
+        })
+    ));
+    for m in Measure::ALL {
+        assert_eq!(z.get(m), &e.zeta_default(m));
+    }
+    // from 12 points on every default window holds enough lags
+    let twelve = HeightMap::from_fn(12, 12, |x, y| ((x * 5 + y * 3) % 7) as f64).unwrap();
+    let z = LocalEnsemble::of(&twelve, LocalOptions::default())
+        .unwrap()
+        .zetas(None);
+    assert!(Measure::ALL.iter().all(|&m| z.get(m).is_ok()), "{z:?}");
+    // one window for all: each measure is fitted or refused on its own
+    let window = FitWindow::new(1.0, 3.0);
+    let z = e.zetas(Some(window));
+    assert_eq!(z.dh, e.zeta(Measure::Dh, window));
+    assert!(z.dh.is_ok());
+    assert!(matches!(
+        z.w_local,
+        Err(RoughnessError::TooFewLags {
+            measure: "w_local",
+            found: 1,
+            ..
+        })
+    ));
+    // an empty ensemble: every measure says so
+    let empty = LocalEnsemble::new(LocalOptions::default()).zetas(None);
+    for m in Measure::ALL {
+        assert_eq!(empty.get(m), &Err(RoughnessError::EmptyEnsemble));
+    }
+}
+
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let narrow = HeightMap::from_fn(3, 10, |x, y| (x * y) as f64).unwrap();

@@ -1,0 +1,86 @@
+//! `beamfrac run` stopped by SIGTERM or SIGINT: a real signal to a real process. It stops
+//! after the break under way, writes no summary or events file (nor a temporary one), says
+//! where it stopped and exits with 128 + the signal.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::scratch;
+
+/// Waits until the run has broken a beam (its events file under the temporary name is not
+/// empty), so the signal meets the breaking loop and not the start-up.
+fn wait_for_a_break(out: &Path, child: &mut std::process::Child) {
+    let partial = out.join(".events.jsonl.partial");
+    let start = Instant::now();
+    while std::fs::metadata(&partial).map_or(true, |m| m.len() == 0) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it was signalled"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no break in two minutes"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stopped_by(signal: &str, name: &str, code: i32) {
+    let dir = scratch(&format!("signal-{signal}"));
+    let out = dir.join("run");
+    // L = 14: thousands of breaks, several seconds; the signal comes after the first
+    let mut child = Command::new(env!("CARGO_BIN_EXE_beamfrac"))
+        .args(["run", "-L", "14", "-D", "2", "-s", "5", "-q", "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_a_break(&out, &mut child);
+    let kill = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "{signal}: {stderr}");
+    assert!(
+        stderr.contains(&format!("stopped by {name} after ")),
+        "{stderr}"
+    );
+    assert!(stderr.contains("last λ_c = "), "{stderr}");
+    assert!(
+        stderr.contains("no summary.json or events.jsonl written"),
+        "{stderr}"
+    );
+    let breaks: usize = stderr
+        .split("after ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no break count in {stderr}"));
+    assert!(breaks >= 1, "{stderr}");
+    // nothing half-written: only the complete thresholds file is there
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["thresholds.json"], "{signal}");
+    let text = std::fs::read_to_string(out.join("thresholds.json")).unwrap();
+    let thresholds: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(thresholds["seed"], 5);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sigterm_stops_a_run_cleanly() {
+    stopped_by("TERM", "SIGTERM", 143);
+}
+
+#[test]
+fn sigint_stops_a_run_cleanly() {
+    stopped_by("INT", "SIGINT", 130);
+}
