@@ -185,20 +185,21 @@ pub struct RoughnessArgs {
     /// measure's own window (roughness::FitWindow::default_for), printed with the result.
     #[arg(long, value_name = "LMIN:LMAX", value_parser = parse_window, requires = "local")]
     pub window: Option<(f64, f64)>,
-    /// How open traces are detrended before their spectrum S(k): `least-squares` (SPEC: the
-    /// least-squares line) or `end-points` (the line through the first and last point, so
-    /// the periodic continuation has no jump; not SPEC's S(k), but the one that recovers
-    /// ζ > 1/2: see the roughness crate's bias table). Periodic traces ignore it.
-    #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::LeastSquares, requires = "local")]
+    /// How open traces are detrended before their spectrum S(k): `end-points` (the
+    /// convention: the line through the first and last point, so the trace's periodic
+    /// continuation has no jump) or `least-squares` (the line of Δh, w and W, for
+    /// comparison: its jump adds a k⁻² spectrum that caps the fitted ζ near 0.63; see the
+    /// roughness crate's bias table). Periodic traces ignore it.
+    #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::EndPoints, requires = "local")]
     pub spectrum_detrend: SpectrumDetrendChoice,
 }
 
 /// Detrending of open traces before S(k) (`roughness::SpectrumDetrend`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpectrumDetrendChoice {
-    /// SPEC: the least-squares line removed.
+    /// The least-squares line removed (for comparison).
     LeastSquares,
-    /// The line through the end points removed.
+    /// The line through the end points removed (the convention).
     EndPoints,
 }
 

@@ -38,8 +38,9 @@
 //!
 //! Over every trace along X, along Y, or both ([`Along`]; the X trace
 //! `h(·, y)` is a CSV column, the Y trace `h(x, ·)` a CSV line, so profiles
-//! stored one per line are [`Along::Y`]), open (least-squares line removed)
-//! or periodic (mean removed, lags and windows wrap) ([`Boundary`]):
+//! stored one per line are [`Along::Y`]), open (least-squares line removed;
+//! for S(k) the line through the two end points, [`SpectrumDetrend`]) or
+//! periodic (mean removed, lags and windows wrap) ([`Boundary`]):
 //!
 //! * `Δh(ℓ) = √⟨(h(i+ℓ) − h(i))²⟩`, ℓ = 1 … ⌊n/2⌋, and the excess kurtosis
 //!   `⟨δ⁴⟩/⟨δ²⟩² − 3` of the same differences (p(Δh) in units of Δh(ℓ));
@@ -70,8 +71,8 @@
 //! |---|---|---|---|
 //! | Δh | 0.289 / 0.308 / 0.302 / 0.297 | 0.802 / 0.809 / 0.808 / 0.791 | no bias beyond the error at any n or H (stationary increments): the estimator to trust; ℓ ≤ n/2 instead of n/4 changes < 0.01 |
 //! | w | 0.360 / 0.340 / 0.312 / 0.312 | 0.835 / 0.829 / 0.818 / 0.798 | too high by up to 0.06 at n = 64, 0.01 at 1024 (a window keeps ℓ − 2 of ℓ degrees of freedom); from ℓ = 3 instead of 8 adds 0.02–0.13 |
-//! | S, SPEC (least-squares line) | 0.226 / 0.212 / 0.252 / 0.292 | 0.663 / 0.717 / 0.670 / 0.630 | noisy below n = 256; above ζ = 1/2 it stalls near 0.63 (H = 0.7 gives 0.63 too): the jump of the detrended trace's periodic continuation adds a k⁻² spectrum. Do not use it above 1/2 on open traces |
-//! | S, end points removed ([`SpectrumDetrend::EndPoints`]) | 0.238 / 0.224 / 0.242 / 0.289 | 0.824 / 0.851 / 0.789 / 0.798 | right at n = 1024 (within 0.011), off by up to 0.1 below n = 256 |
+//! | S, least-squares line removed ([`SpectrumDetrend::LeastSquares`], for comparison) | 0.226 / 0.212 / 0.252 / 0.292 | 0.663 / 0.717 / 0.670 / 0.630 | noisy below n = 256; above ζ = 1/2 it stalls near 0.63 (H = 0.7 gives 0.63 too): the jump of the detrended trace's periodic continuation adds a k⁻² spectrum. Do not use it above 1/2 on open traces |
+//! | S, end points removed ([`SpectrumDetrend::EndPoints`], the default) | 0.238 / 0.224 / 0.242 / 0.289 | 0.824 / 0.851 / 0.789 / 0.798 | right at n = 1024 (within 0.011), off by up to 0.1 below n = 256 |
 //! | S with modes up to n/2 (window 2 … n/4) | 0.107 / 0.141 / 0.172 / 0.237 | 0.499 / 0.551 / 0.570 / 0.565 | the highest modes feel the lattice (aliasing): keep m ≤ n/8 |
 //!
 //! Periodic Fourier surfaces (ζ = 0.5 / 0.8, n = 64 / 128 / 256): Δh gives

@@ -41,12 +41,13 @@ pub struct LocalOptions {
     pub along: Along,
     /// Open (default) or periodic traces.
     pub boundary: Boundary,
-    /// Detrending of open traces before S(k) (default: SPEC's least-squares line).
+    /// Detrending of open traces before S(k) (default: the line through the end points,
+    /// the convention; see [`SpectrumDetrend`]).
     pub spectrum_detrend: SpectrumDetrend,
 }
 
 impl LocalOptions {
-    /// Options for these traces, open boundaries, SPEC's spectrum.
+    /// Options for these traces, open boundaries, the spectrum of the convention.
     pub fn along(along: Along) -> LocalOptions {
         LocalOptions {
             along,

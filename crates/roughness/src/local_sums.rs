@@ -14,16 +14,25 @@ use crate::dft::dft_power;
 use crate::trace::detrend;
 
 /// How an open trace is detrended before its spectrum is taken.
+///
+/// The convention (SPEC "Local roughness and fracture statistics", amended
+/// 2026-12-23) is [`SpectrumDetrend::EndPoints`]: the DFT treats a trace as one
+/// period of a periodic signal, and the least-squares line leaves a jump between
+/// the trace's two ends, whose k⁻² spectrum caps the fitted ζ near 0.63 whatever
+/// the surface (the crate docs' bias table, from fractional Brownian profiles).
+/// Removing the line through the end points leaves no jump. The least-squares
+/// variant stays for comparison. Δh and w are not affected by this choice, and
+/// periodic traces ignore it (only their mean is removed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumDetrend {
-    /// SPEC: the least-squares line is removed (the default).
-    #[default]
+    /// The least-squares line is removed, as for Δh, w and W (SPEC's S(k)
+    /// before 2026-12-23): its periodic continuation jumps, which adds a k⁻²
+    /// spectrum; for comparison.
     LeastSquares,
     /// The line through the first and last point is removed, so the trace's
-    /// periodic continuation has no jump. Not SPEC's S(k): use it where the
-    /// jump's k⁻² leakage would hide a steeper spectrum (ζ > 1/2; see the
-    /// crate docs' bias table). Periodic traces ignore this choice.
+    /// periodic continuation has no jump (the default, the convention).
+    #[default]
     EndPoints,
 }
 

@@ -126,25 +126,30 @@ fn local_json_holds_the_library_figures() {
     assert_eq!(v["local"]["zeta"]["dh"]["value"].as_f64().unwrap(), f.value);
     assert_eq!(v["local"]["zeta"]["dh"]["l_max"].as_f64().unwrap(), 9.0);
 
-    // S(k) of open traces with the end points' line removed instead of SPEC's line
-    let v = run_json(&[
-        "roughness",
-        &file,
-        "--local",
-        "--json",
-        "--spectrum-detrend",
-        "end-points",
-    ]);
-    let options = LocalOptions {
-        spectrum_detrend: roughness::SpectrumDetrend::EndPoints,
+    // S(k) of open traces: the end points' line by default (the convention), the
+    // least-squares line on demand
+    let options = |detrend| LocalOptions {
+        spectrum_detrend: detrend,
         ..LocalOptions::default()
     };
-    let e = LocalEnsemble::of(&map, options).unwrap();
-    assert_local_matches(&v["local"], &e);
-    let spec = LocalEnsemble::of(&map, LocalOptions::default()).unwrap();
+    let end = LocalEnsemble::of(&map, options(roughness::SpectrumDetrend::EndPoints)).unwrap();
+    let lsq = LocalEnsemble::of(&map, options(roughness::SpectrumDetrend::LeastSquares)).unwrap();
+    for (word, e) in [("end-points", &end), ("least-squares", &lsq)] {
+        let v = run_json(&[
+            "roughness",
+            &file,
+            "--local",
+            "--json",
+            "--spectrum-detrend",
+            word,
+        ]);
+        assert_local_matches(&v["local"], e);
+    }
+    let default = run_json(&["roughness", &file, "--local", "--json"]);
+    assert_local_matches(&default["local"], &end);
     assert_ne!(
-        e.curves().unwrap().spectrum.value,
-        spec.curves().unwrap().spectrum.value
+        end.curves().unwrap().spectrum.value,
+        lsq.curves().unwrap().spectrum.value
     );
 
     // without --local the output is the old one: the three widths only

@@ -17,6 +17,15 @@ use crate::fbm::fbm_profiles;
 
 const HURSTS: [f64; 4] = [0.3, 0.5, 0.7, 0.8];
 
+/// The X traces of `map`, S(k) with the least-squares line removed.
+fn along_x_least_squares(map: &HeightMap) -> LocalEnsemble {
+    let options = LocalOptions {
+        spectrum_detrend: SpectrumDetrend::LeastSquares,
+        ..LocalOptions::along(Along::X)
+    };
+    LocalEnsemble::of(map, options).unwrap()
+}
+
 fn profiles_ensemble(profiles: &[Vec<f64>], detrend: SpectrumDetrend) -> LocalEnsemble {
     let map = HeightMap::from_nested(profiles).unwrap();
     let options = LocalOptions {
@@ -131,7 +140,9 @@ fn rows_of_fbm_are_self_affine_along_y_and_uncorrelated_along_x() {
     // which the line removal takes; a detrended window of ℓ points keeps ℓ − 2 of its ℓ
     // degrees of freedom, w(ℓ)² = ⟨σ²⟩ (ℓ − 2)/ℓ: the small-window excess of the bias
     // table, exactly.
-    let along_x = LocalEnsemble::of(&map, LocalOptions::along(Along::X)).unwrap();
+    // (S with the least-squares line: the line through two noisy end points would add a k⁻²
+    // spectrum of its own to these flat ones; Δh and w do not depend on the choice)
+    let along_x = along_x_least_squares(&map);
     // The same 1024 rows make every column: their row-to-row noise is common to all
     // strips, which the strip jackknife does not see (crate docs, "Errors").
     let z = along_x.zeta_default(Measure::Dh).unwrap();

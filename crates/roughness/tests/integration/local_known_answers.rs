@@ -36,9 +36,24 @@ fn open_four_point_trace_by_hand() {
     //       w(3)² = (2/9 + 1/2)/2 = 13/36.
     // w(4): the whole trace: mean 3/4, slope 5/2 / 5 = 1/2, residuals 0, 1/2, −1, 1/2
     //       → variance 3/8 (= W² of the trace).
-    // S: h̃ = 0, 1/2, −1, 1/2. F_1 = Σ h̃_j (−i)^j = −i/2 + 1 + i/2 = 1 → S = 1/4 at k = π/2;
-    //    F_2 = Σ h̃_j (−1)^j = −1/2 − 1 − 1/2 = −2 → S = 4/4 = 1 at k = π.
+    // S by default (the line through the end points): end_point_detrending_by_hand.
+    // S with the least-squares line: h̃ = 0, 1/2, −1, 1/2. F_1 = Σ h̃_j (−i)^j
+    //    = −i/2 + 1 + i/2 = 1 → S = 1/4 at k = π/2; F_2 = Σ h̃_j (−1)^j = −1/2 − 1 − 1/2
+    //    = −2 → S = 4/4 = 1 at k = π.
     let c = one_trace(&[0.0, 1.0, 0.0, 2.0], Boundary::Open);
+    assert_values(&c.spectrum.value, &[17.0 / 36.0, 25.0 / 36.0]);
+    let options = LocalOptions {
+        spectrum_detrend: SpectrumDetrend::LeastSquares,
+        ..LocalOptions::along(Along::Y)
+    };
+    let map = HeightMap::from_nested(&[[0.0, 1.0, 0.0, 2.0]]).unwrap();
+    let lsq = LocalEnsemble::of(&map, options).unwrap().curves().unwrap();
+    assert_eq!(
+        (&lsq.dh, &lsq.w_local),
+        (&c.dh, &c.w_local),
+        "S alone depends on it"
+    );
+    let c = lsq;
     assert_values(&c.dh.l, &[1.0, 2.0]);
     assert_values(&c.dh.value, &[2f64.sqrt(), 0.5f64.sqrt()]);
     assert_values(&c.kurtosis.value, &[-1.5, -1.0]);
@@ -105,6 +120,11 @@ fn end_point_detrending_by_hand() {
     };
     let c = LocalEnsemble::of(&map, options).unwrap().curves().unwrap();
     assert_values(&c.spectrum.value, &[17.0 / 36.0, 25.0 / 36.0]);
+    // the convention (2026-12-23): the default
+    assert_eq!(
+        LocalOptions::default().spectrum_detrend,
+        SpectrumDetrend::EndPoints
+    );
 }
 
 /// Independent pooled sums of the SPEC formulas over a set of traces.
@@ -115,7 +135,7 @@ struct Reference {
     s: Vec<(f64, f64, f64)>, // (m/n, sum, count)
 }
 
-fn reference(traces: &[Vec<f64>], periodic: bool) -> Reference {
+fn reference(traces: &[Vec<f64>], periodic: bool, detrend: SpectrumDetrend) -> Reference {
     let longest = traces.iter().map(Vec::len).max().unwrap();
     let mut r = Reference {
         dh2: vec![(0.0, 0.0); longest + 1],
@@ -154,10 +174,17 @@ fn reference(traces: &[Vec<f64>], periodic: bool) -> Reference {
                 r.w2[l].1 += 1.0;
             }
         }
-        // h̃ by the raw-sum normal equations (or the mean), then the plain DFT.
+        // h̃: the mean, the line through the end points, or the least-squares line by the
+        // raw-sum normal equations; then the plain DFT.
         let h_tilde: Vec<f64> = if periodic {
             let mean = h.iter().sum::<f64>() / n as f64;
             h.iter().map(|x| x - mean).collect()
+        } else if detrend == SpectrumDetrend::EndPoints {
+            let rise = h[n - 1] - h[0];
+            h.iter()
+                .enumerate()
+                .map(|(i, v)| v - (h[0] + rise * i as f64 / (n - 1) as f64))
+                .collect()
         } else {
             let nf = n as f64;
             let sx: f64 = (0..n).map(|i| i as f64).sum();
@@ -239,13 +266,15 @@ fn rectangular_maps_match_a_plain_reimplementation() {
                 (Along::Y, y_traces(&map)),
                 (Along::Both, [x_traces(&map), y_traces(&map)].concat()),
             ] {
-                let options = LocalOptions {
-                    along,
-                    boundary,
-                    ..LocalOptions::default()
-                };
-                let c = LocalEnsemble::of(&map, options).unwrap().curves().unwrap();
-                compare(&c, &reference(&traces, periodic));
+                for detrend in [SpectrumDetrend::EndPoints, SpectrumDetrend::LeastSquares] {
+                    let options = LocalOptions {
+                        along,
+                        boundary,
+                        spectrum_detrend: detrend,
+                    };
+                    let c = LocalEnsemble::of(&map, options).unwrap().curves().unwrap();
+                    compare(&c, &reference(&traces, periodic, detrend));
+                }
             }
         }
     }
@@ -269,7 +298,11 @@ fn ensembles_pool_every_trace_of_every_sample() {
     assert_eq!(e.samples(), 3);
     assert_eq!(e.traces(), traces.len() as u64);
     assert_eq!(e.shortest_trace(), Some(6));
-    compare(&e.curves().unwrap(), &reference(&traces, false));
+    // the default S(k): the end points' line removed
+    compare(
+        &e.curves().unwrap(),
+        &reference(&traces, false, SpectrumDetrend::EndPoints),
+    );
 }
 
 #[test]
