@@ -69,7 +69,8 @@ pub enum PreconditionerChoice {
     Jacobi,
     /// Inverse 6×6 node blocks.
     BlockJacobi,
-    /// Smoothed-aggregation algebraic multigrid (default; fastest from L ≈ 8 on).
+    /// Smoothed-aggregation algebraic multigrid (default: faster than block-Jacobi from
+    /// L ≈ 8 on, docs/benchmarks.md 11; block-Jacobi needs less memory).
     Amg,
 }
 
@@ -99,13 +100,10 @@ pub struct RunArgs {
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
     ///
     /// With the decision check (--lambda-tol) it sets the accuracy of λ_c: at a fixed
-    /// tolerance the error grows with L (about 0.1·tol·L^2.5), and the default follows L to
-    /// keep it near 1e-6 (without the check, 1e-8 alone leaves errors up to 6e-5 at L = 16).
-    /// Measured with the check at D = 4 against a solve to 1e-12, the largest λ_c error was:
-    /// at L = 12 3.6e-7 with
-    /// 1e-8 and 1.4e-5 with 1e-6; at L = 16 7.8e-7 with 1e-8; at L = 24 3.1e-6 with 1e-8,
-    /// 6.6e-7 with 3.6e-9; at L = 32 (first 6516 breaks) 2.3e-6 with 1e-8, 6.9e-7 with
-    /// 1.8e-9.
+    /// tolerance the λ_c error grows with L, so the default tightens with L to keep it near
+    /// 1e-6 at every size; the first pass alone, without the check, does not hold 1e-6.
+    /// The measured errors: docs/benchmarks.md 5i and 5j (by size and tolerance) and 5u
+    /// (without the check).
     ///
     /// [default: 1e-8 up to L = 16, 1e-8·(16/L)^2.5 above: 3.6e-9 at L = 24, 1.8e-9 at 32]
     #[arg(long, allow_negative_numbers = true, value_parser = parse_tol)]
@@ -124,8 +122,8 @@ pub struct RunArgs {
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]
     pub max_iter: usize,
-    /// Worker threads of this sample [default: 1, the fastest measured; run several samples
-    /// at once to use more cores]. Results do not depend on it.
+    /// Worker threads of this sample [default: 1, the fastest measured (docs/benchmarks.md
+    /// 8); run several samples at once to use more cores]. Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Overwrite an output directory that holds another run.
@@ -188,8 +186,8 @@ pub struct RoughnessArgs {
     /// How open traces are detrended before their spectrum S(k): `end-points` (the
     /// convention: the line through the first and last point, so the trace's periodic
     /// continuation has no jump) or `least-squares` (the line of Δh, w and W, for
-    /// comparison: its jump adds a k⁻² spectrum that caps the fitted ζ near 0.63; see the
-    /// roughness crate's bias table). Periodic traces ignore it.
+    /// comparison: its jump adds a k⁻² spectrum that caps the fitted ζ well below the
+    /// surface's; see the roughness crate's bias table). Periodic traces ignore it.
     #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::EndPoints, requires = "local")]
     pub spectrum_detrend: SpectrumDetrendChoice,
 }
