@@ -231,7 +231,7 @@ fn parse_lambda_tol(text: &str) -> Result<LambdaTol, String> {
     }
     match text.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(LambdaTol(Some(v))),
-        Ok(v) if v == 0.0 => Err(format!(
+        Ok(0.0) => Err(format!(
             "--lambda-tol must be a positive number, got {text} (to turn the decision check \
              off, write --lambda-tol off)"
         )),
