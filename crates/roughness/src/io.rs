@@ -1,27 +1,6 @@
 //! Reading (and writing) height maps as CSV or JSON text.
 //!
-//! # CSV
-//! One line per x, holding the `ly` heights `h(x, 0), …, h(x, ly−1)`
-//! separated by commas, so line `x` is `heights[x]`. Whitespace around
-//! values is ignored, blank lines are skipped and `#` starts a comment that
-//! runs to the end of the line. Every data line must have the same number of
-//! values, and every value must be a finite number.
-//!
-//! ```text
-//! # x = 0, 1, 2 (one line each); y = 0..3 along a line
-//! 0.0, 1.0, 2.0, 1.5
-//! 0.5, 1.5, 2.5, 2.0   # trailing comment
-//! 1.0, 2.0, 3.0, 2.5
-//! ```
-//!
-//! # JSON
-//! Either a bare nested array `[[h00, h01, …], [h10, …], …]` (`heights[x][y]`)
-//! or an object with a `heights` field holding such an array; other fields
-//! are ignored, so a beamfrac `summary.json` can be read directly.
-//!
-//! [`parse_height_map`] and [`read_height_map`] choose the format from the
-//! content: text whose first non-whitespace character is `[` or `{` is JSON,
-//! anything else CSV.
+//! The layouts are stated on [`Format`].
 
 use std::path::Path;
 
@@ -31,6 +10,29 @@ use crate::error::RoughnessError;
 use crate::height_map::HeightMap;
 
 /// Which text format a height map is in.
+///
+/// # CSV
+/// One line per x, holding the `ly` heights `h(x, 0), …, h(x, ly−1)`
+/// separated by commas, so line `x` is `heights[x]`. Whitespace around
+/// values is ignored, blank lines are skipped and `#` starts a comment that
+/// runs to the end of the line. Every data line must have the same number of
+/// values, and every value must be a finite number.
+///
+/// ```text
+/// # x = 0, 1, 2 (one line each); y = 0..3 along a line
+/// 0.0, 1.0, 2.0, 1.5
+/// 0.5, 1.5, 2.5, 2.0   # trailing comment
+/// 1.0, 2.0, 3.0, 2.5
+/// ```
+///
+/// # JSON
+/// Either a bare nested array `[[h00, h01, …], [h10, …], …]` (`heights[x][y]`)
+/// or an object with a `heights` field holding such an array; other fields
+/// are ignored, so a beamfrac `summary.json` can be read directly.
+///
+/// [`parse_height_map`] and [`read_height_map`] choose the format from the
+/// content: text whose first non-whitespace character is `[` or `{` is JSON,
+/// anything else CSV.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// One line per x, comma-separated heights along y.
@@ -177,7 +179,7 @@ pub fn parse_json(text: &str) -> Result<HeightMap, RoughnessError> {
     HeightMap::from_nested(&nested)
 }
 
-/// Formats a map as CSV (one line per x, see the [module docs](self)).
+/// Formats a map as CSV (one line per x, the layout of [`Format::Csv`]).
 /// Values are written in Rust's shortest round-trip form, so
 /// `parse_csv(&to_csv(&m))` reproduces `m` exactly.
 pub fn to_csv(map: &HeightMap) -> String {
