@@ -69,20 +69,21 @@ pub enum PreconditionerChoice {
     Jacobi,
     /// Inverse 6×6 node blocks.
     BlockJacobi,
-    /// Smoothed-aggregation algebraic multigrid (default; fastest from L ≈ 8 on).
+    /// Smoothed-aggregation algebraic multigrid (default: faster than block-Jacobi from
+    /// L ≈ 8 on, docs/benchmarks.md 11; block-Jacobi needs less memory).
     Amg,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
     /// Lattice size L (nodes per edge). Taken from the file with --thresholds.
-    #[arg(long, short = 'L')]
+    #[arg(long, short = 'L', allow_negative_numbers = true, value_parser = parse_size)]
     pub size: Option<usize>,
     /// Disorder exponent D (thresholds t = r^D). Taken from the file with --thresholds.
     #[arg(long, short = 'D', allow_negative_numbers = true)]
     pub disorder: Option<f64>,
     /// Seed of the threshold stream. Taken from the file with --thresholds.
-    #[arg(long, short = 's')]
+    #[arg(long, short = 's', allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Output directory.
     #[arg(long, short = 'o')]
@@ -99,26 +100,30 @@ pub struct RunArgs {
     /// CG relative residual tolerance of each solve's first pass (‖b − Ku‖ ≤ tol·‖b‖).
     ///
     /// With the decision check (--lambda-tol) it sets the accuracy of λ_c: at a fixed
-    /// tolerance the error grows with L (about 0.1·tol·L^2.5), and the default follows L to
-    /// keep it near 1e-6 (without the check, 1e-8 alone leaves errors up to 6e-5 at L = 16).
-    /// Measured with the check at D = 4 against a solve to 1e-12, the largest λ_c error was:
-    /// at L = 12 3.6e-7 with
-    /// 1e-8 and 1.4e-5 with 1e-6; at L = 16 7.8e-7 with 1e-8; at L = 24 3.1e-6 with 1e-8,
-    /// 6.6e-7 with 3.6e-9; at L = 32 (first 6516 breaks) 2.3e-6 with 1e-8, 6.9e-7 with
-    /// 1.8e-9.
+    /// tolerance the λ_c error grows with L, so the default tightens with L to keep it near
+    /// 1e-6 at every size; the first pass alone, without the check, does not hold 1e-6.
+    /// The measured errors: docs/benchmarks.md 5i and 5j (by size and tolerance) and 5u
+    /// (without the check).
     ///
     /// [default: 1e-8 up to L = 16, 1e-8·(16/L)^2.5 above: 3.6e-9 at L = 24, 1.8e-9 at 32]
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_tol)]
     pub tol: Option<f64>,
     /// Decision check: continue each solve to 10-fold tighter residuals until the weakest
-    /// beam's λ_c is stable to this relative amount (0 turns the check off).
-    #[arg(long, default_value_t = 1e-6)]
-    pub lambda_tol: f64,
+    /// beam's λ_c is stable to this relative amount (a positive number), or `off` for no
+    /// check (each solve stops at --tol: λ_c is then only as accurate as --tol alone gives).
+    #[arg(
+        long,
+        default_value = "1e-6",
+        value_name = "TOL|off",
+        allow_negative_numbers = true,
+        value_parser = parse_lambda_tol
+    )]
+    pub lambda_tol: LambdaTol,
     /// CG iteration cap per solve.
     #[arg(long, default_value_t = 50_000)]
     pub max_iter: usize,
-    /// Worker threads of this sample [default: 1, the fastest measured; run several samples
-    /// at once to use more cores]. Results do not depend on it.
+    /// Worker threads of this sample [default: 1, the fastest measured (docs/benchmarks.md
+    /// 8); run several samples at once to use more cores]. Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Overwrite an output directory that holds another run.
@@ -137,7 +142,13 @@ pub struct RunArgs {
     pub criterion: fracture::CriterionKind,
     /// Edge notch: remove the Z beams (x, y, ⌊L/2⌋ − 1) with x < N for every y before
     /// loading (0 = none; N < L).
-    #[arg(long, default_value_t = 0, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 0,
+        value_name = "N",
+        allow_negative_numbers = true,
+        value_parser = parse_notch
+    )]
     pub notch: usize,
     /// Side faces (SPEC "Model variants"): open (the paper's, default) or periodic (X and Y
     /// beams wrap around from x = L−1 to x = 0 and y = L−1 to y = 0; needs L ≥ 3). Taken
@@ -172,20 +183,21 @@ pub struct RoughnessArgs {
     /// measure's own window (roughness::FitWindow::default_for), printed with the result.
     #[arg(long, value_name = "LMIN:LMAX", value_parser = parse_window, requires = "local")]
     pub window: Option<(f64, f64)>,
-    /// How open traces are detrended before their spectrum S(k): `least-squares` (SPEC: the
-    /// least-squares line) or `end-points` (the line through the first and last point, so
-    /// the periodic continuation has no jump; not SPEC's S(k), but the one that recovers
-    /// ζ > 1/2: see the roughness crate's bias table). Periodic traces ignore it.
-    #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::LeastSquares, requires = "local")]
+    /// How open traces are detrended before their spectrum S(k): `end-points` (the
+    /// convention: the line through the first and last point, so the trace's periodic
+    /// continuation has no jump) or `least-squares` (the line of Δh, w and W, for
+    /// comparison: its jump adds a k⁻² spectrum that caps the fitted ζ well below the
+    /// surface's; see the roughness crate's bias table). Periodic traces ignore it.
+    #[arg(long, value_enum, default_value_t = SpectrumDetrendChoice::EndPoints, requires = "local")]
     pub spectrum_detrend: SpectrumDetrendChoice,
 }
 
 /// Detrending of open traces before S(k) (`roughness::SpectrumDetrend`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpectrumDetrendChoice {
-    /// SPEC: the least-squares line removed.
+    /// The least-squares line removed (for comparison).
     LeastSquares,
-    /// The line through the end points removed.
+    /// The line through the end points removed (the convention).
     EndPoints,
 }
 
@@ -207,6 +219,55 @@ pub enum SidesChoice {
     Open,
     /// Mean removed; lags and windows wrap around.
     Periodic,
+}
+
+/// `--lambda-tol`: the relative tolerance of the decision check, `None` for `off`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LambdaTol(pub Option<f64>);
+
+fn parse_lambda_tol(text: &str) -> Result<LambdaTol, String> {
+    if text.trim() == "off" {
+        return Ok(LambdaTol(None));
+    }
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(LambdaTol(Some(v))),
+        Ok(0.0) => Err(format!(
+            "--lambda-tol must be a positive number, got {text} (to turn the decision check \
+             off, write --lambda-tol off)"
+        )),
+        _ => Err(format!(
+            "--lambda-tol must be a positive finite number or `off`, got {text}"
+        )),
+    }
+}
+
+/// A whole number ≥ 0 for `flag`, with a message that says so (a bare `-1` would otherwise
+/// meet the generic "invalid digit").
+fn non_negative_integer<T: std::str::FromStr>(flag: &str, text: &str) -> Result<T, String> {
+    text.trim()
+        .parse::<T>()
+        .map_err(|_| format!("{flag} must be a non-negative integer, got {text}"))
+}
+
+fn parse_seed(text: &str) -> Result<u64, String> {
+    non_negative_integer("--seed", text)
+}
+
+fn parse_size(text: &str) -> Result<usize, String> {
+    non_negative_integer("--size", text)
+}
+
+fn parse_notch(text: &str) -> Result<usize, String> {
+    non_negative_integer("--notch", text)
+}
+
+fn parse_tol(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "--tol must be a positive finite number, got {text}"
+        )),
+    }
 }
 
 fn parse_window(text: &str) -> Result<(f64, f64), String> {

@@ -1,24 +1,8 @@
 //! Sums over traces behind Δh(ℓ), w(ℓ), p(Δh) and S(k): the formulas of SPEC
 //! "Local roughness and fracture statistics", one trace at a time.
 //!
-//! Every measure is a mean over *all* pairs, windows or traces that have the
-//! lag ℓ (wavenumber k), pooled over traces and samples: the sums and counts
-//! here are added, and the square root is taken only at the end
-//! ([`crate::LocalEnsemble::curves`]). For traces of one length this equals the
-//! mean over traces of each trace's own mean; for traces of different lengths
-//! (a rectangular map along both directions) each pair/window/trace counts once.
-//!
-//! * Δh: lags ℓ = 1 … ⌊n/2⌋ of the heights as given (a difference does not see
-//!   the mean; SPEC writes Δh with `h`, not `h̃`); open traces use the `n − ℓ`
-//!   pairs inside the trace, periodic ones all `n` pairs with `i + ℓ` mod `n`.
-//!   The second and fourth moments about zero are kept for the kurtosis.
-//! * w: windows of ℓ = 3 … n consecutive points; open traces: the `n − ℓ + 1`
-//!   windows inside, each with its own least-squares line removed; periodic
-//!   traces: the `n` wrapped windows (one for ℓ = n), each with its mean
-//!   removed (the periodic rule of SPEC applied per window, so w(n) = W).
-//! * S: `|Σ_j h̃(j) e^(−2πi jm/n)|² / n` of the detrended trace, m = 1 … ⌊n/2⌋,
-//!   keyed by the reduced fraction m/n so traces of different lengths meet at
-//!   equal k.
+//! How the sums are pooled and which lags, windows and modes each trace gives: stated
+//! on [`crate::LocalCurves`], the curves they become.
 
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
@@ -30,16 +14,25 @@ use crate::dft::dft_power;
 use crate::trace::detrend;
 
 /// How an open trace is detrended before its spectrum is taken.
+///
+/// The convention (SPEC "Local roughness and fracture statistics", amended
+/// 2026-12-23) is [`SpectrumDetrend::EndPoints`]: the DFT treats a trace as one
+/// period of a periodic signal, and the least-squares line leaves a jump between
+/// the trace's two ends, whose k⁻² spectrum caps the fitted ζ near 0.63 whatever
+/// the surface (the crate docs' bias table, from fractional Brownian profiles).
+/// Removing the line through the end points leaves no jump. The least-squares
+/// variant stays for comparison. Δh and w are not affected by this choice, and
+/// periodic traces ignore it (only their mean is removed).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumDetrend {
-    /// SPEC: the least-squares line is removed (the default).
-    #[default]
+    /// The least-squares line is removed, as for Δh, w and W (SPEC's S(k)
+    /// before 2026-12-23): its periodic continuation jumps, which adds a k⁻²
+    /// spectrum; for comparison.
     LeastSquares,
     /// The line through the first and last point is removed, so the trace's
-    /// periodic continuation has no jump. Not SPEC's S(k): use it where the
-    /// jump's k⁻² leakage would hide a steeper spectrum (ζ > 1/2; see the
-    /// crate docs' bias table). Periodic traces ignore this choice.
+    /// periodic continuation has no jump (the default, the convention).
+    #[default]
     EndPoints,
 }
 
