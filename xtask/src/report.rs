@@ -64,7 +64,7 @@ use self::aggregate::aggregate;
 use self::analysis::Settings;
 use self::format::{ALL_PLOT_STEM, duration, list, plot_stem, pm};
 use self::load::{load, reference};
-use crate::campaign::store;
+use campaign::store;
 
 /// The paper's values, compiled in.
 const REFERENCE: &str = include_str!("../../data/reference/skjetne-2014.json");

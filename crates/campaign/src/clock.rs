@@ -2,7 +2,8 @@
 //! load of the machine it ran on (wall time counts the time a busy machine kept it waiting).
 //!
 //! Linux only, read from `/proc/thread-self/schedstat` (its first field: nanoseconds the thread
-//! spent on a CPU); `None` elsewhere or when the file cannot be read.
+//! spent on a CPU); `None` elsewhere or when the file cannot be read. This kernel counter is
+//! the one file the crate reads outside [`crate::store`].
 
 /// Seconds of CPU time the calling thread has used so far.
 pub fn thread_cpu_seconds() -> Option<f64> {

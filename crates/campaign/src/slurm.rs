@@ -1,59 +1,44 @@
-//! `cargo xtask slurm FILE --shards N [--out FILE] …`: Slurm scripts for a campaign.
+//! Slurm scripts for a campaign, as text: a job array whose task `I` runs shard `I` of `N`,
+//! a report job, and a submit wrapper that chains them.
 //!
-//! Writes three files (paths absolute, so they can be submitted from anywhere):
-//! - `OUT` (default `runs/slurm/NAME.sbatch`): a job array `#SBATCH --array=0-(N−1)`; task
-//!   `$SLURM_ARRAY_TASK_ID` runs `xtask campaign FILE --shard $SLURM_ARRAY_TASK_ID/N --out
-//!   RESULTS --threads $SLURM_CPUS_PER_TASK` (shards are 0-based, matching the array indices).
-//!   All shards write into the same results directory (disjoint files).
-//! - `OUT` with extension `.report.sbatch`: `xtask report RESULTS --out RESULTS/report`.
-//! - `OUT` with extension `.submit.sh`: builds the release xtask (unless `--binary` was
-//!   given), submits the array with `sbatch --parsable`, then the report job with
-//!   `--dependency=afterok:<array job id>` (runs once every array task succeeded).
+//! - The array script: `#SBATCH --array=0-(N−1)`; task `$SLURM_ARRAY_TASK_ID` runs `xtask
+//!   campaign FILE --shard $SLURM_ARRAY_TASK_ID/N --out RESULTS --threads
+//!   $SLURM_CPUS_PER_TASK` (shards are 0-based, matching the array indices). All shards write
+//!   into the same results directory (disjoint files; a requeued task takes over its own
+//!   claims, [`crate::store::claim`]).
+//! - The report script: `xtask report RESULTS --out RESULTS/report`.
+//! - The submit script: builds the release xtask (when [`Paths::build`]), submits the array
+//!   with `sbatch --parsable`, then the report job with `--dependency=afterok:<array job id>`
+//!   (runs once every array task succeeded).
 //!
 //! Logs go to `RESULTS/logs/%x-%A_%a.out` (array) and `RESULTS/logs/%x-%j.out` (report);
 //! the submit script creates that directory (Slurm does not). A failed or timed-out task is
 //! re-run by submitting again: finished samples are skipped.
+//!
+//! Every path comes in [`Paths`] (absolute, so the scripts can be submitted from anywhere);
+//! this module writes nothing: the caller (`cargo xtask slurm`) writes the files.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result, ensure};
+use crate::spec::Campaign;
 
-use crate::campaign::spec::Campaign;
-
-#[derive(Debug, clap::Args)]
-pub struct SlurmArgs {
-    /// Campaign file (TOML).
-    pub file: PathBuf,
-    /// Number of array tasks (shards 0…N−1).
-    #[arg(long)]
+/// What the job scripts ask Slurm for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SlurmOptions {
+    /// Number of array tasks (shards 0…N−1), at least 1.
     pub shards: usize,
-    /// Array script [default: runs/slurm/NAME.sbatch]; the report and submit scripts go beside it.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Results directory [default: runs/campaigns/NAME].
-    #[arg(long)]
-    pub results: Option<PathBuf>,
     /// CPUs per array task (= samples run at once in a task).
-    #[arg(long, default_value_t = 8)]
     pub cpus_per_task: usize,
     /// Time limit per array task (Slurm format, e.g. 24:00:00 or 2-00:00:00).
-    #[arg(long, default_value = "24:00:00")]
     pub time: String,
     /// Time limit of the report job.
-    #[arg(long, default_value = "00:30:00")]
     pub report_time: String,
-    /// Memory per CPU (e.g. 2G); none by default.
-    #[arg(long)]
+    /// Memory per CPU (e.g. 2G), if any.
     pub mem_per_cpu: Option<String>,
-    /// Partition.
-    #[arg(long)]
+    /// Partition, if any.
     pub partition: Option<String>,
-    /// Account.
-    #[arg(long)]
+    /// Account, if any.
     pub account: Option<String>,
-    /// xtask binary to run [default: WORKSPACE/target/release/xtask, built by the submit script].
-    #[arg(long)]
-    pub binary: Option<PathBuf>,
 }
 
 /// Quotes a word for the shell when needed.
@@ -69,14 +54,6 @@ fn sh(word: &str) -> String {
     }
 }
 
-fn absolute(p: &Path) -> Result<PathBuf> {
-    Ok(if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()?.join(p)
-    })
-}
-
 /// The three scripts: (array, report, submit).
 pub struct Scripts {
     /// Job-array script.
@@ -87,8 +64,8 @@ pub struct Scripts {
     pub submit: String,
 }
 
-/// Builds the scripts' text.
-pub fn scripts(args: &SlurmArgs, campaign: &Campaign, paths: &Paths) -> Scripts {
+/// The scripts' text for `campaign` with these options and paths.
+pub fn scripts(args: &SlurmOptions, campaign: &Campaign, paths: &Paths) -> Scripts {
     let n = args.shards;
     let name = &campaign.name;
     let bin = sh(&paths.binary.display().to_string());
@@ -205,67 +182,4 @@ pub struct Paths {
     pub report: PathBuf,
     /// Submit script.
     pub submit: PathBuf,
-}
-
-pub fn run(args: SlurmArgs) -> Result<()> {
-    ensure!(args.shards >= 1, "--shards must be at least 1");
-    ensure!(
-        args.cpus_per_task >= 1,
-        "--cpus-per-task must be at least 1"
-    );
-    let campaign = Campaign::load(&args.file)?;
-    crate::campaign::warn_loose_tolerance(&campaign);
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .context("xtask lives in the workspace")?
-        .to_path_buf();
-    let array = absolute(
-        &args
-            .out
-            .clone()
-            .unwrap_or_else(|| Path::new("runs/slurm").join(format!("{}.sbatch", campaign.name))),
-    )?;
-    let stem = array.with_extension("");
-    let paths = Paths {
-        campaign: absolute(&args.file)?,
-        results: absolute(
-            &args
-                .results
-                .clone()
-                .unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name)),
-        )?,
-        binary: match &args.binary {
-            Some(b) => absolute(b)?,
-            None => workspace.join("target/release/xtask"),
-        },
-        build: args.binary.is_none(),
-        report: stem.with_extension("report.sbatch"),
-        submit: stem.with_extension("submit.sh"),
-        array,
-        workspace,
-    };
-    let s = scripts(&args, &campaign, &paths);
-    if let Some(dir) = paths.array.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    for (path, text) in [
-        (&paths.array, &s.array),
-        (&paths.report, &s.report),
-        (&paths.submit, &s.submit),
-    ] {
-        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))?;
-        }
-    }
-    println!(
-        "wrote {}, {} and {}; submit with: bash {}",
-        paths.array.display(),
-        paths.report.display(),
-        paths.submit.display(),
-        paths.submit.display()
-    );
-    Ok(())
 }

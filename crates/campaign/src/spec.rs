@@ -62,11 +62,12 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, Result, bail, ensure};
 use beam_fem::BeamParams;
-use fracture::{CriterionKind, PreconditionerKind, SolverSettings};
+use fracture::{CriterionKind, PreconditionerKind, SolverSettings, splitmix64};
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use sha2::{Digest, Sha256};
+
+use crate::error::{CampaignError, Result, ensure};
 
 /// Format tag of the compatibility record.
 pub const COMPAT_FORMAT: &str = "beamfrac-campaign/1";
@@ -90,9 +91,9 @@ struct CampaignFile {
     #[serde(default)]
     params: Option<toml::Table>,
     #[serde(default)]
-    fit: Option<FitWindow>,
+    fit: Option<SizeWindow>,
     #[serde(default)]
-    fit_per_disorder: BTreeMap<String, FitWindow>,
+    fit_per_disorder: BTreeMap<String, SizeWindow>,
     #[serde(default)]
     criterion: Option<String>,
     #[serde(default)]
@@ -101,17 +102,18 @@ struct CampaignFile {
     sides: Option<String>,
 }
 
-/// The ζ fit window: every size `min_l ≤ L ≤ max_l` that has data.
+/// A window of sizes `min_l ≤ L ≤ max_l`: the ζ fit window of a disorder (the `[fit]` table
+/// of the campaign file). Not to be confused with `roughness::FitWindow`, a window of lags.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FitWindow {
+pub struct SizeWindow {
     /// Smallest size fitted.
     pub min_l: usize,
     /// Largest size fitted.
     pub max_l: usize,
 }
 
-impl FitWindow {
+impl SizeWindow {
     /// Whether `l` is in the window.
     pub fn contains(&self, l: usize) -> bool {
         self.min_l <= l && l <= self.max_l
@@ -134,7 +136,7 @@ pub struct Compat {
     /// Failure criterion name ([`CriterionKind::name`]).
     pub criterion: String,
     /// Edge notch depth (0, and left out of the record and so of the hash, for none).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "crate::is_zero")]
     pub notch: usize,
     /// Side faces (open, and left out of the record and so of the hash, by default).
     #[serde(default, skip_serializing_if = "is_open")]
@@ -143,12 +145,6 @@ pub struct Compat {
 
 fn is_open(s: &lattice::Sides) -> bool {
     *s == lattice::Sides::Open
-}
-
-/// Whether a count is 0, for `skip_serializing_if` (every file of the campaign and report
-/// formats leaves its zero counts out).
-pub(crate) fn is_zero<T: Default + PartialEq>(n: &T) -> bool {
-    *n == T::default()
 }
 
 impl Compat {
@@ -219,7 +215,9 @@ impl Compat {
         CriterionKind::ALL
             .into_iter()
             .find(|k| k.name() == self.criterion)
-            .with_context(|| format!("unknown failure criterion `{}`", self.criterion))
+            .ok_or_else(|| {
+                CampaignError::Invalid(format!("unknown failure criterion `{}`", self.criterion))
+            })
     }
 }
 
@@ -277,22 +275,15 @@ pub struct Campaign {
     /// Samples per size (every size present).
     pub samples: BTreeMap<usize, usize>,
     /// Fit window per disorder (in `disorders` order).
-    pub fits: Vec<(f64, FitWindow)>,
+    pub fits: Vec<(f64, SizeWindow)>,
     /// The physics that results depend on.
     pub compat: Compat,
     /// SHA-256 of the file's bytes (informational).
     pub file_sha256: String,
 }
 
-/// SplitMix64: add the golden gamma, then the finaliser (a bijection on u64).
-pub fn splitmix64(z: u64) -> u64 {
-    let mut z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// Seed of sample `index` of disorder `d` at size `l` (module docs, "Seeds").
+/// Seed of sample `index` of disorder `d` at size `l` (module docs, "Seeds"; `m` is
+/// [`fracture::splitmix64`], the step of the threshold streams).
 pub fn sample_seed(base_seed: u64, d: f64, l: usize, index: usize) -> u64 {
     let d = if d == 0.0 { 0.0 } else { d };
     let h = splitmix64(base_seed);
@@ -315,7 +306,11 @@ fn with_defaults<T: Serialize + DeserializeOwned>(
     };
     let mut defaults = match toml::Value::try_from(&default)? {
         toml::Value::Table(t) => t,
-        _ => bail!("default {what} is not a table"),
+        _ => {
+            return Err(CampaignError::Invalid(format!(
+                "default {what} is not a table"
+            )));
+        }
     };
     // `key = 0` means "off" (None) for optional keys such as lambda_tol.
     for key in off_keys {
@@ -335,10 +330,10 @@ fn with_defaults<T: Serialize + DeserializeOwned>(
     let given: Vec<String> = table.keys().cloned().collect();
     let value: T = toml::Value::Table(table)
         .try_into()
-        .with_context(|| format!("invalid [{what}] table"))?;
+        .map_err(|e| CampaignError::Invalid(format!("invalid [{what}] table: {e}")))?;
     let back = match toml::Value::try_from(&value)? {
         toml::Value::Table(t) => t,
-        _ => bail!("{what} is not a table"),
+        _ => return Err(CampaignError::Invalid(format!("{what} is not a table"))),
     };
     for key in given {
         ensure!(back.contains_key(&key), "unknown key `{key}` in [{what}]");
@@ -350,7 +345,7 @@ fn with_defaults<T: Serialize + DeserializeOwned>(
 fn parse_disorder_key(key: &str) -> Result<f64> {
     key.trim()
         .parse::<f64>()
-        .with_context(|| format!("`{key}` is not a disorder value"))
+        .map_err(|_| CampaignError::Invalid(format!("`{key}` is not a disorder value")))
 }
 
 /// A `lambda_tol` at or below this is taken to keep λ_c within 1e-6 whatever `rel_tol`: the
@@ -388,12 +383,10 @@ impl Campaign {
 
     /// Reads and checks a campaign file.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let bytes = std::fs::read(path).map_err(|e| CampaignError::io("read", path, e))?;
         let text = std::str::from_utf8(&bytes)
-            .with_context(|| format!("{} is not UTF-8", path.display()))?;
-        Self::parse(text, hex(&Sha256::digest(&bytes)))
-            .with_context(|| format!("in {}", path.display()))
+            .map_err(|_| CampaignError::Invalid(format!("{} is not UTF-8", path.display())))?;
+        Self::parse(text, hex(&Sha256::digest(&bytes))).map_err(|e| e.in_file(path))
     }
 
     /// Parses and checks campaign TOML text.
@@ -410,6 +403,10 @@ impl Campaign {
             file.name
         );
         ensure!(!file.disorders.is_empty(), "`disorders` is empty");
+        ensure!(
+            file.samples >= 1,
+            "samples must be at least 1 (the campaign has samples = 0: no sample would run)"
+        );
         ensure!(!file.sizes.is_empty(), "`sizes` is empty");
         for (i, d) in file.disorders.iter().enumerate() {
             ensure!(d.is_finite(), "disorder {d} is not finite");
@@ -425,13 +422,18 @@ impl Campaign {
         let mut samples: BTreeMap<usize, usize> =
             file.sizes.iter().map(|&l| (l, file.samples)).collect();
         for (key, n) in &file.samples_per_size {
-            let l: usize = key
-                .trim()
-                .parse()
-                .with_context(|| format!("`{key}` in [samples_per_size] is not a size"))?;
-            let slot = samples.get_mut(&l).with_context(|| {
-                format!("[samples_per_size] names L = {l}, which is not in `sizes`")
+            let l: usize = key.trim().parse().map_err(|_| {
+                CampaignError::Invalid(format!("`{key}` in [samples_per_size] is not a size"))
             })?;
+            let slot = samples.get_mut(&l).ok_or_else(|| {
+                CampaignError::Invalid(format!(
+                    "[samples_per_size] names L = {l}, which is not in `sizes`"
+                ))
+            })?;
+            ensure!(
+                *n >= 1,
+                "samples must be at least 1 at every size: [samples_per_size] gives L = {l} 0 samples"
+            );
             *slot = *n;
         }
         let mut fits = Vec::new();
@@ -445,8 +447,8 @@ impl Campaign {
             per_disorder.insert(d.to_bits(), *w);
         }
         for &d in &file.disorders {
-            let w = per_disorder.get(&d.to_bits()).copied().or(file.fit).with_context(|| {
-                format!("no fit window for D = {d}: give `fit = {{ min_l = …, max_l = … }}` or a [fit_per_disorder] entry")
+            let w = per_disorder.get(&d.to_bits()).copied().or(file.fit).ok_or_else(|| {
+                CampaignError::Invalid(format!("no fit window for D = {d}: give `fit = {{ min_l = …, max_l = … }}` or a [fit_per_disorder] entry"))
             })?;
             ensure!(
                 w.min_l <= w.max_l,
@@ -579,6 +581,45 @@ impl Shard {
     }
 }
 
+/// The samples a process runs: a [`Shard`] of the campaign's list, then the sizes between
+/// `min_size` and `max_size` (both optional) of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Selection {
+    /// The shard.
+    pub shard: Shard,
+    /// Only sizes `L ≥ min_size`.
+    pub min_size: Option<usize>,
+    /// Only sizes `L ≤ max_size`.
+    pub max_size: Option<usize>,
+}
+
+impl Default for Selection {
+    fn default() -> Self {
+        Self {
+            shard: Shard::ALL,
+            min_size: None,
+            max_size: None,
+        }
+    }
+}
+
+impl Selection {
+    /// The selected samples of `campaign`, in the campaign's order; refused when `min_size`
+    /// is above `max_size` (nothing would be selected).
+    pub fn select(&self, campaign: &Campaign) -> Result<Vec<SampleId>> {
+        if let (Some(min), Some(max)) = (self.min_size, self.max_size) {
+            ensure!(
+                min <= max,
+                "--min-size {min} is above --max-size {max}: no size would run"
+            );
+        }
+        let mut mine = self.shard.select(&campaign.samples());
+        mine.retain(|s| self.min_size.is_none_or(|min| s.l >= min));
+        mine.retain(|s| self.max_size.is_none_or(|max| s.l <= max));
+        Ok(mine)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -600,7 +641,7 @@ mod tests {
             }
         );
         assert_eq!(c.samples().len(), 12);
-        assert_eq!(c.fits[1], (-4.0, FitWindow { min_l: 4, max_l: 5 }));
+        assert_eq!(c.fits[1], (-4.0, SizeWindow { min_l: 4, max_l: 5 }));
     }
 
     #[test]
@@ -679,12 +720,12 @@ mod tests {
     #[test]
     fn every_shipped_campaign_file_parses() {
         let mut hashes = BTreeMap::new();
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/campaigns");
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/campaigns");
         let mut n = 0;
         for e in std::fs::read_dir(dir).unwrap().flatten() {
             if e.path().extension().is_some_and(|x| x == "toml") {
                 let c = Campaign::load(&e.path())
-                    .unwrap_or_else(|err| panic!("{}: {err:#}", e.path().display()));
+                    .unwrap_or_else(|err| panic!("{}: {err:?}", e.path().display()));
                 // The shipped campaigns keep the tolerances of their first samples.
                 assert_eq!(
                     result_defining(c.compat.solver),
@@ -734,7 +775,7 @@ mod tests {
     /// The hashes of campaigns run before the model variants existed stay as they were.
     #[test]
     fn shipped_hashes_are_pinned() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/campaigns");
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/campaigns");
         let d4 = Campaign::load(&dir.join("d4.toml")).unwrap();
         assert_eq!(
             d4.hash(),
@@ -769,12 +810,12 @@ mod tests {
         );
         assert!(hashes.insert(notched.hash()));
         // refusals, one line each
-        let err = format!("{:#}", named("criterion = \"tresca\"").unwrap_err());
+        let err = format!("{}", named("criterion = \"tresca\"").unwrap_err());
         assert!(
             err.contains("valid names are hhr, hhr-vector, linear-tension, principal, mises"),
             "{err}"
         );
-        let err = format!("{:#}", named("notch = 4").unwrap_err());
+        let err = format!("{}", named("notch = 4").unwrap_err());
         assert!(err.contains("notch 4 does not fit size 4"), "{err}");
         assert!(!err.contains('\n'));
     }
@@ -801,9 +842,68 @@ mod tests {
         );
         let both = named("sides = \"periodic\"\nnotch = 2\ncriterion = \"mises\"").unwrap();
         assert_eq!(both.compat.differences(&plain.compat).len(), 3);
-        let err = format!("{:#}", named("sides = \"twisted\"").unwrap_err());
+        let err = format!("{}", named("sides = \"twisted\"").unwrap_err());
         assert!(err.contains("valid names are open, periodic"), "{err}");
         assert!(!err.contains('\n'));
+    }
+
+    /// Issue #38: a campaign that plans no sample at some size is refused, in one line.
+    #[test]
+    fn zero_samples_are_refused() {
+        let err = Campaign::parse(&BASIC.replace("samples = 3", "samples = 0"), String::new())
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("samples must be at least 1"), "{err}");
+        let per_size = format!("{BASIC}[samples_per_size]\n\"5\" = 0\n");
+        let err = Campaign::parse(&per_size, String::new())
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("samples must be at least 1"), "{err}");
+        assert!(err.contains("L = 5"), "{err}");
+        let one = format!("{BASIC}[samples_per_size]\n\"5\" = 1\n");
+        let c = Campaign::parse(&one, String::new()).unwrap();
+        assert_eq!(c.samples[&5], 1);
+        assert_eq!(c.samples().len(), 2 * (3 + 1));
+    }
+
+    #[test]
+    fn selection_by_shard_and_size() {
+        let c = Campaign::parse(BASIC, String::new()).unwrap();
+        let all = c.samples();
+        assert_eq!(Selection::default().select(&c).unwrap(), all);
+        let big = Selection {
+            min_size: Some(5),
+            ..Selection::default()
+        };
+        let got = big.select(&c).unwrap();
+        assert_eq!(got.len(), 6);
+        assert!(got.iter().all(|s| s.l == 5));
+        let sharded = Selection {
+            shard: Shard { index: 1, count: 2 },
+            max_size: Some(4),
+            ..Selection::default()
+        };
+        let got = sharded.select(&c).unwrap();
+        let expected: Vec<_> = all
+            .iter()
+            .skip(1)
+            .step_by(2)
+            .filter(|s| s.l == 4)
+            .copied()
+            .collect();
+        assert_eq!(got, expected);
+        assert!(!got.is_empty());
+        let none = Selection {
+            min_size: Some(6),
+            max_size: Some(5),
+            ..Selection::default()
+        };
+        assert!(
+            none.select(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("no size would run")
+        );
     }
 
     #[test]

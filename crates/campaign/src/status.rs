@@ -1,13 +1,14 @@
-//! `cargo xtask campaign FILE --out DIR --status`: what a campaign's results directory holds
-//! and what is left, without running or writing anything.
+//! The status table: what a campaign's results directory holds of the selected samples and
+//! what is left, from a [`crate::store::survey`] (plain data in, text out: nothing is read here).
 //!
 //! The first line counts the samples done, those in progress with a saved state
-//! ([`super::partial`]) and the files a run would redo. Per (D, L) of the selected samples
-//! (`--shard`, `--min-size`, `--max-size` select as for a run): samples done and planned,
+//! ([`crate::store::state`]), those in progress elsewhere (a live claim of another process,
+//! [`crate::store::claim`]) and the files a run would redo. Per (D, L) of the selected samples
+//! ([`crate::Selection`] selects as for a run): samples done and planned,
 //! files that a run would redo (corrupt or foreign), the mean CPU time of a finished sample,
 //! the CPU time spent and an estimate of the CPU time left. The estimate at a size uses the
 //! mean of its finished samples; at a size with none it scales the nearest measured size of
-//! the same disorder by the cost model L⁷ (as the progress line of a run, [`super::tally`]),
+//! the same disorder by the cost model L⁷ (as the progress line of a run, [`crate::Tally`]),
 //! marked `~`. Samples finished before CPU times were recorded count with their wall time,
 //! marked `*`.
 
@@ -15,10 +16,9 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 
-use super::partial;
-use super::spec::{Campaign, SampleId};
-use super::store::{self, FileState};
-use super::tally::{duration, nearest_scaled};
+use crate::spec::{Campaign, SampleId};
+use crate::store::Found;
+use crate::tally::{duration, nearest_scaled};
 
 /// One (D, L) group.
 #[derive(Debug, Default, Clone, Copy)]
@@ -39,17 +39,18 @@ impl Group {
     }
 }
 
-/// The status table of the `selected` samples of `campaign` in `dir` (`hash`: the campaign's).
-pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str) -> String {
+/// The status table of the selected samples of `campaign` in `dir` (named in the text), from
+/// what [`crate::store::survey`] found of each.
+pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> String {
     // keyed by (disorder bits, L): positive D ascending, then negative, as the run's tally
     let mut groups: BTreeMap<(u64, usize), Group> = BTreeMap::new();
-    let mut saved = 0;
-    for s in selected {
+    let (mut saved, mut elsewhere) = (0, 0);
+    for (s, found) in found {
         let g = groups.entry((s.d.to_bits(), s.l)).or_default();
         g.d = s.d;
         g.planned += 1;
-        match store::check_sample(&store::sample_path(dir, s), s, hash, &campaign.compat) {
-            FileState::Done(r) => {
+        match found {
+            Found::Done(r) => {
                 g.done += 1;
                 match r.provenance.cpu_time_s {
                     Some(t) => g.seconds += t,
@@ -59,8 +60,14 @@ pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str
                     }
                 }
             }
-            FileState::Missing => saved += usize::from(partial::state_path(dir, s).exists()),
-            FileState::Invalid(_) => g.redo += 1,
+            Found::Missing {
+                saved_state,
+                claimed,
+            } => {
+                saved += usize::from(*saved_state);
+                elsewhere += usize::from(claimed.is_some());
+            }
+            Found::Invalid(_) => g.redo += 1,
         }
     }
     let (done, planned, redo) = groups.values().fold((0, 0, 0), |(a, b, c), g| {
@@ -69,11 +76,16 @@ pub fn status(campaign: &Campaign, dir: &Path, selected: &[SampleId], hash: &str
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "campaign {} in {}: {done} of {planned} samples done{}{}",
+        "campaign {} in {}: {done} of {planned} samples done{}{}{}",
         campaign.name,
         dir.display(),
         if saved > 0 {
             format!(", {saved} in progress with a saved state")
+        } else {
+            String::new()
+        },
+        if elsewhere > 0 {
+            format!(", {elsewhere} in progress elsewhere (claimed by another process)")
         } else {
             String::new()
         },

@@ -11,16 +11,22 @@
 //! new file, never a partial result under the final name. A result file is *finished* when it
 //! parses, has this format, the campaign's hash, and the (D, L, index, seed) it should have;
 //! anything else (truncated, garbage, other hash) is redone.
+//!
+//! This module and its submodules ([`state`]: saved states of samples in progress,
+//! [`claim`]: who runs a sample) are the only part of the crate that touches files.
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use fracture::SampleSummary;
 use serde::{Deserialize, Serialize};
 
-use super::spec::{Campaign, Compat, FitWindow, SEED_RULE, SampleId, result_defining};
+use crate::error::{CampaignError, Result};
+use crate::spec::{Campaign, Compat, SEED_RULE, SampleId, SizeWindow, result_defining};
+
+pub mod claim;
+pub mod state;
 
 /// Format tag of a sample record.
 pub const SAMPLE_FORMAT: &str = "beamfrac-campaign-sample/1";
@@ -32,13 +38,13 @@ pub const MANIFEST_FILE: &str = "campaign.json";
 /// Where and how a sample was computed (not physics: excluded from result comparisons).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
-    /// Version of the xtask program.
+    /// Version of the program that ran the sample.
     pub version: String,
     /// `git describe`-like commit of the workspace at run time (`-dirty` if modified), if known.
     pub git_commit: Option<String>,
     /// Wall time of the sample (one thread), seconds.
     pub wall_time_s: f64,
-    /// CPU time of the sample's thread, seconds ([`super::clock`]; absent in samples run
+    /// CPU time of the sample's thread, seconds ([`crate::clock`]; absent in samples run
     /// before 2026-12-20 and where it cannot be read). Unlike the wall time it does not grow
     /// when a busy machine keeps the sample waiting.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -50,7 +56,7 @@ pub struct Provenance {
     /// Solves recovered after a breakdown of conjugate gradients (`fracture::Recovery`;
     /// 0, and left out of the file, for none, as in every sample run before they were
     /// counted).
-    #[serde(default, skip_serializing_if = "super::spec::is_zero")]
+    #[serde(default, skip_serializing_if = "crate::is_zero")]
     pub solver_recoveries: u64,
     /// Host name, if known.
     pub host: Option<String>,
@@ -90,7 +96,7 @@ pub struct DisorderFit {
     pub disorder: f64,
     /// Fit window (sizes `min_l ≤ L ≤ max_l`).
     #[serde(flatten)]
-    pub window: FitWindow,
+    pub window: SizeWindow,
 }
 
 /// Planned samples at one size.
@@ -162,18 +168,59 @@ impl Manifest {
         let text = match fs::read_to_string(&path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+            Err(e) => return Err(CampaignError::io("read", path, e)),
         };
-        let m: Manifest = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not a campaign manifest", path.display()))?;
+        let m: Manifest = serde_json::from_str(&text).map_err(|source| CampaignError::Parse {
+            path: path.clone(),
+            what: "a campaign manifest",
+            source,
+        })?;
         if m.format != MANIFEST_FORMAT {
-            bail!(
+            return Err(CampaignError::Invalid(format!(
                 "{} has format {}, expected {MANIFEST_FORMAT}",
                 path.display(),
                 m.format
-            );
+            )));
         }
         Ok(Some(m))
+    }
+
+    /// The manifest `dir/campaign.json` should hold for `campaign` (read from `file`), when
+    /// it differs from the stored one (none yet, or a grown campaign); refuses a directory
+    /// that holds an incompatible campaign ([`CampaignError::Incompatible`]). Writes nothing.
+    pub fn update(campaign: &Campaign, file: &Path, dir: &Path) -> Result<Option<Manifest>> {
+        let new = Manifest::of(campaign, file);
+        if let Some(old) = Manifest::read(dir)? {
+            if old.hash != new.hash {
+                let diffs = old.compat.differences(&new.compat).join("; ");
+                return Err(CampaignError::Incompatible(format!(
+                    "{} holds results of campaign `{}` (hash {}), which are incompatible with {} \
+                     (hash {}): {}. Mixing them would combine samples computed with different \
+                     physics. Use another --out directory, or restore the campaign file. (Growing \
+                     samples, sizes or disorders is allowed; base_seed, [solver] and [params] are not.)",
+                    dir.display(),
+                    old.name,
+                    &old.hash[..12],
+                    file.display(),
+                    &new.hash[..12],
+                    if diffs.is_empty() {
+                        "format differs".to_string()
+                    } else {
+                        format!("stored vs now: {diffs}")
+                    }
+                )));
+            }
+            if old == new {
+                return Ok(None);
+            }
+        }
+        Ok(Some(new))
+    }
+
+    /// Writes this manifest to `dir/campaign.json` atomically.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self)?;
+        write_atomic(&dir.join(MANIFEST_FILE), text.as_bytes())
     }
 
     /// Planned samples per (D, L) at size `l` (0 if not planned).
@@ -185,7 +232,7 @@ impl Manifest {
     }
 
     /// The fit window of disorder `d`, if this campaign has `d`.
-    pub fn fit_of(&self, d: f64) -> Option<FitWindow> {
+    pub fn fit_of(&self, d: f64) -> Option<SizeWindow> {
         self.fit.iter().find(|f| f.disorder == d).map(|f| f.window)
     }
 }
@@ -208,22 +255,9 @@ pub fn sample_path(dir: &Path, s: &SampleId) -> PathBuf {
 /// Writes `bytes` to `path` atomically: temporary file in the same directory, fsync, rename,
 /// fsync of the directory.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .context("a result path has a parent directory")?;
-    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let name = path
-        .file_name()
-        .context("a result path has a file name")?
-        .to_string_lossy();
-    // Host and pid make the name unique even for shards on several nodes of a shared
-    // filesystem writing the same manifest.
-    let host: String = host_name()
-        .unwrap_or_default()
-        .chars()
-        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
-        .collect();
-    let tmp = dir.join(format!(".{name}.{host}-{}.tmp", std::process::id()));
+    let tmp = temporary_path(path).map_err(|e| CampaignError::io("write", path, e))?;
+    let dir = tmp.parent().expect("a temporary path has a parent");
+    fs::create_dir_all(dir).map_err(|e| CampaignError::io("create", dir, e))?;
     let write = || -> std::io::Result<()> {
         let mut f = fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -238,8 +272,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     };
     write().map_err(|e| {
         let _ = fs::remove_file(&tmp);
-        anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+        CampaignError::io("write", path, e)
     })
+}
+
+/// The temporary name of a write of `path`: `.{name}.{host}-{pid}.tmp` in the same directory
+/// (host and pid make it unique even for shards on several nodes of a shared filesystem
+/// writing the same manifest).
+pub(crate) fn temporary_path(path: &Path) -> std::io::Result<PathBuf> {
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "a result path has a parent directory and a file name",
+        ));
+    };
+    let host: String = host_name()
+        .unwrap_or_default()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .collect();
+    let name = name.to_string_lossy();
+    Ok(dir.join(format!(".{name}.{host}-{}.tmp", std::process::id())))
 }
 
 /// State of one sample's result file.
@@ -318,7 +371,7 @@ pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     let subdirs = |p: &Path, prefix: &str| -> Result<Vec<PathBuf>> {
         let mut v: Vec<PathBuf> = fs::read_dir(p)
-            .with_context(|| format!("cannot list {}", p.display()))?
+            .map_err(|e| CampaignError::io("list", p, e))?
             .filter_map(|e| e.ok())
             .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
             .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
@@ -329,7 +382,8 @@ pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>> {
     };
     for d in subdirs(dir, "D")? {
         for l in subdirs(&d, "L")? {
-            let mut files: Vec<PathBuf> = fs::read_dir(&l)?
+            let mut files: Vec<PathBuf> = fs::read_dir(&l)
+                .map_err(|e| CampaignError::io("list", &l, e))?
                 .filter_map(|e| e.ok())
                 .map(|e| e.path())
                 .filter(|p| {
@@ -346,34 +400,6 @@ pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// Program version and the workspace's git commit at run time (`-dirty` when the work tree
-/// has changes), if git is available.
-pub fn git_commit() -> Option<String> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
-    let out = std::process::Command::new("git")
-        .arg("-C")
-        .arg(root)
-        .args(["rev-parse", "HEAD"])
-        .output()
-        .ok()?;
-    if !out.status.success() {
-        return None;
-    }
-    let commit = String::from_utf8(out.stdout).ok()?.trim().to_string();
-    let dirty = std::process::Command::new("git")
-        .arg("-C")
-        .arg(root)
-        .args(["status", "--porcelain", "--untracked-files=no"])
-        .output()
-        .ok()
-        .is_some_and(|o| o.status.success() && !o.stdout.is_empty());
-    Some(if dirty {
-        format!("{commit}-dirty")
-    } else {
-        commit
-    })
-}
-
 /// Host name from the kernel, if readable.
 pub fn host_name() -> Option<String> {
     fs::read_to_string("/proc/sys/kernel/hostname")
@@ -381,4 +407,46 @@ pub fn host_name() -> Option<String> {
         .or_else(|| std::env::var("HOSTNAME").ok())
         .map(|s| s.trim().to_string())
         .filter(|s| !s.is_empty())
+}
+
+/// What the results directory holds of one selected sample ([`survey`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Found {
+    /// Finished and valid.
+    Done(Box<SampleRecord>),
+    /// Not finished: whether a saved state is there, and the live claim of another process
+    /// that runs it, if one holds it.
+    Missing {
+        /// A state file is there ([`state`]).
+        saved_state: bool,
+        /// A live claim of another process ([`claim`]).
+        claimed: Option<claim::Claim>,
+    },
+    /// A file that a run would redo (the reason).
+    Invalid(String),
+}
+
+/// What `dir` holds of each of the `selected` samples of the campaign with this `hash` and
+/// `compat` record, claims judged by `claimant`; reads only.
+pub fn survey(
+    dir: &Path,
+    selected: &[SampleId],
+    hash: &str,
+    compat: &Compat,
+    claimant: &claim::Claimant,
+) -> Vec<(SampleId, Found)> {
+    selected
+        .iter()
+        .map(|s| {
+            let found = match check_sample(&sample_path(dir, s), s, hash, compat) {
+                FileState::Done(r) => Found::Done(r),
+                FileState::Missing => Found::Missing {
+                    saved_state: state::state_path(dir, s).exists(),
+                    claimed: claimant.live_claim(dir, s),
+                },
+                FileState::Invalid(why) => Found::Invalid(why),
+            };
+            (*s, found)
+        })
+        .collect()
 }

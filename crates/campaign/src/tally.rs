@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, HashSet};
 use std::fmt::Write;
 
-use super::spec::SampleId;
+use crate::spec::SampleId;
 
 /// Key of one (D, L) group: the disorder's bits (so positive D ascending, then negative) and L.
 type Group = (u64, usize);
@@ -18,7 +18,8 @@ type Group = (u64, usize);
 struct Count {
     done: usize,
     planned: usize,
-    /// Samples that failed in this run (not done, not left for this run either).
+    /// Samples that failed in this run or were left to another process that claims them
+    /// (not done, not left for this run either).
     failed: usize,
     /// Samples finished by this run and the sum of their wall times.
     measured: usize,
@@ -70,6 +71,12 @@ impl Tally {
         if let Some((_, c)) = self.groups.get_mut(&key(s)) {
             c.failed += 1;
         }
+    }
+
+    /// Records a sample left to another process that claims it: not done, and no longer
+    /// counts as left this run.
+    pub fn elsewhere(&mut self, s: &SampleId) {
+        self.failed(s);
     }
 
     /// Estimated seconds until the planned samples are done; `None` before the first sample

@@ -121,8 +121,9 @@ fn is_open(s: &Sides) -> bool {
     *s == Sides::Open
 }
 
-/// The SplitMix64 finaliser (a bijection on u64).
-fn splitmix64(mut z: u64) -> u64 {
+/// The SplitMix64 step (add the golden gamma `0x9e3779b97f4a7c15`, then the finaliser; a
+/// bijection on u64): the mixer of the threshold streams, and of the campaign seeds.
+pub fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);

@@ -51,7 +51,7 @@ pub use criterion::{
     AnySimulation, AxialBending, AxialBendingVector, CriterionKind, FailureCriterion,
     LinearTension, Mises, Principal, critical_load,
 };
-pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, threshold_from_uniform};
+pub use disorder::{Threshold, ThresholdSet, ThresholdsFile, splitmix64, threshold_from_uniform};
 pub use engine::{lattice_multigrid, lattice_multigrid_with, loop_amg_settings};
 pub use error::FractureError;
 pub use event::{BreakEvent, Control, Observer, Progress, Recovery, Silent};

@@ -18,7 +18,7 @@ use super::fixtures::{
 };
 use super::table::{Align, Table, heading, num, opt_num, ratio};
 use super::timing::{median_usize, with_threads};
-use crate::campaign::clock::thread_cpu_seconds;
+use campaign::clock::thread_cpu_seconds;
 
 /// Disorders of the fracture runs.
 const DISORDERS: [f64; 2] = [2.0, 4.0];

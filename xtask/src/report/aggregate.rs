@@ -22,8 +22,8 @@ use super::model::{
 };
 use super::slopes::local_slopes;
 use super::windows::{fitted, kind_name, window_fits};
-use crate::campaign::spec::FitWindow;
-use crate::campaign::store::SampleRecord;
+use campaign::SizeWindow as FitWindow;
+use campaign::store::SampleRecord;
 use fracture::SampleSummary;
 
 /// The fit window of disorder `d`: the same in every campaign that has this disorder.

@@ -13,7 +13,7 @@ use anyhow::{Context, Result, bail};
 
 use super::model::{Reference, SourceRow};
 use super::{REFERENCE, ReportArgs};
-use crate::campaign::store::{self, Manifest, SAMPLE_FORMAT, SampleRecord};
+use campaign::store::{self, Manifest, SAMPLE_FORMAT, SampleRecord};
 
 /// Sample key for deduplication: (campaign hash, D bits, L, index).
 type Key = (String, u64, usize, usize);

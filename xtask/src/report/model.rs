@@ -53,7 +53,7 @@ pub struct SourceRow {
     pub invalid: usize,
     /// Valid files whose run recovered at least one solve after a breakdown of conjugate
     /// gradients (left out of the JSON when 0).
-    #[serde(skip_serializing_if = "crate::campaign::spec::is_zero")]
+    #[serde(skip_serializing_if = "campaign::is_zero")]
     pub recovered: usize,
 }
 

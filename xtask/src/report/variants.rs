@@ -37,8 +37,8 @@ use super::analysis::Settings;
 use super::format::{duration, list, pm};
 use super::load::load;
 use super::model::{DisorderReport, Reference, Report};
-use crate::campaign::spec::{Compat, FitWindow};
-use crate::campaign::store;
+use campaign::store;
+use campaign::{Compat, SizeWindow as FitWindow};
 
 #[derive(Debug, clap::Args)]
 pub struct VariantsArgs {

@@ -14,7 +14,7 @@ use roughness::{FitKind, PowerLawFit, SizePoint, fit_power_law, fit_power_law_we
 
 use super::bootstrap::std_dev;
 use super::model::{SizeStats, WindowFit};
-use crate::campaign::spec::FitWindow;
+use campaign::SizeWindow as FitWindow;
 
 /// Fewest sizes in a window that is not the headline one (a slope and one check).
 pub const MIN_SIZES: usize = 3;

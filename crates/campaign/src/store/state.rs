@@ -12,31 +12,24 @@
 //! message. The file name does not match `sample*.json`, so reports never read it; the
 //! files are large (about 15 MB at L = 32) and belong to the working tree, not to git.
 //!
-//! Test hooks: [`SAVE_EVERY_ENV`] = `N` saves after every `N`-th break instead of by time,
-//! [`ABORT_AFTER_SAVES_ENV`] = `N` aborts the process (like a kill) right after the `N`-th
-//! save of the run.
+//! The runner's test hooks ([`crate::run::Hooks`]) can save after every `N`-th break instead
+//! of by time, and abort the process (like a kill) right after the `N`-th save of the run.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::{Context, Result};
 use fracture::RunState;
 use serde::{Deserialize, Serialize};
 
-use super::spec::SampleId;
-use super::store;
+use crate::error::{CampaignError, Result};
+use crate::spec::SampleId;
+use crate::store;
 
 /// Format tag of a state file.
 pub const STATE_FORMAT: &str = "beamfrac-sample-state/1";
 
 /// Wall time of a sample between two saves of its state.
 pub const SAVE_INTERVAL: Duration = Duration::from_secs(10 * 60);
-
-/// Test hook: save after every this many breaks (module docs).
-pub const SAVE_EVERY_ENV: &str = "XTASK_CAMPAIGN_SAVE_EVERY";
-
-/// Test hook: abort after this many saves (module docs).
-pub const ABORT_AFTER_SAVES_ENV: &str = "XTASK_CAMPAIGN_ABORT_AFTER_SAVES";
 
 /// What a state file holds: whose state it is, what it cost so far, and the state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,11 +82,14 @@ pub fn load(path: &Path, s: &SampleId, hash: &str) -> Result<Option<SavedState>>
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+        Err(e) => return Err(CampaignError::io("read", path, e)),
     };
-    let saved: SavedState = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a state file", path.display()))?;
-    anyhow::ensure!(
+    let saved: SavedState = serde_json::from_str(&text).map_err(|source| CampaignError::Parse {
+        path: path.to_path_buf(),
+        what: "a state file",
+        source,
+    })?;
+    crate::error::ensure!(
         saved.belongs_to(s, hash),
         "{} holds the state of another campaign or sample",
         path.display()
@@ -104,4 +100,14 @@ pub fn load(path: &Path, s: &SampleId, hash: &str) -> Result<Option<SavedState>>
 /// Writes a state file atomically.
 pub fn save(path: &Path, saved: &SavedState) -> Result<()> {
     store::write_atomic(path, serde_json::to_string(saved)?.as_bytes())
+}
+
+/// Removes a state file (once its sample file is written); absent is fine.
+pub fn remove(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(CampaignError::io("remove", path, e))
+        }
+        _ => Ok(()),
+    }
 }

@@ -1,0 +1,388 @@
+//! `cargo xtask campaign FILE [--out DIR] [--shard I/N] [--threads N] [--quiet]`: many samples
+//! over disorders and sizes, resumable, shardable, bit-reproducible.
+//!
+//! The campaign model is the `campaign` crate: the file format, the hash, the seed and shard
+//! rules (`campaign::spec`), the results layout, states and claims (`campaign::store`) and the
+//! runner (`campaign::run`). This command parses the arguments, shows the progress and calls
+//! them.
+//!
+//! - Default output directory: `runs/campaigns/NAME` (relative to the current directory).
+//! - The first run writes `DIR/campaign.json`; a later run whose campaign hash differs (other
+//!   base seed, solver settings, beam constants, criterion) is refused, while growing
+//!   `samples`, `sizes` or `disorders` is accepted and the manifest updated.
+//! - Samples run one per thread (`--threads`, default: the available cores), largest first;
+//!   a sample claimed by another live process (another shard or run whose selection
+//!   overlaps) is left to it, and claims older than `--claim-max-age` hours are taken over.
+//! - A progress bar on stderr shows samples done/total, breaks per second, the samples done of
+//!   planned per (D, L) and the time left, estimated from this run's measured time per sample
+//!   at each size (`campaign::Tally`); when stderr is not a terminal (batch jobs) one line per
+//!   finished sample is printed instead, with the same tally. `--quiet` prints nothing but
+//!   errors.
+//! - `--status` runs nothing and writes nothing: it prints what the results directory holds of
+//!   the selected samples and the CPU time left (`campaign::status`).
+//! - A sample that fails (solver error) is reported and left missing; the other samples go on
+//!   and the command then fails, so a re-run retries it.
+//! - Test hooks (`campaign::run::Hooks`): with [`ABORT_AFTER_ENV`] set to `N`, the process
+//!   aborts (no cleanup, like a kill) right after its `N`-th sample file is written;
+//!   [`SAVE_EVERY_ENV`] = `N` saves a state after every `N`-th break instead of by time;
+//!   [`ABORT_AFTER_SAVES_ENV`] = `N` aborts right after the `N`-th save.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use campaign::run::{Hooks, Progress, Runner};
+use campaign::store::claim::{Claim, Claimant};
+use campaign::store::{self, Manifest, SampleRecord};
+use campaign::{Campaign, CampaignError, SampleId, Selection, Shard, Tally};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// The environment variable of the abort test hook (module docs).
+pub const ABORT_AFTER_ENV: &str = "XTASK_CAMPAIGN_ABORT_AFTER";
+/// Test hook: save after every this many breaks (module docs).
+pub const SAVE_EVERY_ENV: &str = "XTASK_CAMPAIGN_SAVE_EVERY";
+/// Test hook: abort after this many saves (module docs).
+pub const ABORT_AFTER_SAVES_ENV: &str = "XTASK_CAMPAIGN_ABORT_AFTER_SAVES";
+
+#[derive(Debug, clap::Args)]
+pub struct CampaignArgs {
+    /// Campaign file (TOML), e.g. data/campaigns/smoke.toml.
+    pub file: PathBuf,
+    /// Results directory [default: runs/campaigns/NAME].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only shard I of N (0-based: I = 0…N−1, as SLURM_ARRAY_TASK_ID with --array=0-(N−1));
+    /// shard I owns the samples at positions I, I+N, I+2N, … of the campaign's sample list.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Samples run at the same time, one per thread [default: available cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Run only the samples of sizes L ≤ this, this time (the manifest still records the whole
+    /// campaign): lets a session grow the cheap sizes first and the largest ones later.
+    #[arg(long, value_name = "L")]
+    pub max_size: Option<usize>,
+    /// Run only the samples of sizes L ≥ this, this time: with --max-size, one size alone
+    /// (the run takes the largest sizes first, so this fills a new size before a larger one).
+    #[arg(long, value_name = "L")]
+    pub min_size: Option<usize>,
+    /// Claims of other processes older than this many hours are stale and taken over (a
+    /// claim of a process gone from this host, or of an earlier run of this Slurm array
+    /// task, is taken over at once).
+    #[arg(long, value_name = "HOURS", default_value_t = 24.0)]
+    pub claim_max_age: f64,
+    /// Run nothing: print the samples done and left per (D, L) of this selection (--shard,
+    /// --min-size, --max-size) and the CPU time they took and are estimated to take; writes
+    /// nothing.
+    #[arg(long)]
+    pub status: bool,
+    /// No progress bar or messages.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Warns (stderr) when the campaign's solver settings may leave λ_c off by more than 1e-6 at
+/// some of its sizes ([`Campaign::loosely_solved_sizes`]).
+pub fn warn_loose_tolerance(campaign: &Campaign) {
+    let loose = campaign.loosely_solved_sizes();
+    if let Some(&largest) = loose.last() {
+        eprintln!(
+            "warning: the [solver] rel_tol may leave λ_c off by more than 1e-6 at L = {loose:?}; \
+             set rel_tol = {:.2e} (fracture::default_rel_tol({largest})) or lambda_tol = 1e-8",
+            fracture::default_rel_tol(largest)
+        );
+    }
+}
+
+/// An environment variable as a number, if set and valid.
+fn env_number(name: &str) -> Option<usize> {
+    std::env::var(name).ok().and_then(|v| v.parse().ok())
+}
+
+pub fn run(args: CampaignArgs) -> Result<()> {
+    let campaign = Campaign::load(&args.file)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("runs/campaigns").join(&campaign.name));
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    if !(args.claim_max_age.is_finite() && args.claim_max_age >= 0.0) {
+        bail!("--claim-max-age must be a number of hours ≥ 0");
+    }
+    if !args.quiet {
+        warn_loose_tolerance(&campaign);
+    }
+    let selection = Selection {
+        shard,
+        min_size: args.min_size,
+        max_size: args.max_size,
+    };
+    let mine = selection.select(&campaign)?;
+    let mut claimant = Claimant::this_process();
+    claimant.max_age = Duration::from_secs_f64(args.claim_max_age * 3600.0);
+    if args.status {
+        Manifest::update(&campaign, &args.file, &dir)?;
+        let found = store::survey(&dir, &mine, &campaign.hash(), &campaign.compat, &claimant);
+        print!("{}", campaign::status::status(&campaign, &dir, &found));
+        return Ok(());
+    }
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    if let Some(manifest) = Manifest::update(&campaign, &args.file, &dir)? {
+        manifest.write(&dir)?;
+    }
+    let runner = Runner {
+        git_commit: git_commit(),
+        claimant,
+        hooks: Hooks {
+            abort_after_samples: env_number(ABORT_AFTER_ENV),
+            save_every: env_number(SAVE_EVERY_ENV),
+            abort_after_saves: env_number(ABORT_AFTER_SAVES_ENV),
+        },
+        ..Runner::new(&campaign, &dir, env!("CARGO_PKG_VERSION"))
+    };
+
+    // What is left to do in this selection.
+    let plan = runner.plan(&mine);
+    if !args.quiet {
+        for (path, why) in &plan.redo {
+            eprintln!("redoing {}: {why}", path.display());
+        }
+        if plan.leftovers > 0 {
+            eprintln!(
+                "removed {} temporary file(s) left by an interrupted run",
+                plan.leftovers
+            );
+        }
+    }
+    let mut todo = plan.todo;
+    let already = mine.len() - todo.len();
+    // Largest first (stable, so the order is still deterministic) to shorten the tail.
+    todo.sort_by_key(|s| std::cmp::Reverse(s.l));
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(todo.len().max(1));
+    if !args.quiet {
+        eprintln!(
+            "campaign {} (shard {}/{}): {} samples, {} already done{}, {} to run on {} thread(s)",
+            campaign.name,
+            shard.index,
+            shard.count,
+            mine.len(),
+            already,
+            if plan.redo.is_empty() {
+                String::new()
+            } else {
+                format!(", {} invalid", plan.redo.len())
+            },
+            todo.len(),
+            threads
+        );
+    }
+    let mut display = Display::new(&mine, &todo, threads, args.quiet);
+    let outcome = runner.run(&todo, threads, &mut display);
+    display.bar.finish_and_clear();
+    if !args.quiet && !outcome.elsewhere.is_empty() {
+        eprintln!(
+            "{} sample(s) left to other processes that run (or ran) them",
+            outcome.elsewhere.len()
+        );
+    }
+    if !outcome.failures.is_empty() {
+        for (s, e) in &outcome.failures {
+            eprintln!(
+                "error: D = {} L = {} sample {} (seed {}): {}",
+                s.d,
+                s.l,
+                s.index,
+                s.seed,
+                ErrorText::of(e)
+            );
+        }
+        bail!(
+            "{} sample(s) failed; re-run the campaign to retry them",
+            outcome.failures.len()
+        );
+    }
+    if !args.quiet {
+        eprintln!(
+            "campaign {}: shard {}/{} complete, results in {}",
+            campaign.name,
+            shard.index,
+            shard.count,
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// An error with its sources, as one `: `-separated line.
+struct ErrorText(String);
+
+impl ErrorText {
+    fn of(e: &CampaignError) -> Self {
+        let mut out = e.to_string();
+        let mut source = std::error::Error::source(e);
+        while let Some(s) = source {
+            out.push_str(": ");
+            out.push_str(&s.to_string());
+            source = s.source();
+        }
+        Self(out)
+    }
+}
+
+impl std::fmt::Display for ErrorText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Relative cost of a sample of size `l` for the progress bar's ETA (time per sample grows
+/// about as L⁷: L³ breaks, each a CG solve of L³ unknowns in O(L) iterations).
+fn cost(l: usize) -> u64 {
+    (l as u64).saturating_pow(7)
+}
+
+/// The progress bar (on a terminal) or the lines (in batch jobs) of a run.
+struct Display {
+    bar: ProgressBar,
+    tally: Tally,
+    tty: bool,
+    quiet: bool,
+    total: usize,
+    finished: usize,
+    start: Instant,
+}
+
+impl Display {
+    fn new(selected: &[SampleId], todo: &[SampleId], threads: usize, quiet: bool) -> Self {
+        let tty = std::io::stderr().is_terminal();
+        let bar = if quiet || !tty {
+            ProgressBar::hidden()
+        } else {
+            let bar = ProgressBar::new(todo.iter().map(|s| cost(s.l)).sum());
+            bar.set_style(
+                ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar}\n{msg}")
+                    .expect("valid template"),
+            );
+            bar.enable_steady_tick(Duration::from_millis(250));
+            bar
+        };
+        bar.set_message(format!("0/{} samples", todo.len()));
+        Self {
+            bar,
+            tally: Tally::new(selected, todo, threads),
+            tty,
+            quiet,
+            total: todo.len(),
+            finished: 0,
+            start: Instant::now(),
+        }
+    }
+}
+
+impl Progress for Display {
+    fn finished(&mut self, sample: &SampleId, record: &SampleRecord) {
+        self.finished += 1;
+        self.bar.inc(cost(sample.l));
+        let wall = record.provenance.wall_time_s;
+        self.tally.finished(sample, wall);
+        if !self.quiet && !self.tty {
+            eprintln!(
+                "[{}/{}] D = {} L = {} sample {}: {} breaks, {wall:.2} s · {}",
+                self.finished,
+                self.total,
+                sample.d,
+                sample.l,
+                sample.index,
+                record.summary.broken,
+                self.tally.line()
+            );
+        }
+    }
+
+    fn failed(&mut self, sample: &SampleId, error: &CampaignError) {
+        self.finished += 1;
+        self.bar.inc(cost(sample.l));
+        self.tally.failed(sample);
+        if !self.quiet {
+            let text = ErrorText::of(error);
+            self.bar.suspend(|| {
+                eprintln!(
+                    "failed: D = {} L = {} sample {}: {text}",
+                    sample.d, sample.l, sample.index
+                )
+            });
+        }
+    }
+
+    fn elsewhere(&mut self, sample: &SampleId, claim: Option<&Claim>) {
+        self.finished += 1;
+        self.bar.inc(cost(sample.l));
+        self.tally.elsewhere(sample);
+        if !self.quiet {
+            let who = match claim {
+                Some(c) => format!(
+                    "in progress elsewhere (claimed by {} pid {})",
+                    c.host, c.pid
+                ),
+                None => "finished elsewhere".to_string(),
+            };
+            self.bar.suspend(|| {
+                eprintln!(
+                    "skipped: D = {} L = {} sample {}: {who}",
+                    sample.d, sample.l, sample.index
+                )
+            });
+        }
+    }
+
+    fn warning(&mut self, message: &str) {
+        if !self.quiet {
+            self.bar.suspend(|| eprintln!("warning: {message}"));
+        }
+    }
+
+    fn tick(&mut self, breaks: u64) {
+        let rate = breaks as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
+        self.bar.set_message(format!(
+            "{}/{} samples · {rate:.0} breaks/s · {}",
+            self.finished,
+            self.total,
+            self.tally.line()
+        ));
+    }
+}
+
+/// Program version and the workspace's git commit at run time (`-dirty` when the work tree
+/// has changes), if git is available.
+pub fn git_commit() -> Option<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent()?;
+    let out = std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let commit = String::from_utf8(out.stdout).ok()?.trim().to_string();
+    let dirty = std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["status", "--porcelain", "--untracked-files=no"])
+        .output()
+        .ok()
+        .is_some_and(|o| o.status.success() && !o.stdout.is_empty());
+    Some(if dirty {
+        format!("{commit}-dirty")
+    } else {
+        commit
+    })
+}
