@@ -4,7 +4,8 @@
 //!   (default `target/bench/benchmarks.md`) whose tables go into `docs/benchmarks.md` by hand.
 //! - `compare`: break sequences of the iterative solver against the direct one.
 //! - `campaign`: many samples over sizes and disorders, resumable and shardable.
-//! - `report`: W(L), ζ fits, tables and plots from campaign results.
+//! - `report`: W(L), ζ fits, tables and plots from campaign results (the analysis is the
+//!   `scaling` crate, the figures `render::figures`); `variants`: models side by side.
 //! - `slurm`: an sbatch job-array script that runs a campaign's shards and the report.
 
 mod bench;

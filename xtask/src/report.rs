@@ -1,34 +1,37 @@
 //! `cargo xtask report RESULTS_DIR... [--out DIR] [--reference FILE]`: W(L), ζ and the
 //! finite-size analysis from campaign results, beside the paper's values.
 //!
+//! The command line over the `scaling` crate, which does the analysis, and `render::figures`,
+//! which draws it: this module reads the campaign's files, hands their numbers over, and
+//! writes what comes back.
+//!
 //! - Reads every `DIR/campaign.json` and `DIR/D*/L*/sample*.json` (see
 //!   [`crate::campaign::store`]). Several directories merge (shards written to separate
 //!   directories, or several campaigns); the same sample — same campaign hash, D, L and
 //!   index — found twice counts once (and must be identical, or the report is refused).
 //!   Files that are not valid records (a run in progress, corruption) are skipped with a
 //!   warning ([`load()`]).
-//! - Per disorder and size: the number of samples, `W(L) = √⟨W²⟩ ± se` (delta method,
-//!   [`roughness::Ensemble`], W² recomputed from the stored height map with
-//!   [`roughness::Roughness::of`] and checked against the stored W) and its bootstrap error,
-//!   `W_x`, `W_y`, the mean number of breaks and the mean wall time per sample ([`aggregate()`]).
-//! - ζ ± error: [`roughness::fit_power_law`] of ln W against ln L (weighted by `1/σ²`,
-//!   `σ = se(W)/W`, when every point has an error) over the fit window of the campaign file —
-//!   every size with `min_l ≤ L ≤ max_l` that has data. The window is a rule stated in the
-//!   campaign file, not tuned here; campaigns that disagree on it are refused.
-//! - Finite-size analysis per disorder: local slopes between successive sizes ([`slopes`]),
-//!   ζ over windows dropping the smallest sizes one at a time ([`windows`]), the fit with a
-//!   correction to scaling `W = A·L^ζ·(1 + B/L)` over `--correction-min-l ≤ L ≤ max_l`
-//!   ([`correction`], [`analysis`]); errors by bootstrap over samples ([`bootstrap`], fixed
-//!   seed) and from the fits' covariances, all described in the report's "Errors" section
-//!   ([`errors`]).
-//! - Writes `report.md` ([`markdown`], with the README's results table: [`results_table`]),
-//!   `report.csv` ([`csv`]), `report.json` (the [`model::Report`]), per disorder
-//!   `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and the paper's slope, local slopes
-//!   below, like the paper's Figs. 3–6) and `W_L_all.svg`/`.png` (every disorder) ([`plot`])
-//!   into `--out` (default `RESULTS_DIR/report` of the first directory), with the crack
-//!   surfaces of two samples of the largest size as `surface_D{D}_L{L}_{index}.png`; surface
-//!   pictures there that this report did not write (an earlier report's smaller sizes) are
-//!   removed, other files are left alone.
+//! - Per sample, W² is recomputed from the stored height map with
+//!   [`roughness::Roughness::of_traces`] and checked against the stored W; the samples, their
+//!   fracture statistics and the fit window of the campaign file (a rule stated there, not
+//!   tuned here; campaigns that disagree on it are refused) become the plain data of
+//!   [`scaling::DisorderSamples`] ([`inputs`]).
+//! - [`scaling::disorder_report`] does the rest: per size `W(L) = √⟨W²⟩` with its
+//!   delta-method and bootstrap errors, `W_x`, `W_y`, the mean number of breaks and wall
+//!   time; ζ ± error over the window; the local slopes, ζ over windows dropping the smallest
+//!   sizes one at a time, the fit with a correction to scaling `W = A·L^ζ·(1 + B/L)` over
+//!   `--correction-min-l ≤ L ≤ max_l`, errors by bootstrap over samples (fixed seed) and from
+//!   the fits' covariances, all described in the report's "Errors" section; the local
+//!   roughness and the fracture statistics.
+//! - Writes `report.md` ([`scaling::report_markdown`], with the README's results table),
+//!   `report.csv` ([`scaling::report_csv`]), `report.json` (the [`scaling::Report`]), per
+//!   disorder `W_L_D{D}.svg`/`.png` (W(L) log-log with the fits and the paper's slope, local
+//!   slopes below, like the paper's Figs. 3–6), `dh_D{D}`, `bursts_D{D}` and `pdh_D{D}`, and
+//!   `W_L_all.svg`/`.png` (every disorder) ([`render::figures`]) into `--out` (default
+//!   `RESULTS_DIR/report` of the first directory), with the crack surfaces of two samples of
+//!   the largest size as `surface_D{D}_L{L}_{index}.png`; surface pictures there that this
+//!   report did not write (an earlier report's smaller sizes) are removed, other files are
+//!   left alone.
 //! - The paper's values come from `data/reference/skjetne-2014.json` (compiled in; `--reference`
 //!   reads another file).
 //! - Total CPU time is the sum of the samples' CPU times (each sample runs on one thread);
@@ -38,31 +41,20 @@
 //! cargo xtask report data/results/d4 --out /tmp/r4
 //! ```
 
-mod aggregate;
-mod analysis;
-mod bootstrap;
-mod correction;
-mod csv;
-mod errors;
-mod format;
-mod fracture_stats;
+mod inputs;
 mod load;
-mod local;
-mod markdown;
-mod model;
-mod plot;
-mod results_table;
-mod slopes;
+#[cfg(test)]
+mod readme_table;
 pub mod variants;
-mod windows;
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use render::figures::{self, Figure};
+use scaling::Settings;
+use scaling::format::{ALL_PLOT_STEM, duration, list, plot_stem, pm};
 
-use self::aggregate::aggregate;
-use self::analysis::Settings;
-use self::format::{ALL_PLOT_STEM, duration, list, plot_stem, pm};
+use self::inputs::analyse;
 use self::load::{load, reference};
 use crate::campaign::store;
 
@@ -81,14 +73,14 @@ pub struct ReportArgs {
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Bootstrap resamples per size.
-    #[arg(long, default_value_t = bootstrap::DEFAULT_RESAMPLES)]
+    #[arg(long, default_value_t = scaling::DEFAULT_RESAMPLES)]
     pub resamples: usize,
     /// Root seed of the bootstrap (fixed, so the report is reproducible).
-    #[arg(long, default_value_t = bootstrap::DEFAULT_SEED)]
+    #[arg(long, default_value_t = scaling::DEFAULT_SEED)]
     pub bootstrap_seed: u64,
     /// Smallest size of the correction-to-scaling fit W = A·L^ζ·(1 + B/L) (the campaign
     /// files' rule: 8; the largest is the fit window's).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = scaling::DEFAULT_CORRECTION_MIN_L)]
     pub correction_min_l: usize,
     /// Print nothing but errors.
     #[arg(long)]
@@ -113,7 +105,7 @@ pub fn run(args: ReportArgs) -> Result<()> {
         seed: args.bootstrap_seed,
         correction_min_l: args.correction_min_l,
     };
-    let report = aggregate(&loaded, &reference, &settings)?;
+    let report = analyse(&loaded, &reference, &settings)?;
     let out = args
         .out
         .clone()
@@ -121,20 +113,30 @@ pub fn run(args: ReportArgs) -> Result<()> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     store::write_atomic(
         &out.join("report.md"),
-        markdown::markdown(&report).as_bytes(),
+        scaling::report_markdown(&report).as_bytes(),
     )?;
-    store::write_atomic(&out.join("report.csv"), csv::csv(&report).as_bytes())?;
+    store::write_atomic(
+        &out.join("report.csv"),
+        scaling::report_csv(&report).as_bytes(),
+    )?;
     store::write_atomic(
         &out.join("report.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
     for d in &report.disorders {
-        plot::plot_disorder(d, &out.join(plot_stem(d.disorder)))?;
-        plot::plot_local(d, &out.join(format!("dh_D{}", d.disorder)))?;
-        plot::plot_bursts(d, &out.join(format!("bursts_D{}", d.disorder)))?;
-        plot::plot_differences(d, &out.join(format!("pdh_D{}", d.disorder)))?;
+        write_figure(&out, &plot_stem(d.disorder), &figures::disorder_figure(d)?)?;
+        write_figure(
+            &out,
+            &format!("dh_D{}", d.disorder),
+            &figures::local_figure(d)?,
+        )?;
+        if let Some(f) = figures::bursts_figure(d)? {
+            write_figure(&out, &format!("bursts_D{}", d.disorder), &f)?;
+        }
+        if let Some(f) = figures::differences_figure(d)? {
+            write_figure(&out, &format!("pdh_D{}", d.disorder), &f)?;
+        }
         for p in &d.pictures {
-            let map = roughness::HeightMap::from_nested(&p.heights)?;
             let view = render::View {
                 width: 720,
                 height: 560,
@@ -143,11 +145,15 @@ pub fn run(args: ReportArgs) -> Result<()> {
                     d.disorder, p.l, p.index
                 ),
             };
-            let png = render::crack_surface(&map, &view)?.to_png()?;
+            let png = render::crack_surface(&p.heights, &view)?.to_png()?;
             store::write_atomic(&out.join(&p.file), &png)?;
         }
     }
-    plot::plot_all(&report.disorders, &out.join(ALL_PLOT_STEM))?;
+    write_figure(
+        &out,
+        ALL_PLOT_STEM,
+        &figures::all_disorders_figure(&report.disorders)?,
+    )?;
     remove_stale_pictures(&out, &report, args.quiet)?;
     if !args.quiet {
         for d in &report.disorders {
@@ -184,10 +190,16 @@ pub fn run(args: ReportArgs) -> Result<()> {
     Ok(())
 }
 
+/// Writes `figure` as `{stem}.svg` and `{stem}.png` in `dir`.
+pub fn write_figure(dir: &Path, stem: &str, figure: &Figure) -> Result<()> {
+    store::write_atomic(&dir.join(format!("{stem}.svg")), figure.svg.as_bytes())?;
+    store::write_atomic(&dir.join(format!("{stem}.png")), &figure.png)
+}
+
 /// Removes the crack-surface pictures (`surface_D…_L…_….png`) in `out` that this report did
 /// not write: a report that moved on to a larger size would otherwise leave the pictures of
 /// the earlier one beside its own, unreferenced. Other files are left alone.
-fn remove_stale_pictures(out: &Path, report: &model::Report, quiet: bool) -> Result<()> {
+fn remove_stale_pictures(out: &Path, report: &scaling::Report, quiet: bool) -> Result<()> {
     let current: std::collections::BTreeSet<&str> = report
         .disorders
         .iter()

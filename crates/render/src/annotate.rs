@@ -11,9 +11,9 @@ use crate::RenderError;
 use crate::colormap::viridis;
 
 /// Registers the bundled font (Ubuntu Light) as plotters' "sans-serif" family, once per
-/// process; later calls return the first call's outcome. Call it before drawing text with
-/// plotters outside this crate (`cargo xtask report`'s figures do), so that no system font is
-/// needed.
+/// process; later calls return the first call's outcome. The pictures and [`crate::figures`]
+/// call it; call it before drawing text with plotters outside this crate, so that no system
+/// font is needed.
 ///
 /// # Errors
 /// [`RenderError::Font`] when plotters rejects the font.

@@ -1,4 +1,6 @@
-//! Figures like the paper's Figs. 3–6, as SVG and PNG: per disorder and for all disorders.
+//! Figures of a finite-size analysis ([`scaling::Report`]) like the paper's Figs. 3–6, as SVG
+//! text and PNG bytes in memory: per disorder, for all disorders, and for model variants side by
+//! side; beside them the local-roughness, p(Δh) and burst-size figures of one disorder.
 //!
 //! Each figure has two panels: W against L on log-log axes (upper, [`w_panel`]) and the local
 //! slopes between successive sizes (lower, [`slope_panel`]), on the same logarithmic L axis.
@@ -10,7 +12,11 @@
 //! panel each local slope sits at the geometric mean of its two sizes, with its bootstrap
 //! error (the delta-method one when there is no bootstrap); horizontal lines mark our ζ, the
 //! corrected ζ and the paper's. Text uses the bundled Ubuntu Light font that
-//! [`render::register_font`] registers with plotters' `ab_glyph` backend: no system fonts.
+//! [`crate::register_font`] registers with plotters' `ab_glyph` backend: no system fonts.
+//!
+//! Each function draws the same picture twice, with plotters' SVG backend into a string and
+//! with its bitmap backend into an RGB buffer encoded by [`Image::to_png`]; the caller writes
+//! the bytes where it wants them.
 
 mod burst_panel;
 mod dh_panel;
@@ -18,22 +24,32 @@ mod pdh_panel;
 mod slope_panel;
 mod w_panel;
 
-use std::path::Path;
-
-use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use scaling::DisorderReport;
 
-use super::model::DisorderReport;
+use crate::{Image, RenderError};
+
+/// What the figure functions return.
+type Result<T> = std::result::Result<T, RenderError>;
+
+/// One figure, drawn twice.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// The SVG document.
+    pub svg: String,
+    /// The PNG file's bytes (8-bit RGB).
+    pub png: Vec<u8>,
+}
 
 /// Figure size in pixels.
 const SIZE: (u32, u32) = (820, 1000);
 /// Height of the upper panel.
 const UPPER: u32 = 620;
 
-/// A drawing error as an [`anyhow::Error`].
-fn fail<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> anyhow::Error + '_ {
-    move |e| anyhow!("plot {what}: {e:?}")
+/// A drawing error as a [`RenderError::Draw`].
+fn fail<E: std::fmt::Debug>(what: &str) -> impl Fn(E) -> RenderError + '_ {
+    move |e| RenderError::Draw(format!("plot {what}: {e:?}"))
 }
 
 /// Line colour of the `i`-th disorder (of `n`) in a shared figure; black when alone.
@@ -53,38 +69,40 @@ fn colour(i: usize, n: usize) -> RGBColor {
     }
 }
 
-/// Writes `{stem}.svg` and `{stem}.png`, drawing each with `draw`.
-fn write_both(
-    stem: &Path,
+/// The figure at the default size, drawing each backend with `draw` and `draw_png`.
+fn both(
     draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
     draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
-) -> Result<()> {
-    write_sized(stem, SIZE, draw, draw_png)
+) -> Result<Figure> {
+    sized(SIZE, draw, draw_png)
 }
 
-/// [`write_both`] at another size.
-fn write_sized(
-    stem: &Path,
+/// [`both`] at another size.
+fn sized(
     size: (u32, u32),
     draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<()>,
     draw_png: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<()>,
-) -> Result<()> {
-    render::register_font()?;
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
+) -> Result<Figure> {
+    crate::register_font()?;
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         draw(&root)?;
-        root.present()
-            .map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
+        root.present().map_err(fail("svg"))?;
     }
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         draw_png(&root)?;
-        root.present()
-            .map_err(|e| anyhow!("cannot write {}: {e}", png.display()))?;
+        root.present().map_err(fail("png"))?;
     }
-    Ok(())
+    let png = Image {
+        width: size.0,
+        height: size.1,
+        rgb,
+    }
+    .to_png()?;
+    Ok(Figure { svg, png })
 }
 
 /// The two panels of the given disorders on `root`.
@@ -104,79 +122,69 @@ where
     slope_panel::draw(&lower, ds, names, title, x_range)
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` for one disorder.
-pub fn plot_disorder(d: &DisorderReport, stem: &Path) -> Result<()> {
+/// W(L) and the local slopes of one disorder, with its fits and the paper's slope.
+pub fn disorder_figure(d: &DisorderReport) -> Result<Figure> {
     let title = match d.zeta {
         Some(_) => format!(
             "D = {}: ζ = {}",
             d.disorder,
-            super::format::pm(d.zeta, d.zeta_err_quoted, 3)
+            scaling::format::pm(d.zeta, d.zeta_err_quoted, 3)
         ),
         None => format!("D = {}", d.disorder),
     };
-    write_both(
-        stem,
+    both(
         |root| draw(root, &[d], &[], &title),
         |root| draw(root, &[d], &[], &title),
     )
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with the local-roughness panels of one disorder
-/// ([`dh_panel`]).
-pub fn plot_local(d: &DisorderReport, stem: &Path) -> Result<()> {
-    write_sized(
-        stem,
+/// The local-roughness panels of one disorder ([`dh_panel`]).
+pub fn local_figure(d: &DisorderReport) -> Result<Figure> {
+    sized(
         (1300, 560),
         |root| dh_panel::draw(root, d),
         |root| dh_panel::draw(root, d),
     )
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with the burst-size distributions of one disorder
-/// ([`burst_panel`]); nothing when no sample records bursts.
-pub fn plot_bursts(d: &DisorderReport, stem: &Path) -> Result<()> {
+/// The burst-size distributions of one disorder ([`burst_panel`]); `None` when no sample
+/// records bursts.
+pub fn bursts_figure(d: &DisorderReport) -> Result<Option<Figure>> {
     if d.fracture.iter().all(|s| s.bursts_displacement.bursts == 0) {
-        return Ok(());
+        return Ok(None);
     }
-    write_sized(
-        stem,
+    sized(
         (1300, 560),
         |root| burst_panel::draw(root, d),
         |root| burst_panel::draw(root, d),
     )
+    .map(Some)
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with p(Δh(ℓ)) of one disorder's largest size
-/// ([`pdh_panel`]); nothing without distributions.
-pub fn plot_differences(d: &DisorderReport, stem: &Path) -> Result<()> {
+/// p(Δh(ℓ)) of one disorder's largest size ([`pdh_panel`]); `None` without distributions.
+pub fn differences_figure(d: &DisorderReport) -> Result<Option<Figure>> {
     if d.difference_distributions.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
-    write_sized(
-        stem,
+    sized(
         (820, 560),
         |root| pdh_panel::draw(root, d),
         |root| pdh_panel::draw(root, d),
     )
+    .map(Some)
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with every disorder.
-pub fn plot_all(ds: &[DisorderReport], stem: &Path) -> Result<()> {
+/// W(L) and the local slopes of every disorder in one figure.
+pub fn all_disorders_figure(ds: &[DisorderReport]) -> Result<Figure> {
     let refs: Vec<&DisorderReport> = ds.iter().collect();
     let names: Vec<String> = ds.iter().map(|d| format!("D = {}", d.disorder)).collect();
-    plot_series(&refs, &names, "W(L), all disorders", stem)
+    series_figure(&refs, &names, "W(L), all disorders")
 }
 
-/// Writes `{stem}.svg` and `{stem}.png` with several series in one figure, `names[i]`
-/// naming `ds[i]` in both panels' legends (a disorder, or one disorder's model variant).
-pub fn plot_series(
-    ds: &[&DisorderReport],
-    names: &[String],
-    title: &str,
-    stem: &Path,
-) -> Result<()> {
-    write_both(
-        stem,
+/// Several series in one figure, `names[i]` naming `ds[i]` in both panels' legends (a
+/// disorder, or one disorder's model variant).
+pub fn series_figure(ds: &[&DisorderReport], names: &[String], title: &str) -> Result<Figure> {
+    both(
         |root| draw(root, ds, names, title),
         |root| draw(root, ds, names, title),
     )
@@ -233,6 +241,76 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use roughness::{Boundary, HeightMap, Roughness};
+    use scaling::{
+        DisorderSamples, Sample, SampleFracture, Settings, SizeSamples, SizeWindow, disorder_report,
+    };
+
+    /// Three samples at each of three sizes, W ∝ L^0.6, no burst statistics.
+    fn disorder() -> DisorderReport {
+        let sizes = [8, 10, 12]
+            .iter()
+            .map(|&l| SizeSamples {
+                l,
+                planned: 3,
+                boundary: Boundary::Open,
+                samples: (0..3)
+                    .map(|i| {
+                        let w = 0.3 * (l as f64).powf(0.6) * (0.9 + 0.1 * i as f64);
+                        Sample {
+                            index: i,
+                            seed: i as u64,
+                            widths: Roughness { w_x: w, w_y: w, w },
+                            heights: HeightMap::from_fn(l, l, |x, y| ((x + 2 * y + i) % 3) as f64)
+                                .unwrap(),
+                            fracture: SampleFracture {
+                                peak_force: 1.0,
+                                broken: 10,
+                                statistics: None,
+                            },
+                            wall_time_s: 1.0,
+                            cpu_time_s: 1.0,
+                        }
+                    })
+                    .collect(),
+            })
+            .collect();
+        let input = DisorderSamples {
+            disorder: 2.0,
+            window: SizeWindow {
+                min_l: 8,
+                max_l: 12,
+            },
+            sizes,
+        };
+        let settings = Settings {
+            resamples: 20,
+            ..Settings::default()
+        };
+        disorder_report(&input, None, &settings).unwrap()
+    }
+
+    /// Width and height from a PNG's IHDR chunk.
+    fn png_size(png: &[u8]) -> (u32, u32) {
+        assert_eq!(&png[1..4], b"PNG");
+        let be = |k: usize| u32::from_be_bytes(png[k..k + 4].try_into().unwrap());
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn figures_are_svg_text_and_png_bytes_of_their_size() {
+        let d = disorder();
+        let f = disorder_figure(&d).unwrap();
+        assert!(f.svg.starts_with("<svg") && f.svg.contains("D = 2: ζ = 0.600"));
+        assert_eq!(png_size(&f.png), SIZE);
+        let all = all_disorders_figure(std::slice::from_ref(&d)).unwrap();
+        assert!(all.svg.contains("W(L), all disorders"));
+        assert_eq!(png_size(&local_figure(&d).unwrap().png), (1300, 560));
+        // No sample records bursts: no burst figure; the largest size has p(Δh).
+        assert!(bursts_figure(&d).unwrap().is_none());
+        let p = differences_figure(&d).unwrap().unwrap();
+        assert_eq!(png_size(&p.png), (820, 560));
+    }
 
     #[test]
     fn ticks_are_one_two_five_or_finer() {

@@ -1,14 +1,19 @@
 //! Pictures of a broken sample: the crack surface `h(x, y)` seen in perspective (like Fig. 2
-//! of the paper) and the broken beams in 3D, as in-memory RGB images and PNG bytes.
+//! of the paper) and the broken beams in 3D, as in-memory RGB images and PNG bytes; and the
+//! figures of a finite-size analysis (W(L), local slopes, local roughness, bursts; like
+//! Figs. 3–6), as SVG text and PNG bytes ([`figures`]).
 //!
 //! | picture | function | colours |
 //! | --- | --- | --- |
 //! | the lower part of the cube, its top the crack surface | [`crack_surface`] | height (viridis), grey sides, shaded |
 //! | every broken beam as a segment in the cube | [`broken_beams`] | break step (viridis) |
+//! | W(L) with its fits and the local slopes of a [`scaling::DisorderReport`] | [`figures::disorder_figure`], [`figures::all_disorders_figure`], [`figures::series_figure`] | one per disorder or model |
+//! | Δh(ℓ) and its collapse, p(Δh), burst sizes of one disorder | [`figures::local_figure`], [`figures::differences_figure`], [`figures::bursts_figure`] | blue (small L) to red (large) |
 //!
-//! Both take in-memory data (a [`HeightMap`](roughness::HeightMap), a list of [`BrokenBeam`]s) and return an
-//! [`Image`]; [`Image::to_png`] encodes it. The crate does no file IO: the `beamfrac render`
-//! command and `cargo xtask report` write the bytes.
+//! The pictures take in-memory data (a [`HeightMap`](roughness::HeightMap), a list of
+//! [`BrokenBeam`]s) and return an [`Image`]; [`Image::to_png`] encodes it. The figures take
+//! the report model of the `scaling` crate and return a [`figures::Figure`]. The crate does
+//! no file IO: the `beamfrac render` command and `cargo xtask report` write the bytes.
 //!
 //! # How it draws
 //! A small z-buffered rasteriser (perspective-correct, anti-aliased by drawing at three times
@@ -42,6 +47,7 @@
 mod annotate;
 mod camera;
 mod colormap;
+pub mod figures;
 mod raster;
 mod scene;
 

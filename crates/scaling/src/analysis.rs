@@ -2,18 +2,18 @@
 //! the correction-to-scaling fit, from the samples' squared widths.
 //!
 //! Contract: [`size_stats`] turns one size's `W²` values into `W`, its delta-method error and
-//! its bootstrap resamples; [`correction_report`] runs [`super::correction::fit`] over
+//! its bootstrap resamples; [`correction_report`] runs [`crate::correction_fit`] over
 //! `min_l ≤ L ≤ max_l` (sizes with one sample, which have no error, are left out and listed)
-//! and bootstraps it. The local slopes and windows are in [`super::slopes`] and
-//! [`super::windows`].
+//! and bootstraps it. The local slopes and windows are [`crate::local_slopes`] and
+//! [`crate::window_fits`].
 
 use roughness::Ensemble;
 
-use super::bootstrap::{resample_w, size_seed, std_dev};
-use super::correction::{self, Datum};
-use super::model::{CorrectionFit, CorrectionReport, SizeStats};
+use crate::bootstrap::{DEFAULT_RESAMPLES, DEFAULT_SEED, resample_w, size_seed, std_dev};
+use crate::correction::{CorrectionDatum, correction_fit};
+use crate::model::{CorrectionFit, CorrectionReport, SizeStats};
 
-/// The report's analysis settings.
+/// The analysis settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Bootstrap resamples per size.
@@ -22,6 +22,22 @@ pub struct Settings {
     pub seed: u64,
     /// Smallest size of the correction-to-scaling fit.
     pub correction_min_l: usize,
+}
+
+/// Default smallest size of the correction-to-scaling fit: the rule the campaign files state
+/// (the sizes below it are left to the correction's higher orders).
+pub const DEFAULT_CORRECTION_MIN_L: usize = 8;
+
+impl Default for Settings {
+    /// [`DEFAULT_RESAMPLES`] resamples from [`DEFAULT_SEED`], the correction fit from
+    /// [`DEFAULT_CORRECTION_MIN_L`].
+    fn default() -> Self {
+        Self {
+            resamples: DEFAULT_RESAMPLES,
+            seed: DEFAULT_SEED,
+            correction_min_l: DEFAULT_CORRECTION_MIN_L,
+        }
+    }
 }
 
 /// `W`, se(W) and the bootstrap resamples of size `l` at disorder `d`.
@@ -42,10 +58,10 @@ pub fn size_stats(
 }
 
 /// Data of a fit: `σ = se(W)/W`.
-fn data(sizes: &[&SizeStats], w: impl Fn(&SizeStats) -> f64) -> Vec<Datum> {
+fn data(sizes: &[&SizeStats], w: impl Fn(&SizeStats) -> f64) -> Vec<CorrectionDatum> {
     sizes
         .iter()
-        .map(|s| Datum {
+        .map(|s| CorrectionDatum {
             l: s.l as f64,
             w: w(s),
             sigma: s.w_err.unwrap_or(f64::NAN) / s.w,
@@ -72,7 +88,7 @@ pub fn correction_report(sizes: &[SizeStats], min_l: usize, max_l: usize) -> Cor
         fit: None,
         refused: None,
     };
-    let solution = match correction::fit(&data(&fitted, |s| s.w)) {
+    let solution = match correction_fit(&data(&fitted, |s| s.w)) {
         Ok(s) => s,
         Err(e) => {
             report.refused = Some(e.to_string());
@@ -89,7 +105,7 @@ pub fn correction_report(sizes: &[SizeStats], min_l: usize, max_l: usize) -> Cor
             for (datum, boot) in d.iter_mut().zip(boots) {
                 datum.w = boot[b];
             }
-            match correction::fit(&d) {
+            match correction_fit(&d) {
                 Ok(s) => {
                     zetas.push(s.zeta);
                     bs.push(s.b);

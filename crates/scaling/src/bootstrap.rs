@@ -17,7 +17,8 @@
 //!
 //! Reference: B. Efron and R. Tibshirani, *An Introduction to the Bootstrap* (1993), ch. 6.
 //!
-//! ```ignore
+//! ```
+//! use scaling::{DEFAULT_SEED, resample_w, size_seed};
 //! let w = resample_w(&[0.8, 1.0, 1.3], 1000, size_seed(DEFAULT_SEED, 4.0, 12)).unwrap();
 //! assert_eq!(w.len(), 1000);
 //! ```
@@ -25,7 +26,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-use crate::campaign::spec::splitmix64;
+use crate::rng::splitmix64;
 
 /// Default number of bootstrap resamples.
 pub const DEFAULT_RESAMPLES: usize = 1000;

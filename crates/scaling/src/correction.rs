@@ -17,19 +17,19 @@
 //! in Statistical Physics* (1999), §8.3 (corrections to scaling); K. Levenberg (1944),
 //! D. W. Marquardt (1963).
 //!
-//! ```ignore
-//! let data: Vec<Datum> = [8.0, 12.0, 16.0, 24.0].iter()
-//!     .map(|&l| Datum { l, w: 0.3 * l.powf(0.6) * (1.0 - 2.0 / l), sigma: 0.01 }).collect();
-//! let s = fit(&data).unwrap(); // s.zeta ≈ 0.6, s.b ≈ −2
 //! ```
-
-use std::fmt;
+//! use scaling::{CorrectionDatum, correction_fit};
+//! let data: Vec<CorrectionDatum> = [8.0, 12.0, 16.0, 24.0].iter()
+//!     .map(|&l| CorrectionDatum { l, w: 0.3 * l.powf(0.6) * (1.0 - 2.0 / l), sigma: 0.01 }).collect();
+//! let s = correction_fit(&data).unwrap();
+//! assert!((s.zeta - 0.6).abs() < 1e-8 && (s.b + 2.0).abs() < 1e-6);
+//! ```
 
 use roughness::{SizePoint, fit_power_law_weighted};
 
 /// One fitted size: `L`, `W` and the error `σ` of ln W.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Datum {
+pub struct CorrectionDatum {
     /// Size.
     pub l: f64,
     /// Width.
@@ -38,9 +38,9 @@ pub struct Datum {
     pub sigma: f64,
 }
 
-/// The minimum found.
+/// The minimum found by [`correction_fit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Solution {
+pub struct CorrectionSolution {
     /// `ln A`.
     pub ln_a: f64,
     /// Exponent.
@@ -57,37 +57,25 @@ pub struct Solution {
     pub iterations: usize,
 }
 
-/// Why there is no fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Refusal {
+/// Why there is no correction-to-scaling fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum CorrectionRefusal {
     /// Fewer than 4 sizes.
+    #[error("not enough sizes ({0} with errors; 3 parameters need at least 4)")]
     TooFewSizes(usize),
     /// A size, width or error that is not positive and finite.
+    #[error("a size has a non-positive W or error")]
     BadInput,
     /// `JᵀWJ` is singular (sizes too close to tell the three parameters apart).
+    #[error("the normal matrix is singular")]
     Singular,
-    /// No convergence within [`MAX_ITERATIONS`].
+    /// No convergence within [`CORRECTION_MAX_ITERATIONS`].
+    #[error("no convergence in {} iterations", CORRECTION_MAX_ITERATIONS)]
     NoConvergence,
 }
 
-impl fmt::Display for Refusal {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Refusal::TooFewSizes(n) => write!(
-                f,
-                "not enough sizes ({n} with errors; 3 parameters need at least 4)"
-            ),
-            Refusal::BadInput => write!(f, "a size has a non-positive W or error"),
-            Refusal::Singular => write!(f, "the normal matrix is singular"),
-            Refusal::NoConvergence => {
-                write!(f, "no convergence in {MAX_ITERATIONS} iterations")
-            }
-        }
-    }
-}
-
 /// Iteration limit of Levenberg–Marquardt.
-pub const MAX_ITERATIONS: usize = 500;
+pub const CORRECTION_MAX_ITERATIONS: usize = 500;
 
 /// Starting values of `B / L_min` tried (the model is linear in `(a, ζ)` at fixed B).
 const START_B: [f64; 16] = [
@@ -95,7 +83,7 @@ const START_B: [f64; 16] = [
 ];
 
 /// Residuals `(y − f)/σ`, Jacobian rows `∂f/∂p / σ` and χ² at `p`; `None` if `1 + B/L ≤ 0`.
-fn evaluate(data: &[Datum], p: [f64; 3]) -> Option<(Vec<f64>, Vec<[f64; 3]>, f64)> {
+fn evaluate(data: &[CorrectionDatum], p: [f64; 3]) -> Option<(Vec<f64>, Vec<[f64; 3]>, f64)> {
     let mut r = Vec::with_capacity(data.len());
     let mut j = Vec::with_capacity(data.len());
     for d in data {
@@ -166,7 +154,7 @@ fn normal_equations(r: &[f64], j: &[[f64; 3]]) -> ([[f64; 3]; 3], [f64; 3]) {
 
 /// The starts: for each grid value of B, the straight-line fit of `ln W − ln(1 + B/L)`
 /// against ln L (the exact minimum at that B).
-fn starts(data: &[Datum]) -> Vec<[f64; 3]> {
+fn starts(data: &[CorrectionDatum]) -> Vec<[f64; 3]> {
     let l_min = data.iter().map(|d| d.l).fold(f64::INFINITY, f64::min);
     START_B
         .iter()
@@ -188,18 +176,18 @@ fn starts(data: &[Datum]) -> Vec<[f64; 3]> {
 /// Fits `W = A·L^ζ·(1 + B/L)` to `data` (distinct sizes): Levenberg–Marquardt from every
 /// start of the B grid, the lowest χ² kept (χ² along B is flat and can have a second, local
 /// minimum at large B).
-pub fn fit(data: &[Datum]) -> Result<Solution, Refusal> {
+pub fn correction_fit(data: &[CorrectionDatum]) -> Result<CorrectionSolution, CorrectionRefusal> {
     if data.len() < 4 {
-        return Err(Refusal::TooFewSizes(data.len()));
+        return Err(CorrectionRefusal::TooFewSizes(data.len()));
     }
     if data
         .iter()
         .any(|d| !(d.l > 0.0 && d.w > 0.0 && d.sigma > 0.0 && (d.l * d.w * d.sigma).is_finite()))
     {
-        return Err(Refusal::BadInput);
+        return Err(CorrectionRefusal::BadInput);
     }
-    let mut best: Option<Solution> = None;
-    let mut refusal = Refusal::Singular;
+    let mut best: Option<CorrectionSolution> = None;
+    let mut refusal = CorrectionRefusal::Singular;
     for p in starts(data) {
         match minimise(data, p) {
             Ok(s) => {
@@ -214,13 +202,16 @@ pub fn fit(data: &[Datum]) -> Result<Solution, Refusal> {
 }
 
 /// Levenberg–Marquardt from `p`.
-fn minimise(data: &[Datum], mut p: [f64; 3]) -> Result<Solution, Refusal> {
-    let (mut r, mut j, mut chi2) = evaluate(data, p).ok_or(Refusal::BadInput)?;
+fn minimise(
+    data: &[CorrectionDatum],
+    mut p: [f64; 3],
+) -> Result<CorrectionSolution, CorrectionRefusal> {
+    let (mut r, mut j, mut chi2) = evaluate(data, p).ok_or(CorrectionRefusal::BadInput)?;
     let mut lambda = 1e-3;
     let mut iterations = 0;
     loop {
-        if iterations == MAX_ITERATIONS {
-            return Err(Refusal::NoConvergence);
+        if iterations == CORRECTION_MAX_ITERATIONS {
+            return Err(CorrectionRefusal::NoConvergence);
         }
         iterations += 1;
         let (n, g) = normal_equations(&r, &j);
@@ -230,7 +221,7 @@ fn minimise(data: &[Datum], mut p: [f64; 3]) -> Result<Solution, Refusal> {
             for k in 0..3 {
                 damped[k][k] += lambda * n[k][k];
             }
-            let inv = invert3(damped).ok_or(Refusal::Singular)?;
+            let inv = invert3(damped).ok_or(CorrectionRefusal::Singular)?;
             let step: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| inv[a][b] * g[b]).sum());
             let trial = std::array::from_fn(|k| p[k] + step[k]);
             match evaluate(data, trial) {
@@ -256,8 +247,8 @@ fn minimise(data: &[Datum], mut p: [f64; 3]) -> Result<Solution, Refusal> {
         }
     }
     let (n, _) = normal_equations(&r, &j);
-    let covariance = invert3(n).ok_or(Refusal::Singular)?;
-    Ok(Solution {
+    let covariance = invert3(n).ok_or(CorrectionRefusal::Singular)?;
+    Ok(CorrectionSolution {
         ln_a: p[0],
         zeta: p[1],
         b: p[2],
@@ -276,10 +267,10 @@ mod tests {
 
     const SIZES: [f64; 6] = [8.0, 10.0, 12.0, 16.0, 20.0, 24.0];
 
-    fn model(a: f64, zeta: f64, b: f64, sigma: f64) -> Vec<Datum> {
+    fn model(a: f64, zeta: f64, b: f64, sigma: f64) -> Vec<CorrectionDatum> {
         SIZES
             .iter()
-            .map(|&l| Datum {
+            .map(|&l| CorrectionDatum {
                 l,
                 w: a * l.powf(zeta) * (1.0 + b / l),
                 sigma,
@@ -296,7 +287,7 @@ mod tests {
             (0.5, -6.0),
             (0.7, 12.0),
         ] {
-            let s = fit(&model(0.3, zeta, b, 0.01)).unwrap();
+            let s = correction_fit(&model(0.3, zeta, b, 0.01)).unwrap();
             assert!((s.zeta - zeta).abs() < 1e-8, "ζ {} vs {zeta}", s.zeta);
             assert!((s.b - b).abs() < 1e-6, "B {} vs {b}", s.b);
             assert!((s.ln_a.exp() - 0.3).abs() < 1e-8);
@@ -308,16 +299,19 @@ mod tests {
     #[test]
     fn fewer_than_four_sizes_are_refused() {
         let data = model(0.3, 0.6, 1.0, 0.01);
-        assert_eq!(fit(&data[..3]), Err(Refusal::TooFewSizes(3)));
+        assert_eq!(
+            correction_fit(&data[..3]),
+            Err(CorrectionRefusal::TooFewSizes(3))
+        );
         assert!(
-            Refusal::TooFewSizes(3)
+            CorrectionRefusal::TooFewSizes(3)
                 .to_string()
                 .starts_with("not enough sizes")
         );
-        assert!(fit(&data[..4]).is_ok());
+        assert!(correction_fit(&data[..4]).is_ok());
         let mut bad = data.clone();
         bad[1].sigma = 0.0;
-        assert_eq!(fit(&bad), Err(Refusal::BadInput));
+        assert_eq!(correction_fit(&bad), Err(CorrectionRefusal::BadInput));
     }
 
     #[test]
@@ -340,7 +334,7 @@ mod tests {
     fn covariance_errors_match_monte_carlo_spread() {
         let (zeta, b, sigma) = (0.6, -2.0, 0.002);
         let truth = model(0.3, zeta, b, sigma);
-        let reference = fit(&truth).unwrap();
+        let reference = correction_fit(&truth).unwrap();
         let mut g = Xoshiro256PlusPlus::seed_from_u64(2014);
         let mut gauss = || {
             let (u, v): (f64, f64) = (g.random_range(f64::EPSILON..1.0), g.random_range(0.0..1.0));
@@ -349,19 +343,19 @@ mod tests {
         let (mut zetas, mut bs, mut chi2) = (Vec::new(), Vec::new(), 0.0);
         let runs = 2000;
         for _ in 0..runs {
-            let noisy: Vec<Datum> = truth
+            let noisy: Vec<CorrectionDatum> = truth
                 .iter()
-                .map(|d| Datum {
+                .map(|d| CorrectionDatum {
                     w: d.w * (sigma * gauss()).exp(),
                     ..*d
                 })
                 .collect();
-            let s = fit(&noisy).unwrap();
+            let s = correction_fit(&noisy).unwrap();
             zetas.push(s.zeta);
             bs.push(s.b);
             chi2 += s.chi2 / s.dof as f64;
         }
-        let sd = |v: &[f64]| crate::report::bootstrap::std_dev(v).unwrap();
+        let sd = |v: &[f64]| crate::bootstrap::std_dev(v).unwrap();
         let (zeta_err, b_err) = (
             reference.covariance[1][1].sqrt(),
             reference.covariance[2][2].sqrt(),

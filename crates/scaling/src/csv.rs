@@ -2,10 +2,10 @@
 
 use std::fmt::Write as _;
 
-use super::model::Report;
+use crate::model::Report;
 
-/// The CSV text, with a header line.
-pub fn csv(report: &Report) -> String {
+/// The CSV text of `report.csv`, with a header line.
+pub fn report_csv(report: &Report) -> String {
     let mut s = String::from(
         "disorder,L,samples,planned,w,w_err,w_err_bootstrap,w_x,w_y,w_x_over_w_y,w_x_over_w_y_err,breaks_mean,wall_mean_s,cpu_time_s,in_fit\n",
     );

@@ -1,10 +1,10 @@
 //! The report's "Errors" section: how every error in it is computed, in words, with the
 //! settings of this run. One home for the text, so `report.md` and `report.json` agree.
 
-use super::analysis::Settings;
-use super::windows::MIN_SIZES;
+use crate::analysis::Settings;
+use crate::windows::MIN_WINDOW_SIZES;
 
-/// The bullet points of the "Errors" section.
+/// The bullet points of the "Errors" section, for the given settings.
 pub fn error_notes(settings: &Settings) -> Vec<String> {
     vec![
         "W(L) = √⟨W²⟩ over the samples of a size (paper Eq. 25); W² of each sample is recomputed \
@@ -36,7 +36,7 @@ pub fn error_notes(settings: &Settings) -> Vec<String> {
              \"scaled\" multiplies it by √(χ²/dof); \
              the headline quotes the larger of the two. The bootstrap error refits every \
              resample with the same weights. Windows run from each size up to the headline's \
-             largest size, while at least {MIN_SIZES} sizes remain."
+             largest size, while at least {MIN_WINDOW_SIZES} sizes remain."
         ),
         format!(
             "W = A·L^ζ·(1 + B/L): weighted least squares in ln W (weights 1/σ² as above), \

@@ -1,6 +1,6 @@
 //! The report's fracture statistics per disorder and size: peak force, burst-size
-//! distributions and damage profiles (SPEC "Local roughness and fracture statistics";
-//! [`fracture::FractureStatistics`]).
+//! distributions and damage profiles (SPEC "Local roughness and fracture statistics"), from
+//! each sample's [`SampleFracture`] (the numbers of `fracture::FractureStatistics`).
 //!
 //! Rules, fixed before any campaign data were read with them:
 //! - **Peak force**: mean, standard deviation and standard error over every sample (all sample
@@ -21,8 +21,9 @@ use serde::Serialize;
 
 use std::fmt::Write as _;
 
-use fracture::{FractureStatistics, SampleSummary};
 use roughness::{SizePoint, fit_power_law_unweighted};
+
+use crate::input::{BreakStatistics, SampleFracture};
 
 /// Fewest bursts a bin must hold to end the τ window.
 pub const MIN_BIN_COUNT: usize = 10;
@@ -148,7 +149,7 @@ pub struct DamagePoint {
 }
 
 /// The damage profile of one size (module rule).
-pub fn damage_profile(l: usize, stats: &[&FractureStatistics]) -> Vec<DamagePoint> {
+pub fn damage_profile(l: usize, stats: &[&BreakStatistics]) -> Vec<DamagePoint> {
     if stats.is_empty() || l == 0 {
         return Vec::new();
     }
@@ -158,10 +159,10 @@ pub fn damage_profile(l: usize, stats: &[&FractureStatistics]) -> Vec<DamagePoin
         .filter_map(|offset| {
             let (mut before, mut whole, mut n) = (0.0, 0.0, 0usize);
             for s in stats {
-                let z = s.damage.crack_plane as i64 + offset;
+                let z = s.crack_plane as i64 + offset;
                 if (0..l as i64).contains(&z) {
-                    before += s.damage.before_peak[z as usize] as f64 / area;
-                    whole += s.damage.whole_run[z as usize] as f64 / area;
+                    before += s.damage_before_peak[z as usize] as f64 / area;
+                    whole += s.damage_whole_run[z as usize] as f64 / area;
                     n += 1;
                 }
             }
@@ -215,14 +216,14 @@ pub struct SizeFracture {
 
 impl SizeFracture {
     /// The statistics of the samples of size `l`.
-    pub fn of(l: usize, samples: &[&SampleSummary]) -> Self {
+    pub fn of(l: usize, samples: &[&SampleFracture]) -> Self {
         let forces: Vec<f64> = samples.iter().map(|s| s.peak_force).collect();
         let (peak_force_mean, peak_force_sd, peak_force_se) = mean_spread(&forces);
-        let with: Vec<(&SampleSummary, &FractureStatistics)> = samples
+        let with: Vec<(&SampleFracture, &BreakStatistics)> = samples
             .iter()
             .filter_map(|s| s.statistics.as_ref().map(|f| (*s, f)))
             .collect();
-        let stats: Vec<&FractureStatistics> = with.iter().map(|w| w.1).collect();
+        let stats: Vec<&BreakStatistics> = with.iter().map(|w| w.1).collect();
         let pre_peak_fraction = (!with.is_empty()).then(|| {
             with.iter()
                 .map(|(s, f)| (f.peak_step - 1) as f64 / s.broken as f64)
@@ -257,7 +258,7 @@ fn tau(e: &Option<Exponent>) -> String {
 }
 
 /// The Markdown section of one disorder (tables of peak force, bursts and damage).
-pub fn markdown(sizes: &[SizeFracture]) -> String {
+pub(crate) fn markdown(sizes: &[SizeFracture]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -315,7 +316,6 @@ pub fn markdown(sizes: &[SizeFracture]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fracture::DamageProfile;
 
     #[test]
     fn bins_are_powers_of_two_and_densities_normalise() {
@@ -363,22 +363,17 @@ mod tests {
 
     #[test]
     fn damage_is_aligned_on_the_crack_plane() {
-        let a = FractureStatistics {
+        let a = BreakStatistics {
             peak_step: 1,
-            bursts_displacement: vec![],
-            bursts_force: vec![],
-            damage: DamageProfile {
-                crack_plane: 1,
-                before_peak: vec![0, 4, 0],
-                whole_run: vec![1, 8, 0],
-            },
+            crack_plane: 1,
+            damage_before_peak: vec![0, 4, 0],
+            damage_whole_run: vec![1, 8, 0],
+            ..BreakStatistics::default()
         };
-        let b = FractureStatistics {
-            damage: DamageProfile {
-                crack_plane: 2,
-                before_peak: vec![0, 0, 2],
-                whole_run: vec![0, 0, 6],
-            },
+        let b = BreakStatistics {
+            crack_plane: 2,
+            damage_before_peak: vec![0, 0, 2],
+            damage_whole_run: vec![0, 0, 6],
             ..a.clone()
         };
         let p = damage_profile(3, &[&a, &b]);

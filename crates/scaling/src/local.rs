@@ -75,7 +75,7 @@ pub struct LocalHeadline {
 
 /// The disorder's ζ_loc from Δh and from S: those of the largest size with at least
 /// [`MIN_SAMPLES_FOR_ZETA`] samples.
-pub fn headline(sizes: &[SizeLocal]) -> Option<LocalHeadline> {
+pub fn local_headline(sizes: &[SizeLocal]) -> Option<LocalHeadline> {
     sizes
         .iter()
         .rev()
@@ -88,7 +88,7 @@ pub fn headline(sizes: &[SizeLocal]) -> Option<LocalHeadline> {
 }
 
 /// `0.52 ± 0.03 (1–4)`.
-pub fn show(z: &Option<ZetaFit>) -> String {
+pub(crate) fn show(z: &Option<ZetaFit>) -> String {
     z.map_or("—".to_string(), |z| {
         let err = z.error.map_or(String::new(), |e| format!(" ± {e:.2}"));
         format!("{:.2}{err} ({}–{})", z.value, lag(z.l_min), lag(z.l_max))
@@ -110,7 +110,7 @@ fn at(curve: &roughness::Curve, l: f64) -> Option<f64> {
 }
 
 /// The Markdown table of one disorder: ζ_loc per size and the kurtosis of p(Δh(ℓ)).
-pub fn markdown(sizes: &[SizeLocal]) -> String {
+pub(crate) fn markdown(sizes: &[SizeLocal]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -207,7 +207,7 @@ mod tests {
         assert!((at(&s.curves.dh, 3.0).unwrap() - 3.0 * 2.5f64.sqrt()).abs() < 1e-12);
         let z = s.zeta_dh.unwrap();
         assert!((z.value - 1.0).abs() < 1e-12);
-        let h = headline(&[s]).unwrap();
+        let h = local_headline(&[s]).unwrap();
         assert_eq!(h.l, 8);
         assert!(h.dh.is_some());
     }
@@ -233,7 +233,7 @@ mod tests {
     fn too_few_samples_give_no_headline() {
         let maps = vec![HeightMap::from_fn(8, 8, |x, y| ((x * y) % 3) as f64).unwrap()];
         let s = SizeLocal::of(8, &maps, Boundary::Open).unwrap();
-        assert!(headline(&[s]).is_none());
+        assert!(local_headline(&[s]).is_none());
         assert!(
             SizeLocal::of(
                 3,

@@ -1,14 +1,14 @@
-//! `report.md`: the summary table, the README's results table ([`super::results_table`]), the
+//! `report.md`: the summary table, the README's results table ([`crate::results_table`]), the
 //! "Errors" section and per disorder the size table, the headline ζ, the local slopes, ζ over
 //! windows, the correction-to-scaling fit and the figure.
 
 use std::fmt::Write as _;
 
-use super::format::{ALL_PLOT_STEM, duration, list, opt, plot_stem, pm};
-use super::model::{CorrectionReport, DisorderReport, Report};
+use crate::format::{ALL_PLOT_STEM, duration, list, opt, plot_stem, pm};
+use crate::model::{CorrectionReport, DisorderReport, Report};
 
-/// The Markdown text.
-pub fn markdown(report: &Report) -> String {
+/// The Markdown text of `report.md`.
+pub fn report_markdown(report: &Report) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# Crack roughness W(L) and ζ\n");
     let _ = writeln!(
@@ -50,7 +50,7 @@ pub fn markdown(report: &Report) -> String {
         md,
         "As in the README: ζ with its quoted error, the last local slope with its bootstrap error, ζ_loc from Δh at the largest size with enough samples (jackknife error), k σ = (ours − paper)/√(σ² + σ_paper²).\n"
     );
-    md.push_str(&super::results_table::table(report));
+    md.push_str(&crate::results_table::results_table(report));
     let _ = writeln!(md, "\n## Errors\n");
     for note in &report.errors {
         let _ = writeln!(md, "- {note}");
@@ -82,8 +82,8 @@ fn summary(md: &mut String, report: &Report) {
         };
         let (ld, ls) = match &d.zeta_local {
             Some(h) => (
-                format!("{} ({})", super::local::show(&h.dh), h.l),
-                format!("{} ({})", super::local::show(&h.spectrum), h.l),
+                format!("{} ({})", crate::local::show(&h.dh), h.l),
+                format!("{} ({})", crate::local::show(&h.spectrum), h.l),
             ),
             None => ("—".into(), "—".into()),
         };
@@ -182,7 +182,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
          against ℓ/L with the headline ζ](dh_D{}.svg)\n",
         d.disorder
     );
-    md.push_str(&super::local::markdown(&d.local));
+    md.push_str(&crate::local::markdown(&d.local));
     if !d.difference_distributions.is_empty() {
         let _ = writeln!(
             md,
@@ -196,7 +196,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
          samples that record them (files from before 2026-12-20 do not: counted as missing). \
          Rules: `xtask/src/report/fracture_stats.rs`.\n"
     );
-    md.push_str(&super::fracture_stats::markdown(&d.fracture));
+    md.push_str(&crate::fracture_stats::markdown(&d.fracture));
     if d.fracture.iter().any(|s| s.bursts_displacement.bursts > 0) {
         let _ = writeln!(
             md,

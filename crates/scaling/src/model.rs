@@ -1,13 +1,19 @@
-//! The report's records: what `report.json` holds (serialised as is) and the tables and plots
+//! The report's records: what `report.json` holds (serialised as is) and the tables and figures
 //! are drawn from.
 //!
 //! Optional numbers are `null` in the JSON where they cannot be computed (one sample: no
 //! error; fewer sizes than parameters: no fit); the reason is in a neighbouring `*_error` or
 //! `refused` field.
 
+use roughness::HeightMap;
 use serde::{Deserialize, Serialize};
 
-/// `data/reference/skjetne-2014.json`.
+/// Whether a count is zero (left out of the JSON: files written before it existed match).
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// The paper's values (`data/reference/skjetne-2014.json` of the repository).
 #[derive(Debug, Clone, Deserialize)]
 pub struct Reference {
     /// Citation.
@@ -53,7 +59,7 @@ pub struct SourceRow {
     pub invalid: usize,
     /// Valid files whose run recovered at least one solve after a breakdown of conjugate
     /// gradients (left out of the JSON when 0).
-    #[serde(skip_serializing_if = "crate::campaign::spec::is_zero")]
+    #[serde(skip_serializing_if = "is_zero")]
     pub recovered: usize,
 }
 
@@ -249,14 +255,14 @@ pub struct DisorderReport {
     pub windows: Vec<WindowFit>,
     /// `W = A·L^ζ·(1 + B/L)`.
     pub correction: CorrectionReport,
-    /// Local roughness per size (Δh, kurtosis, S, ζ_loc; [`super::local`]).
-    pub local: Vec<super::local::SizeLocal>,
-    /// ζ_loc of the disorder: the largest size with enough samples ([`super::local::headline`]).
-    pub zeta_local: Option<super::local::LocalHeadline>,
-    /// Fracture statistics per size (peak force, bursts, damage; [`super::fracture_stats`]).
-    pub fracture: Vec<super::fracture_stats::SizeFracture>,
-    /// p(Δh(ℓ)) of the largest size at a few lags ([`super::local::difference_distributions`]).
-    pub difference_distributions: Vec<super::local::DifferenceDistribution>,
+    /// Local roughness per size (Δh, kurtosis, S, ζ_loc; [`crate::SizeLocal`]).
+    pub local: Vec<crate::local::SizeLocal>,
+    /// ζ_loc of the disorder: the largest size with enough samples ([`crate::local_headline`]).
+    pub zeta_local: Option<crate::local::LocalHeadline>,
+    /// Fracture statistics per size (peak force, bursts, damage; [`crate::SizeFracture`]).
+    pub fracture: Vec<crate::fracture_stats::SizeFracture>,
+    /// p(Δh(ℓ)) of the largest size at a few lags ([`crate::difference_distributions`]).
+    pub difference_distributions: Vec<crate::local::DifferenceDistribution>,
     /// Crack-surface pictures of a few samples of the largest size.
     pub pictures: Vec<SurfacePicture>,
 }
@@ -273,9 +279,9 @@ pub struct SurfacePicture {
     pub seed: u64,
     /// File name in the report directory.
     pub file: String,
-    /// The crack surface, `heights[x][y]`.
+    /// The crack surface.
     #[serde(skip)]
-    pub heights: Vec<Vec<f64>>,
+    pub heights: HeightMap,
 }
 
 /// How the bootstrap was drawn.

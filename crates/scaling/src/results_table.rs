@@ -2,7 +2,7 @@
 //! the last local slope, ζ_loc from Δh, the paper's value, the sizes and samples, the CPU time
 //! and how many standard errors lie between ours and the paper's. `report.md` carries it under
 //! "Results table", and the README copies it from the combined report of the four paper
-//! campaigns; a test below checks that the two agree.
+//! campaigns (the `xtask` tests check that the two agree).
 //!
 //! "k σ" is `(ζ − ζ_paper)/√(σ² + σ_paper²)`, σ the quoted error of the headline ζ
 //! ([`DisorderReport::zeta_err_quoted`]); it is left out where either ζ or the paper's value is
@@ -10,16 +10,16 @@
 
 use std::fmt::Write as _;
 
-use super::format::pm;
-use super::model::{DisorderReport, Report};
+use crate::format::pm;
+use crate::model::{DisorderReport, Report};
 
 /// The header line of the table, as the README has it.
-pub const HEADER: &str = "| D | ζ (ours) | window | last local slope | ζ_loc (Δh) | ζ (paper) | paper's window | sizes | samples: all (by size from L = 10) | CPU time | k σ |";
+pub const RESULTS_TABLE_HEADER: &str = "| D | ζ (ours) | window | last local slope | ζ_loc (Δh) | ζ (paper) | paper's window | sizes | samples: all (by size from L = 10) | CPU time | k σ |";
 
 /// The table: header, separator and one row per disorder of the report, in its order.
-pub fn table(report: &Report) -> String {
+pub fn results_table(report: &Report) -> String {
     let mut t = String::new();
-    let _ = writeln!(t, "{HEADER}");
+    let _ = writeln!(t, "{RESULTS_TABLE_HEADER}");
     let _ = writeln!(t, "|{}", "---|".repeat(11));
     for d in &report.disorders {
         let _ = writeln!(t, "{}", row(d));
@@ -72,49 +72,4 @@ fn row(d: &DisorderReport) -> String {
         d.samples,
         d.cpu_time_s / 3600.0,
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use std::path::Path;
-
-    use super::HEADER;
-
-    /// The lines of the table that starts with [`HEADER`] in `text`, up to the first line
-    /// that is not a table row.
-    fn table_in(text: &str) -> Option<Vec<&str>> {
-        let mut lines = text.lines().skip_while(|l| *l != HEADER);
-        let header = lines.next()?;
-        let mut rows = vec![header];
-        rows.extend(lines.take_while(|l| l.starts_with('|')));
-        Some(rows)
-    }
-
-    /// The README's results table must be the one `cargo xtask report` wrote into the
-    /// committed combined report of the four paper campaigns (`data/results/report`), so
-    /// every number of it is reproduced by that command on the committed sample files.
-    #[test]
-    fn readme_results_table_is_the_committed_report_s() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-        let report = std::fs::read_to_string(root.join("data/results/report/report.md")).unwrap();
-        let ours = table_in(&readme).expect("README has the results table");
-        let theirs = table_in(&report).expect("the combined report has the results table");
-        assert_eq!(
-            ours, theirs,
-            "README results table differs from data/results/report/report.md: regenerate the \
-             combined report (README, Results) and copy its table"
-        );
-        assert!(
-            ours.len() >= 3,
-            "a header, a separator and at least one row"
-        );
-    }
-
-    #[test]
-    fn table_in_stops_at_the_table_s_end() {
-        let text = format!("intro\n\n{HEADER}\n|---|\n| 1 | a |\n\nafter\n| x |\n");
-        assert_eq!(table_in(&text).unwrap(), vec![HEADER, "|---|", "| 1 | a |"]);
-        assert!(table_in("no table here").is_none());
-    }
 }

@@ -3,18 +3,19 @@
 //! `ζ_i = ln(W_{i+1}/W_i) / ln(L_{i+1}/L_i)`. A self-affine regime shows as local slopes that
 //! stop drifting with L; a finite-size correction as a trend. Errors:
 //! - bootstrap: the standard deviation over resamples `b` of the slope of `(W*_i[b], W*_{i+1}[b])`
-//!   (each size resampled independently, [`super::bootstrap`]);
+//!   (each size resampled independently, [`crate::resample_w`]);
 //! - delta method: `√((se_i/W_i)² + (se_{i+1}/W_{i+1})²) / ln(L_{i+1}/L_i)`, from the
 //!   delta-method se(W) of both sizes (independent samples).
 //!
 //! Either is `None` when a size has one sample.
 //!
-//! ```ignore
-//! let s = local_slope(8, 1.0, 16, 2.0); // W ∝ L: slope 1
+//! ```
+//! let s = scaling::local_slope(8, 1.0, 16, 2.0); // W ∝ L: slope 1
+//! assert!((s - 1.0).abs() < 1e-15);
 //! ```
 
-use super::bootstrap::std_dev;
-use super::model::{LocalSlope, SizeStats};
+use crate::bootstrap::std_dev;
+use crate::model::{LocalSlope, SizeStats};
 
 /// `ln(w_hi/w_lo) / ln(l_hi/l_lo)`.
 pub fn local_slope(l_lo: usize, w_lo: f64, l_hi: usize, w_hi: f64) -> f64 {
@@ -57,7 +58,7 @@ pub fn local_slopes(sizes: &[SizeStats]) -> Vec<LocalSlope> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::bootstrap::{resample_w, size_seed};
+    use crate::bootstrap::{resample_w, size_seed};
 
     fn stats(l: usize, w: f64, w_err: Option<f64>, boot: Option<Vec<f64>>) -> SizeStats {
         SizeStats { l, w, w_err, boot }

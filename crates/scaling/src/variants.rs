@@ -1,140 +1,125 @@
-//! `cargo xtask variants RESULTS_DIR... --out DIR`: model variants side by side (issue #23):
-//! ζ of each failure criterion, sides and notch per disorder over one common window, its
-//! difference from the paper's model, and W(L) of every variant in one figure per disorder.
+//! Model variants side by side (issue #23): ζ of each failure criterion, sides and notch per
+//! disorder over one common window, its difference from the paper's model, and the series of
+//! a figure per disorder.
 //!
-//! - A *model* is what a campaign's hash records beyond its tolerances: the criterion, the
-//!   sides and the notch ([`model_label`]). The directories are grouped by model; each group is
-//!   aggregated exactly as `cargo xtask report` does ([`super::aggregate()`]: W recomputed from
-//!   the stored heights, one campaign hash per disorder).
+//! - A *model* is one [`Report`] of samples of one physics, named by the caller
+//!   ([`ModelReport`]: e.g. the criterion, periodic sides and the notch).
 //! - **Window rule** (fixed in `data/campaigns/principal.toml` before its samples ran): per
-//!   disorder, every model is fitted over the *intersection* of the fit windows of the
-//!   campaigns that have this disorder — the largest window inside every campaign's own rule
-//!   — so the variants compare over the same sizes.
-//! - ζ ± error: [`roughness::fit_power_law`] of ln W against ln L in that window (weighted by
-//!   the delta-method errors of W); the error quoted is the larger of the fit's and the one
-//!   scaled by √(χ²/dof), as in the report. Δζ = ζ − ζ(paper's model) with the two errors
-//!   added in quadrature. The campaigns share their seeds (t_A and t_M of sample i of (D, L)
-//!   are the same under every criterion), so the two ζ are positively correlated and the
-//!   quadrature error overstates the error of Δζ: a |Δζ| beyond it is significant.
+//!   disorder, every model is refitted ([`fit_rows`]) over the *intersection* of the models'
+//!   fit windows — the largest window inside every model's own rule — so the variants compare
+//!   over the same sizes.
+//! - ζ ± error: the larger of the fit's error and the one scaled by √(χ²/dof), as in the
+//!   report. Δζ = ζ − ζ(paper's model) with the two errors added in quadrature. Campaigns that
+//!   share their seeds (t_A and t_M of sample i of (D, L) the same under every criterion) give
+//!   positively correlated ζ, so the quadrature error overstates the error of Δζ: a |Δζ|
+//!   beyond it is significant.
 //! - ζ_loc from Δh(ℓ) is compared at one size per disorder: the largest at which every model
 //!   has its headline ζ_loc (enough samples).
-//! - Writes `variants.md`, `variants.json` and `W_L_variants_D{D}.svg`/`.png` into `--out`.
-//!
-//! ```text
-//! cargo xtask variants data/results/d1 data/results/d2 data/results/d4 data/results/d-4 \
-//!     data/results/principal data/results/mises --out data/results/variants
-//! ```
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
-use super::REFERENCE;
-use super::aggregate::{aggregate, fit_rows, quoted_error};
-use super::analysis::Settings;
-use super::format::{duration, list, pm};
-use super::load::load;
-use super::model::{DisorderReport, Reference, Report};
-use crate::campaign::spec::{Compat, FitWindow};
-use crate::campaign::store;
+use crate::aggregate::{fit_rows, quoted_error};
+use crate::format::{duration, list, pm};
+use crate::model::{DisorderReport, Report};
+use crate::windows::SizeWindow;
 
-#[derive(Debug, clap::Args)]
-pub struct VariantsArgs {
-    /// Campaign results directories (each with a campaign.json), of any models.
-    #[arg(required = true)]
-    pub dirs: Vec<PathBuf>,
-    /// Output directory.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Bootstrap resamples per size (of the per-model reports).
-    #[arg(long, default_value_t = super::bootstrap::DEFAULT_RESAMPLES)]
-    pub resamples: usize,
-    /// Print nothing but errors.
-    #[arg(long)]
-    pub quiet: bool,
-}
+/// Format tag of [`Comparison`] (`variants.json`).
+pub const VARIANTS_FORMAT: &str = "beamfrac-variants/1";
 
-/// The model a campaign simulates, in words: the criterion's `--criterion` name, then
-/// periodic sides and the notch when there are.
-fn model_label(compat: &Compat) -> Result<String> {
-    let mut label = compat.criterion_kind()?.flag().to_string();
-    if compat.sides.is_periodic() {
-        label.push_str(", periodic");
-    }
-    if compat.notch > 0 {
-        write!(label, ", notch {}", compat.notch).ok();
-    }
-    Ok(label)
-}
-
-/// Whether `compat` is the paper's model (criterion `hhr`, open sides, no notch).
-fn is_paper_model(compat: &Compat) -> bool {
-    compat.criterion == fracture::CriterionKind::default().name()
-        && compat.notch == 0
-        && !compat.sides.is_periodic()
-}
-
-/// One model: its label, its directories and its report.
-struct Model {
-    label: String,
-    paper: bool,
-    report: Report,
+/// One model: its name, whether it is the paper's model and its report.
+#[derive(Debug, Clone)]
+pub struct ModelReport {
+    /// Its name in the tables and legends (e.g. `hhr, periodic`).
+    pub label: String,
+    /// Whether this is the paper's model, the baseline of Δζ.
+    pub paper_model: bool,
+    /// Its report.
+    pub report: Report,
 }
 
 /// One (disorder, model) row of the comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct VariantRow {
+    /// Disorder exponent.
     pub disorder: f64,
+    /// The model's label.
     pub model: String,
+    /// Whether it is the paper's model.
     pub paper_model: bool,
+    /// Sizes fitted (those of the common window with samples).
     pub window: Vec<usize>,
+    /// Roughness exponent over the common window.
     pub zeta: Option<f64>,
+    /// Its quoted error.
     pub zeta_err: Option<f64>,
+    /// χ² per degree of freedom of that fit.
     pub chi2_per_dof: Option<f64>,
+    /// Why there is no ζ.
     pub fit_error: Option<String>,
     /// ζ − ζ of the paper's model at this disorder, same window.
     pub delta_zeta: Option<f64>,
+    /// The two errors of `delta_zeta` in quadrature (an upper bound, see the module docs).
     pub delta_zeta_err: Option<f64>,
     /// ζ_loc from Δh(ℓ) at the largest size at which every model of this disorder has one
     /// (enough samples), and that size.
     pub zeta_local_dh: Option<f64>,
+    /// Its jackknife error.
     pub zeta_local_dh_err: Option<f64>,
+    /// The size of `zeta_local_dh`.
     pub zeta_local_l: Option<usize>,
+    /// Samples of the sizes in the common window.
     pub samples_in_window: usize,
+    /// Samples at this disorder.
     pub samples: usize,
+    /// CPU time at this disorder, seconds.
     pub cpu_time_s: f64,
 }
 
-#[derive(Debug, Serialize)]
-struct Comparison {
-    format: String,
-    window_rule: String,
-    rows: Vec<VariantRow>,
+/// `variants.json`: the rows and the rule of their window.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// [`VARIANTS_FORMAT`].
+    pub format: String,
+    /// The window rule, in words.
+    pub window_rule: String,
+    /// One row per disorder and model.
+    pub rows: Vec<VariantRow>,
+}
+
+/// The series of one disorder's figure: each model's report refitted over the common window.
+#[derive(Debug, Clone)]
+pub struct VariantSeries {
+    /// Disorder exponent.
+    pub disorder: f64,
+    /// The models' labels, one per report.
+    pub names: Vec<String>,
+    /// The models' reports of this disorder, refitted.
+    pub reports: Vec<DisorderReport>,
 }
 
 /// The common window of disorder `d`: the intersection of every model's window.
-fn common_window(models: &[Model], d: f64) -> Option<FitWindow> {
+fn common_window(models: &[ModelReport], d: f64) -> Option<SizeWindow> {
     let windows = models
         .iter()
         .filter_map(|m| disorder_of(m, d))
-        .map(|r| FitWindow {
+        .map(|r| SizeWindow {
             min_l: r.fit_min_l,
             max_l: r.fit_max_l,
         });
-    windows.reduce(|a, b| FitWindow {
+    windows.reduce(|a, b| SizeWindow {
         min_l: a.min_l.max(b.min_l),
         max_l: a.max_l.min(b.max_l),
     })
 }
 
-fn disorder_of(m: &Model, d: f64) -> Option<&DisorderReport> {
+fn disorder_of(m: &ModelReport, d: f64) -> Option<&DisorderReport> {
     m.report.disorders.iter().find(|r| r.disorder == d)
 }
 
 /// `d` refitted over `window` (for the table and the figure); the paper's value left out.
-fn refit(d: &DisorderReport, window: FitWindow) -> (DisorderReport, Option<String>) {
+fn refit(d: &DisorderReport, window: SizeWindow) -> (DisorderReport, Option<String>) {
     let mut out = d.clone();
     out.paper = None;
     out.fit_min_l = window.min_l;
@@ -150,55 +135,23 @@ fn refit(d: &DisorderReport, window: FitWindow) -> (DisorderReport, Option<Strin
     (out, error)
 }
 
-pub fn run(args: VariantsArgs) -> Result<()> {
-    let reference: Reference = serde_json::from_str(REFERENCE).context("reference values")?;
-    let settings = Settings {
-        resamples: args.resamples,
-        seed: super::bootstrap::DEFAULT_SEED,
-        correction_min_l: 8,
-    };
-    // Group the directories by model, in the order given (the paper's model first).
-    let mut groups: Vec<(String, bool, Vec<PathBuf>)> = Vec::new();
-    for dir in &args.dirs {
-        let manifest = store::Manifest::read(dir)?
-            .with_context(|| format!("{} has no {}", dir.display(), store::MANIFEST_FILE))?;
-        let label = model_label(&manifest.compat).with_context(|| format!("{}", dir.display()))?;
-        match groups.iter_mut().find(|(l, _, _)| *l == label) {
-            Some((_, _, dirs)) => dirs.push(dir.clone()),
-            None => groups.push((label, is_paper_model(&manifest.compat), vec![dir.clone()])),
-        }
-    }
-    groups.sort_by_key(|(_, paper, _)| !paper);
-    if groups.len() < 2 {
-        bail!("all the directories hold one model: nothing to compare (use `cargo xtask report`)");
-    }
-    let mut models = Vec::new();
-    for (label, paper, dirs) in groups {
-        let loaded = load(&dirs, args.quiet)?;
-        let report =
-            aggregate(&loaded, &reference, &settings).with_context(|| format!("model {label}"))?;
-        models.push(Model {
-            label,
-            paper,
-            report,
-        });
-    }
+/// The comparison of `models` (the paper's model first, by convention) and the series of one
+/// figure per disorder; disorders without a common window are left out.
+pub fn compare(models: &[ModelReport]) -> (Comparison, Vec<VariantSeries>) {
     let mut disorders: Vec<f64> = models
         .iter()
         .flat_map(|m| m.report.disorders.iter().map(|d| d.disorder))
         .collect();
     disorders.sort_by(f64::total_cmp);
     disorders.dedup();
-
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let mut rows = Vec::new();
+    let mut figures = Vec::new();
     for &d in &disorders {
-        let Some(window) = common_window(&models, d) else {
+        let Some(window) = common_window(models, d) else {
             continue;
         };
         let mut refits = Vec::new();
-        for m in &models {
+        for m in models {
             if let Some(r) = disorder_of(m, d) {
                 let (refit, error) = refit(r, window);
                 refits.push((m, refit, error));
@@ -212,10 +165,10 @@ pub fn run(args: VariantsArgs) -> Result<()> {
             .and_then(|ls| ls.into_iter().min());
         let baseline = refits
             .iter()
-            .find(|(m, _, _)| m.paper)
+            .find(|(m, _, _)| m.paper_model)
             .map(|(_, r, _)| (r.zeta, r.zeta_err_quoted));
         for (m, r, error) in &refits {
-            let delta = match (baseline, m.paper) {
+            let delta = match (baseline, m.paper_model) {
                 (Some((Some(z0), e0)), false) => r.zeta.map(|z| (z - z0, e0)),
                 _ => None,
             };
@@ -229,7 +182,7 @@ pub fn run(args: VariantsArgs) -> Result<()> {
             rows.push(VariantRow {
                 disorder: d,
                 model: m.label.clone(),
-                paper_model: m.paper,
+                paper_model: m.paper_model,
                 window: r.window.clone(),
                 zeta: r.zeta,
                 zeta_err: r.zeta_err_quoted,
@@ -251,39 +204,24 @@ pub fn run(args: VariantsArgs) -> Result<()> {
                 cpu_time_s: r.cpu_time_s,
             });
         }
-        let series: Vec<&DisorderReport> = refits.iter().map(|(_, r, _)| r).collect();
-        let names: Vec<String> = refits.iter().map(|(m, _, _)| m.label.clone()).collect();
-        super::plot::plot_series(
-            &series,
-            &names,
-            &format!("D = {d}: W(L) per model variant"),
-            &args.out.join(format!("W_L_variants_D{d}")),
-        )?;
+        figures.push(VariantSeries {
+            disorder: d,
+            names: refits.iter().map(|(m, _, _)| m.label.clone()).collect(),
+            reports: refits.into_iter().map(|(_, r, _)| r).collect(),
+        });
     }
     let comparison = Comparison {
-        format: "beamfrac-variants/1".into(),
+        format: VARIANTS_FORMAT.into(),
         window_rule: "per disorder, the intersection of the fit windows of every campaign \
                       with that disorder"
             .into(),
         rows,
     };
-    store::write_atomic(
-        &args.out.join("variants.json"),
-        serde_json::to_string_pretty(&comparison)?.as_bytes(),
-    )?;
-    store::write_atomic(
-        &args.out.join("variants.md"),
-        markdown(&comparison.rows).as_bytes(),
-    )?;
-    if !args.quiet {
-        print!("{}", table(&comparison.rows));
-        println!("comparison in {}", args.out.display());
-    }
-    Ok(())
+    (comparison, figures)
 }
 
-/// The comparison table (Markdown).
-fn table(rows: &[VariantRow]) -> String {
+/// The comparison table (Markdown), as the terminal shows it.
+pub fn variants_table(rows: &[VariantRow]) -> String {
     let mut s = String::from(
         "| D | model | window | ζ | Δζ vs hhr | ζ_loc (Δh) | samples in window | CPU time |\n\
          |---|---|---|---|---|---|---|---|\n",
@@ -320,9 +258,10 @@ fn table(rows: &[VariantRow]) -> String {
     s
 }
 
-fn markdown(rows: &[VariantRow]) -> String {
+/// `variants.md`: the table and how its numbers are computed.
+pub fn variants_markdown(rows: &[VariantRow]) -> String {
     let mut s = String::from("# Model variants side by side\n\n");
-    s.push_str(&table(rows));
+    s.push_str(&variants_table(rows));
     s.push_str(
         "\n## How the numbers are computed\n\n\
          - Window: per disorder, the intersection of the fit windows of every campaign with \

@@ -1,8 +1,9 @@
 //! ζ over several windows of sizes: is the exponent stable when the smallest sizes go?
 //!
-//! Every window ends at the headline window's `max_l` (the campaign file's rule) and starts at
+//! Every window ends at the headline window's `max_l` (a rule fixed before the data, e.g. a
+//! campaign file's) and starts at
 //! one of the sizes with data, from the smallest up to the last start that leaves at least
-//! [`MIN_SIZES`] sizes; the window with the headline's sizes is marked `headline` (and listed
+//! [`MIN_WINDOW_SIZES`] sizes; the window with the headline's sizes is marked `headline` (and listed
 //! even when it has fewer sizes). Each is a [`roughness::fit_power_law`] of ln W against ln L
 //! over the window's [`fitted`] sizes (weighted by `1/σ²`, `σ = se(W)/W`; a size with one
 //! sample has no error and is left out, unless fewer than two sizes have one: then all are
@@ -12,12 +13,30 @@
 
 use roughness::{FitKind, PowerLawFit, SizePoint, fit_power_law, fit_power_law_weighted};
 
-use super::bootstrap::std_dev;
-use super::model::{SizeStats, WindowFit};
-use crate::campaign::spec::FitWindow;
+use crate::bootstrap::std_dev;
+use crate::model::{SizeStats, WindowFit};
+
+/// A window of lattice sizes, `min_l ≤ L ≤ max_l`: the sizes a fit of ζ may use.
+///
+/// Named for what it holds (sizes), unlike `roughness::FitWindow`, a window of lags ℓ inside
+/// one surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SizeWindow {
+    /// Smallest size fitted.
+    pub min_l: usize,
+    /// Largest size fitted.
+    pub max_l: usize,
+}
+
+impl SizeWindow {
+    /// Whether `l` is in the window.
+    pub fn contains(&self, l: usize) -> bool {
+        self.min_l <= l && l <= self.max_l
+    }
+}
 
 /// Fewest sizes in a window that is not the headline one (a slope and one check).
-pub const MIN_SIZES: usize = 3;
+pub const MIN_WINDOW_SIZES: usize = 3;
 
 /// `(L, W, se(W))` of a size.
 pub fn point(s: &SizeStats) -> SizePoint {
@@ -98,7 +117,7 @@ fn window_fit(sizes: &[&SizeStats], fit: &PowerLawFit, max_l: usize, headline: b
 
 /// The window fits of one disorder (`sizes` sorted by L); the headline window is
 /// `headline`'s sizes.
-pub fn window_fits(sizes: &[SizeStats], headline: FitWindow) -> Vec<WindowFit> {
+pub fn window_fits(sizes: &[SizeStats], headline: SizeWindow) -> Vec<WindowFit> {
     let has_error = |s: &&SizeStats| s.w_err.is_some();
     let usable: Vec<&SizeStats> = sizes.iter().filter(|s| s.l <= headline.max_l).collect();
     let in_headline: Vec<&SizeStats> = usable
@@ -123,7 +142,7 @@ pub fn window_fits(sizes: &[SizeStats], headline: FitWindow) -> Vec<WindowFit> {
             .iter()
             .map(|s| s.l)
             .eq(headline_sizes.iter().copied());
-        if window.len() < MIN_SIZES && !is_headline {
+        if window.len() < MIN_WINDOW_SIZES && !is_headline {
             continue;
         }
         let points: Vec<SizePoint> = window.iter().map(|s| point(s)).collect();
@@ -156,7 +175,7 @@ mod tests {
             .collect();
         let fits = window_fits(
             &sizes,
-            FitWindow {
+            SizeWindow {
                 min_l: 9,
                 max_l: 16,
             },
@@ -187,7 +206,7 @@ mod tests {
             .collect();
         let fits = window_fits(
             &sizes,
-            FitWindow {
+            SizeWindow {
                 min_l: 14,
                 max_l: 16,
             },
@@ -207,7 +226,7 @@ mod tests {
         sizes[3].w *= 2.0; // would pull any fit that used it
         let fits = window_fits(
             &sizes,
-            FitWindow {
+            SizeWindow {
                 min_l: 8,
                 max_l: 14,
             },
@@ -226,7 +245,7 @@ mod tests {
         sizes[2].w_err = None;
         let fits = window_fits(
             &sizes,
-            FitWindow {
+            SizeWindow {
                 min_l: 8,
                 max_l: 12,
             },

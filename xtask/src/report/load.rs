@@ -11,9 +11,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 
-use super::model::{Reference, SourceRow};
 use super::{REFERENCE, ReportArgs};
 use crate::campaign::store::{self, Manifest, SAMPLE_FORMAT, SampleRecord};
+use scaling::{Reference, SourceRow};
 
 /// Sample key for deduplication: (campaign hash, D bits, L, index).
 type Key = (String, u64, usize, usize);

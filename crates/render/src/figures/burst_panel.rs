@@ -1,20 +1,19 @@
 //! The burst-size distributions of one disorder: P(s) per size on log-log axes, under
 //! displacement control (left) and force control (right), from the logarithmic bins of
-//! [`crate::report::fracture_stats::BurstDistribution`] (each bin at its geometric centre).
+//! [`scaling::BurstDistribution`] (each bin at its geometric centre).
 
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::dh_panel::panel;
-use super::fail;
-use crate::report::fracture_stats::BurstDistribution;
-use crate::report::model::DisorderReport;
+use super::{Result, fail};
+use scaling::BurstDistribution;
+use scaling::DisorderReport;
 
 /// (label, points) of the sizes that have bursts.
 fn curves(
     d: &DisorderReport,
-    pick: impl Fn(&crate::report::fracture_stats::SizeFracture) -> &BurstDistribution,
+    pick: impl Fn(&scaling::SizeFracture) -> &BurstDistribution,
 ) -> Vec<(String, Vec<(f64, f64)>)> {
     d.fracture
         .iter()

@@ -3,12 +3,11 @@
 //! fall on one another in the right panel scale with the global exponent (no anomalous
 //! scaling); a spread that grows with L means ζ_loc ≠ ζ.
 
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{fail, log_ticks};
-use crate::report::model::DisorderReport;
+use super::{Result, fail, log_ticks};
+use scaling::DisorderReport;
 
 /// Colour of the `i`-th of `n` sizes, from blue (smallest) to red (largest).
 pub(super) fn size_colour(i: usize, n: usize) -> RGBColor {

@@ -2,13 +2,12 @@
 //! of Δh(ℓ), on a logarithmic density axis, with the unit Gaussian. Curves that fall on one
 //! another collapse; a Gaussian shape means zero excess kurtosis.
 
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::dh_panel::size_colour;
-use super::{fail, log_ticks};
-use crate::report::model::DisorderReport;
+use super::{Result, fail, log_ticks};
+use scaling::DisorderReport;
 
 /// The figure of disorder `d` on `root` (nothing drawn without distributions).
 pub fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &DisorderReport) -> Result<()>

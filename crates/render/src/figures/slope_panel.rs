@@ -4,12 +4,11 @@
 
 use std::ops::Range;
 
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{all_sizes, colour, error_bar, fail};
-use crate::report::model::{DisorderReport, LocalSlope};
+use super::{Result, all_sizes, colour, error_bar, fail};
+use scaling::{DisorderReport, LocalSlope};
 
 /// The error drawn: bootstrap, else delta method, else none.
 fn slope_err(s: &LocalSlope) -> Option<f64> {

@@ -4,12 +4,11 @@
 
 use std::ops::Range;
 
-use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{all_sizes, colour, error_bar, fail, log_ticks};
-use crate::report::model::{DisorderReport, SizeRow};
+use super::{Result, all_sizes, colour, error_bar, fail, log_ticks};
+use scaling::{DisorderReport, SizeRow};
 
 /// 41 points of `W = exp(c + z ln L)` from `from` to `to`, evenly spaced in ln L.
 fn power_line(z: f64, c: f64, from: f64, to: f64) -> impl Iterator<Item = (f64, f64)> + Clone {
@@ -94,7 +93,7 @@ where
             format!(
                 "{}: ζ = {}",
                 names.get(i).map_or("", String::as_str),
-                crate::report::format::pm(d.zeta, d.zeta_err_quoted, 3)
+                scaling::format::pm(d.zeta, d.zeta_err_quoted, 3)
             )
         };
         chart

@@ -1,0 +1,9 @@
+//! Integration tests of the `scaling` crate, one submodule per topic.
+
+#[path = "integration/common.rs"]
+mod common;
+
+#[path = "integration/report.rs"]
+mod report;
+#[path = "integration/variants.rs"]
+mod variants;
