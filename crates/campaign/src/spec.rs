@@ -102,23 +102,9 @@ struct CampaignFile {
     sides: Option<String>,
 }
 
-/// A window of sizes `min_l ≤ L ≤ max_l`: the ζ fit window of a disorder (the `[fit]` table
-/// of the campaign file). Not to be confused with `roughness::FitWindow`, a window of lags.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SizeWindow {
-    /// Smallest size fitted.
-    pub min_l: usize,
-    /// Largest size fitted.
-    pub max_l: usize,
-}
-
-impl SizeWindow {
-    /// Whether `l` is in the window.
-    pub fn contains(&self, l: usize) -> bool {
-        self.min_l <= l && l <= self.max_l
-    }
-}
+/// The ζ fit window of a disorder (the `[fit]` table of the campaign file) is the analysis'
+/// window of sizes, [`scaling::SizeWindow`].
+pub use scaling::SizeWindow;
 
 /// Everything that makes two samples' results comparable; hashed into the campaign hash.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
