@@ -23,6 +23,7 @@ use crate::model::{
     BootstrapInfo, DisorderReport, PaperValue, Report, SizeRow, SizeStats, SourceRow,
     SurfacePicture,
 };
+use crate::robust::robust_report;
 use crate::slopes::local_slopes;
 use crate::windows::{SizeWindow, fitted, kind_name, window_fits};
 
@@ -126,6 +127,11 @@ pub fn disorder_report(
         fracture.push(SizeFracture::of(s.l, &summaries));
     }
     let correction = correction_report(&stats, settings.correction_min_l, window.max_l);
+    let widths: Vec<(usize, Vec<f64>)> = by_size
+        .iter()
+        .map(|s| (s.l, s.samples.iter().map(|x| x.widths.w).collect()))
+        .collect();
+    let robust = robust_report(d, &widths, &fitted, settings);
     Ok(DisorderReport {
         disorder: d,
         zeta: fit.as_ref().map(|f| f.zeta),
@@ -155,6 +161,7 @@ pub fn disorder_report(
         local_slopes: local_slopes(&stats),
         windows,
         correction,
+        robust,
         pictures: pictures(d, by_size.last().copied()),
         difference_distributions: distributions,
         zeta_local: local_headline(&local),

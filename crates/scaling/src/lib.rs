@@ -111,6 +111,7 @@ mod local;
 mod markdown;
 mod model;
 mod results_table;
+mod robust;
 mod rng;
 mod slopes;
 mod variants;
@@ -143,6 +144,7 @@ pub use model::{
     Reference, Report, SizeRow, SizeStats, SourceRow, SurfacePicture, WindowFit,
 };
 pub use results_table::{RESULTS_TABLE_HEADER, results_table};
+pub use robust::{ROBUST_ESTIMATOR, RobustReport, RobustSize, median, robust_report};
 pub use slopes::{local_slope, local_slopes};
 pub use variants::{
     Comparison, ModelReport, VARIANTS_FORMAT, VariantRow, VariantSeries, compare,

@@ -3,7 +3,9 @@
 //! and fracture statistics"; [`roughness::LocalEnsemble`]).
 //!
 //! Rules, fixed before any campaign data were read with them: every X and Y trace of every
-//! sample's crack surface (open sides: least-squares line removed), pooled per size; ζ_loc by
+//! sample's crack surface (open sides: least-squares line removed for Δh; for S(k) the line
+//! through the trace's end points, the crate's default since the convention was amended on
+//! 2026-12-23 — until then the least-squares line, which caps S's ζ near 0.63), pooled per size; ζ_loc by
 //! the roughness crate's default windows for traces of L points
 //! ([`roughness::FitWindow::default_for`]: Δh over 1 ≤ ℓ ≤ L/4, S over 2π/k from min(8, L/6)
 //! to L/4), with the crate's delete-one jackknife error over samples. The disorder's ζ_loc is

@@ -172,6 +172,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
     slopes(md, d);
     windows(md, d);
     correction(md, &d.correction);
+    robust(md, &d.robust);
     let stem = plot_stem(d.disorder);
     let _ = writeln!(md, "\n![W against L, D = {}]({stem}.svg)", d.disorder);
     let _ = writeln!(
@@ -312,4 +313,33 @@ fn correction(md: &mut String, c: &CorrectionReport) {
         }
         (None, None) => {}
     }
+}
+
+/// The robust estimator's section (`crate::robust`).
+fn robust(md: &mut String, r: &crate::robust::RobustReport) {
+    let _ = writeln!(md, "\n### Robust estimator: the {}\n", r.estimator);
+    let _ = writeln!(
+        md,
+        "ζ is the unweighted least-squares slope of ln W against ln L over the headline fit's \
+         sizes ({}), for the median and for ⟨W²⟩^½ alike; errors are bootstrap standard \
+         deviations over paired resamples (the same draws for both).\n",
+        list(&r.window)
+    );
+    let _ = writeln!(md, "| L | median W | ± (bootstrap) |");
+    let _ = writeln!(md, "|---:|---:|---:|");
+    for s in &r.sizes {
+        let _ = writeln!(md, "| {} | {:.4} | {} |", s.l, s.w_median, opt(s.w_median_err, 4));
+    }
+    let verdict = match r.agree {
+        Some(true) => "the two agree (within twice the error of their difference)",
+        Some(false) => "the two DISAGREE (by more than twice the error of their difference)",
+        None => "no verdict (no bootstrap error)",
+    };
+    let _ = writeln!(
+        md,
+        "\nζ (median) = {}; ζ (⟨W²⟩^½, same fit) = {}; difference {}: {verdict}.",
+        pm(r.zeta, r.zeta_err, 3),
+        opt(r.zeta_rms, 3),
+        pm(r.difference, r.difference_err, 3),
+    );
 }

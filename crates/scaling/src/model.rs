@@ -255,6 +255,8 @@ pub struct DisorderReport {
     pub windows: Vec<WindowFit>,
     /// `W = A·L^ζ·(1 + B/L)`.
     pub correction: CorrectionReport,
+    /// The robust estimator (median of W) and its ζ beside this one's.
+    pub robust: crate::robust::RobustReport,
     /// Local roughness per size (Δh, kurtosis, S, ζ_loc; [`crate::SizeLocal`]).
     pub local: Vec<crate::local::SizeLocal>,
     /// ζ_loc of the disorder: the largest size with enough samples ([`crate::local_headline`]).
