@@ -1,6 +1,6 @@
 //! Boundary conditions: which DOFs are prescribed, to what, and where the force is read.
 //!
-//! [`BoundaryConditions::open_cube`] is the paper's loading (SPEC "Loading and boundary
+//! [`BoundaryConditions::open_cube`] is the paper's loading (docs/model.md "Loading and boundary
 //! conditions"): bottom plane clamped, top plane pulled by `uz = λ` with its other five DOFs
 //! held, side faces free. The type is a plain per-DOF description, so other loadings (shear,
 //! a free top rotation, …) are other constructors, and neither the operators nor the solver

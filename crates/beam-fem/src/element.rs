@@ -2,7 +2,7 @@
 //!
 //! [`local_matrix`] is the textbook element in the beam's own frame (x′ along the beam), DOFs
 //! ordered `[u1, v1, w1, θx1, θy1, θz1, u2, v2, w2, θx2, θy2, θz2]`. Beams along X, Y and Z use
-//! the cyclic frames of SPEC (X: (X, Y, Z); Y: (Y, Z, X); Z: (Z, X, Y)), so the rotation to the
+//! the cyclic frames of docs/model.md (X: (X, Y, Z); Y: (Y, Z, X); Z: (Z, X, Y)), so the rotation to the
 //! global frame is a cyclic permutation of components and [`global_matrix`] is a re-indexing.
 //!
 //! [`end_forces`] computes `k_local · T · u_e` straight from the few non-zero couplings, the
@@ -10,7 +10,7 @@
 //!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Eqs. 2–20. The printed Eqs. 8, 9 and 19 carry sign typos
-//! (see SPEC); this is the standard element, fixed by rigid-body invariance.
+//! (see docs/model.md); this is the standard element, fixed by rigid-body invariance.
 
 use lattice::Axis;
 use nalgebra::SMatrix;
@@ -21,7 +21,7 @@ use crate::{BeamParams, ElementStiffness};
 pub type ElementMatrix = SMatrix<f64, 12, 12>;
 
 /// Forces exerted at the two ends of one beam, in its local frame:
-/// `[N1, Vy1, Vz1, T1, My1, Mz1, N2, Vy2, Vz2, T2, My2, Mz2]` (SPEC).
+/// `[N1, Vy1, Vz1, T1, My1, Mz1, N2, Vy2, Vz2, T2, My2, Mz2]` (docs/model.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndForces(pub [f64; 12]);
 
@@ -49,7 +49,7 @@ pub const fn global_component(axis: usize, k: usize) -> usize {
     (axis + k) % 3
 }
 
-/// The local element matrix (SPEC "The beam element").
+/// The local element matrix (docs/model.md "The beam element").
 pub fn local_matrix(params: &BeamParams) -> ElementMatrix {
     let k = params.stiffness();
     let mut m = ElementMatrix::zeros();

@@ -41,7 +41,7 @@
 //!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Eqs. 1–20 (element and equilibrium), with the sign
-//! corrections of SPEC.
+//! corrections of docs/model.md.
 #![warn(missing_docs)]
 
 mod assembly;

@@ -32,7 +32,7 @@
 //! "-4" = { min_l = 8, max_l = 10 }
 //! ```
 //!
-//! Model variants (SPEC "Model variants"; optional top-level keys, before any table):
+//! Model variants (docs/model.md "Model variants"; optional top-level keys, before any table):
 //! `criterion = "principal"` (a name of `beamfrac run --criterion`, default `"hhr"`) and
 //! `notch = 2` (edge notch depth, default 0; less than every size) and `sides = "periodic"`
 //! (default `"open"`; every size at least 3). An unknown criterion or sides name, a notch

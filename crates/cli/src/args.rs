@@ -135,7 +135,7 @@ pub struct RunArgs {
     /// Also write lattice.vtu and crack_surface.vtu (VTK XML for ParaView; see `export`).
     #[arg(long)]
     pub vtk: bool,
-    /// Failure criterion (SPEC "Model variants"): hhr (the paper's Eqs. 23–24, default),
+    /// Failure criterion (docs/model.md "Model variants"): hhr (the paper's Eqs. 23–24, default),
     /// hhr-vector, linear-tension, principal, mises (the last two use the shear and torsion
     /// thresholds t_V, t_T).
     #[arg(long, default_value = "hhr", value_name = "NAME")]
@@ -150,7 +150,7 @@ pub struct RunArgs {
         value_parser = parse_notch
     )]
     pub notch: usize,
-    /// Side faces (SPEC "Model variants"): open (the paper's, default) or periodic (X and Y
+    /// Side faces (docs/model.md "Model variants"): open (the paper's, default) or periodic (X and Y
     /// beams wrap around from x = L−1 to x = 0 and y = L−1 to y = 0; needs L ≥ 3). Taken
     /// from the file with --thresholds.
     #[arg(long, value_name = "open|periodic")]
@@ -164,7 +164,7 @@ pub struct RoughnessArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Also compute the local measures of SPEC "Local roughness": Δh(ℓ), w(ℓ), the kurtosis of
+    /// Also compute the local measures of docs/model.md "Local roughness": Δh(ℓ), w(ℓ), the kurtosis of
     /// p(Δh(ℓ)), S(k), and ζ from each with its jackknife error.
     #[arg(long)]
     pub local: bool,

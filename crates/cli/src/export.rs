@@ -1,7 +1,7 @@
 //! A finished run directory read back (`beamfrac export`, `beamfrac render`).
 //!
 //! A run is finished when `summary.json` is there: `beamfrac run` writes it last, after
-//! `thresholds.json` and `events.jsonl` (SPEC "Files"). The three files must agree (same L,
+//! `thresholds.json` and `events.jsonl` (docs/model.md "Files"). The three files must agree (same L,
 //! D and seed; as many events as `broken`); [`crate::vtk::RunPicture`] checks the rest (every
 //! break names a beam of the lattice once, and the crack surface they leave is `heights`).
 

@@ -1,7 +1,7 @@
 //! `beamfrac roughness FILE [--local] [--along x|y|both] [--sides open|periodic] [--json]`.
 //!
-//! Without `--local`: `W_x`, `W_y`, `W` of the map (SPEC "Crack surface and roughness"), as
-//! before. With `--local`, the local measures of SPEC "Local roughness and fracture statistics"
+//! Without `--local`: `W_x`, `W_y`, `W` of the map (docs/model.md "Crack surface and roughness"), as
+//! before. With `--local`, the local measures of docs/model.md "Local roughness and fracture statistics"
 //! (the `roughness` crate's `LocalEnsemble`) over the traces chosen by `--along`:
 //! `x` = the X traces h(·, y) (CSV columns), `y` = the Y traces h(x, ·) (CSV lines, so a file
 //! of measured profiles, one per line, is read with `--along y`), `both` = all.

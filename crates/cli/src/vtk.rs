@@ -1,7 +1,7 @@
 //! VTK XML files of a finished run, for ParaView (`beamfrac run --vtk`, `beamfrac export`).
 //!
 //! - `lattice.vtu` (UnstructuredGrid): the `L³` nodes at their integer positions, node `n` as
-//!   point `n` (SPEC "Indexing"), and one line cell per beam slot that holds a beam, intact or
+//!   point `n` (docs/model.md "Indexing"), and one line cell per beam slot that holds a beam, intact or
 //!   broken, in ascending slot order (`3L²(L−1)` cells). Cell data: `beam` (slot index),
 //!   `broken_step` (0 for an intact beam, [`NOTCH_STEP`] (−1) for a beam of the edge notch
 //!   removed before loading, else the `step` of its break in `events.jsonl`),
@@ -11,13 +11,13 @@
 //!   ([`lattice::lower_part`], the set the crack surface is read from), floating = joined to
 //!   neither plane ([`lattice::floating_nodes`]), upper = the rest (joined to the top plane;
 //!   after the split no node is joined to both).
-//!   Periodic sides (SPEC "Model variants"): a wrap beam is drawn where it sits topologically,
+//!   Periodic sides (docs/model.md "Model variants"): a wrap beam is drawn where it sits topologically,
 //!   from its node at `x = L−1` (`y = L−1`) to an image point one step further, at `x = L`
 //!   (`y = L`), not across the cube to the node at `x = 0` it joins. The image points follow
 //!   the `L³` nodes, one per wrap beam in slot order, each with the `part` of the node it
 //!   images; `2L³ + L²(L−1)` cells.
 //! - `crack_surface.vtu` (UnstructuredGrid): point `x + L·y` at `(x, y, h(x, y))` with point
-//!   data `height` = `h(x, y)` (SPEC "Crack surface"), and one quad cell per grid square,
+//!   data `height` = `h(x, y)` (docs/model.md "Crack surface"), and one quad cell per grid square,
 //!   corners `(x, y), (x+1, y), (x+1, y+1), (x, y+1)`, x fastest. An unstructured grid
 //!   rather than a StructuredGrid (.vts) or PolyData (.vtp) because meshio reads only .vtu of
 //!   the XML formats.
@@ -69,7 +69,7 @@ pub const NOTCH_STEP: i64 = -1;
 
 impl<'a> RunPicture<'a> {
     /// Replays `events` on the intact lattice of `thresholds`, less the edge notch of depth
-    /// `notch` (SPEC "Model variants"), and finds the final parts.
+    /// `notch` (docs/model.md "Model variants"), and finds the final parts.
     /// Errors if an event names a beam that does not exist or broke before, or if the crack
     /// surface of the final lower part is not `heights`.
     pub fn new(

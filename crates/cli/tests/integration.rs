@@ -275,7 +275,7 @@ fn roughness_of_height_map_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `--criterion` and `--notch` (SPEC "Model variants"): recorded in summary.json, left out of
+/// `--criterion` and `--notch` (docs/model.md "Model variants"): recorded in summary.json, left out of
 /// it at their defaults, and bad values refused with nothing written.
 #[test]
 fn model_variants_are_recorded_and_bad_ones_refused() {
@@ -374,7 +374,7 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `--sides periodic` (SPEC "Model variants"): recorded in summary.json and thresholds.json
+/// `--sides periodic` (docs/model.md "Model variants"): recorded in summary.json and thresholds.json
 /// (left out when open), replayed from the file, and refused where it does not fit, with
 /// nothing written.
 #[test]

@@ -1,6 +1,6 @@
 //! Quenched disorder: breaking thresholds per beam, `t = r^D`: `t_A` (axial) and `t_M`
 //! (bending) of the paper, and `t_V` (shear) and `t_T` (torsion) for the criteria that use
-//! them (SPEC "Model variants").
+//! them (docs/model.md "Model variants").
 //!
 //! `r` is uniform on (0, 1]; `D > 0` gives thresholds in (0, 1] with a tail toward weak beams,
 //! `D < 0` thresholds ≥ 1 with a tail toward strong ones, `D = 0` all thresholds 1 (paper
@@ -30,7 +30,7 @@
 //! `shear` and `torsion` are NaN (so a misuse shows as a NaN, never as a number), and it is
 //! written back with two arrays.
 //!
-//! A periodic lattice's wrap beams (SPEC "Model variants") draw their thresholds from their
+//! A periodic lattice's wrap beams (docs/model.md "Model variants") draw their thresholds from their
 //! slot like every other beam, so the beams an open lattice has get the same thresholds on
 //! both. The file records `"sides": "periodic"` (left out for open sides, so that files of
 //! open samples stay as they were and old files read as open); its `null` slots follow the
@@ -89,7 +89,7 @@ pub struct ThresholdSet {
     shear_torsion: bool,
 }
 
-/// `thresholds.json` (SPEC "Files").
+/// `thresholds.json` (docs/model.md "Files").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ThresholdsFile {
     /// Lattice size.

@@ -1,4 +1,4 @@
-//! One record per broken beam (SPEC `events.jsonl`).
+//! One record per broken beam (docs/model.md `events.jsonl`).
 
 use serde::{Deserialize, Serialize};
 

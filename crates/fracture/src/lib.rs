@@ -4,7 +4,7 @@
 //!   of the paper, and `t_V`, `t_T` (shear, torsion) for the criteria that use them.
 //! - A [`FailureCriterion`] turns a beam's unit-load end forces into its critical load λ_c;
 //!   [`AxialBending`] is the paper's (Eqs. 23–24), the default; [`CriterionKind`] names it
-//!   and the variants of SPEC "Model variants".
+//!   and the variants of docs/model.md "Model variants".
 //! - [`RunSettings::notch`] removes an edge notch before loading ([`notch_beams`]);
 //!   [`RunSettings::sides`] says whether the side faces are open or periodic (the lattice of
 //!   the thresholds must agree); periodic crack traces lose only their mean ([`trace_boundary`]).

@@ -144,7 +144,7 @@ impl SolverSettings {
     }
 }
 
-/// The beams of an edge notch of depth `notch` (SPEC "Model variants"): the Z beams
+/// The beams of an edge notch of depth `notch` (docs/model.md "Model variants"): the Z beams
 /// `(x, y, c, axis 2)` with `x < notch` for every `y`, `c = ⌊L/2⌋ − 1`, in ascending index
 /// order (`notch · L` beams). The loop removes them before loading; they are not breaks.
 /// No beam for `notch = 0`.

@@ -43,7 +43,7 @@
 //! is exact).
 //!
 //! # Periodic sides
-//! With [`RunSettings::sides`] periodic (SPEC "Model variants") the loop runs on the lattice
+//! With [`RunSettings::sides`] periodic (docs/model.md "Model variants") the loop runs on the lattice
 //! of the thresholds, whose X and Y beams wrap around; every step above is unchanged: the
 //! loading, the intact state (uniform tension) and the first break are those of the open
 //! cube, wrap beams get λ_c like all others, and the crack traces are detrended by their mean
@@ -68,7 +68,7 @@ use crate::{
     RunState, SolverSettings, ThresholdSet, engine::Engine, notch_beams,
 };
 
-/// Relative window within which two critical loads count as a tie (SPEC "Breaking").
+/// Relative window within which two critical loads count as a tie (docs/model.md "Breaking").
 pub const TIE_TOLERANCE: f64 = 1e-9;
 
 /// With an iterative solver, pieces hanging by one beam are searched for after every this
@@ -90,7 +90,7 @@ pub struct RunSettings {
     /// Depth of the edge notch removed before loading ([`notch_beams`]); 0 (the default)
     /// for none.
     pub notch: usize,
-    /// Side faces (SPEC "Model variants"): open (the default, the paper's) or periodic. The
+    /// Side faces (docs/model.md "Model variants"): open (the default, the paper's) or periodic. The
     /// thresholds' lattice must have the same ([`FractureError::SidesMismatch`]).
     pub sides: Sides,
 }
@@ -570,7 +570,7 @@ pub fn pick_weakest(lambda_c: &[f64]) -> Option<usize> {
     lambda_c.iter().position(|&l| l <= limit)
 }
 
-/// How the traces of a crack surface are detrended (SPEC "Model variants"): their
+/// How the traces of a crack surface are detrended (docs/model.md "Model variants"): their
 /// least-squares line removed on a lattice with open sides, only their mean on a periodic one.
 pub fn trace_boundary(sides: Sides) -> Boundary {
     match sides {
@@ -579,7 +579,7 @@ pub fn trace_boundary(sides: Sides) -> Boundary {
     }
 }
 
-/// `h(x, y)`: the largest z of a lower-part node in each column (SPEC "Crack surface"); the
+/// `h(x, y)`: the largest z of a lower-part node in each column (docs/model.md "Crack surface"); the
 /// bottom plane belongs to the lower part, so every column has one.
 pub fn crack_surface(lattice: &Lattice, lower: &[bool]) -> Result<HeightMap, FractureError> {
     let l = lattice.size();

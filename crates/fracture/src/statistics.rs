@@ -1,6 +1,6 @@
 //! Fracture statistics of one sample from its break sequence: bursts (avalanches) under
 //! displacement and force control, damage profiles and the break of peak force
-//! (SPEC "Local roughness and fracture statistics").
+//! (docs/model.md "Local roughness and fracture statistics").
 //!
 //! | You want | Use |
 //! |---|---|
@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use crate::BreakEvent;
 
 /// Burst sizes of a sequence of loads (λ_c or force) in break order: a value above the
-/// running maximum of the values before it starts a new burst (SPEC "Bursts"). Empty input
+/// running maximum of the values before it starts a new burst (docs/model.md "Bursts"). Empty input
 /// gives no bursts; the sizes add up to the number of values.
 pub fn burst_sizes(values: impl IntoIterator<Item = f64>) -> Vec<usize> {
     let mut sizes: Vec<usize> = Vec::new();

@@ -1,6 +1,6 @@
-//! The `summary.json` record of one sample (SPEC "Files").
+//! The `summary.json` record of one sample (docs/model.md "Files").
 //!
-//! The model variants (SPEC "Model variants") are recorded too: the failure criterion by
+//! The model variants (docs/model.md "Model variants") are recorded too: the failure criterion by
 //! its name (`criterion`, for the default the name it always had) and the notch depth
 //! (`notch`), and the sides (`sides`, only when periodic; a periodic sample's `w_x`, `w_y`,
 //! `w` come from traces with only their mean removed). A variant at its default is left out of the file (`notch` appears only when

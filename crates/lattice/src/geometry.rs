@@ -1,5 +1,5 @@
-//! Node, beam and DOF indexing of the L×L×L cube (SPEC "Indexing"), with open or periodic
-//! side faces (SPEC "Model variants").
+//! Node, beam and DOF indexing of the L×L×L cube (docs/model.md "Indexing"), with open or periodic
+//! side faces (docs/model.md "Model variants").
 
 use std::fmt;
 use std::str::FromStr;
@@ -37,7 +37,7 @@ impl Axis {
     }
 }
 
-/// The side faces of the cube (`--sides`, SPEC "Model variants").
+/// The side faces of the cube (`--sides`, docs/model.md "Model variants").
 ///
 /// `Periodic`: the X and Y beam slots of the last column (`x = L−1`, resp. `y = L−1`) hold a
 /// beam too, which joins that node to the one at `x = 0` (resp. `y = 0`) of the same row: the

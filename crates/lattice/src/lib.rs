@@ -1,7 +1,7 @@
 //! Geometry and bookkeeping of the cubic beam lattice.
 //!
 //! Use [`Lattice`] for every index computation (nodes, beam slots, DOFs) so that all crates
-//! agree with the conventions of `SPEC.md`; [`IntactBeams`] to record which beams are still
+//! agree with the conventions of `docs/model.md`; [`IntactBeams`] to record which beams are still
 //! there; [`Connectivity`] to learn, after each break, whether a cluster came loose
 //! (floating) or the cube split in two; [`floating_nodes`] for the same answer by a full
 //! search of any set of intact beams; [`HangingPieces`] for the pieces joined to the loaded
@@ -15,7 +15,7 @@
 //!   not in the lattice: `3L³` slots, `3L²(L−1)` beams.
 //! - DOF `6*n + c`, `c` = ux, uy, uz, rx, ry, rz.
 //! - The bottom plane is `z = 0`, the top plane `z = L−1`.
-//! - Sides ([`Sides`], SPEC "Model variants"): open by default; with periodic sides the X and
+//! - Sides ([`Sides`], docs/model.md "Model variants"): open by default; with periodic sides the X and
 //!   Y slots of the last column hold wrap beams to `x = 0` (`y = 0`), so every X and Y slot
 //!   holds a beam: `2L³ + L²(L−1)` beams, `L ≥ 3`. Every search here ([`Connectivity`],
 //!   [`HangingPieces`], [`lower_part`]) follows the lattice's beams, wrap beams included.

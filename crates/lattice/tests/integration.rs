@@ -1,4 +1,4 @@
-//! Integration tests of the lattice crate: indexing per SPEC and connectivity against a
+//! Integration tests of the lattice crate: indexing per docs/model.md and connectivity against a
 //! brute-force search.
 
 use lattice::{

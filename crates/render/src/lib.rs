@@ -41,7 +41,7 @@
 //!
 //! # Reference
 //! Skjetne, Helle & Hansen (2014), Fig. 2 (crack surfaces of four disorders); the height
-//! `h(x, y)` is SPEC "Crack surface and roughness".
+//! `h(x, y)` is docs/model.md "Crack surface and roughness".
 #![warn(missing_docs)]
 
 mod annotate;

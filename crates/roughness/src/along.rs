@@ -1,7 +1,7 @@
 //! Which traces of a height map a local measure uses, and how each is
 //! detrended.
 //!
-//! SPEC "Crack surface and roughness": for each `y` the *X trace* is
+//! docs/model.md "Crack surface and roughness": for each `y` the *X trace* is
 //! `h(·, y)` (length `lx`), for each `x` the *Y trace* is `h(x, ·)` (length
 //! `ly`). In the CSV layout (line `x` holds `h(x, 0 … ly−1)`) a Y trace is one
 //! line and an X trace is one column, so a file of measured 1-D profiles, one
@@ -45,7 +45,7 @@ impl Along {
     }
 }
 
-/// How a trace is detrended (SPEC "Local roughness and fracture statistics").
+/// How a trace is detrended (docs/model.md "Local roughness and fracture statistics").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Boundary {

@@ -37,13 +37,13 @@ pub struct SpectrumCurve {
 /// (a rectangular map along both directions) each pair/window/trace counts once.
 ///
 /// * Δh: lags ℓ = 1 … ⌊n/2⌋ of the heights as given (a difference does not see
-///   the mean; SPEC writes Δh with `h`, not `h̃`); open traces use the `n − ℓ`
+///   the mean; docs/model.md writes Δh with `h`, not `h̃`); open traces use the `n − ℓ`
 ///   pairs inside the trace, periodic ones all `n` pairs with `i + ℓ` mod `n`.
 ///   The second and fourth moments about zero are kept for the kurtosis.
 /// * w: windows of ℓ = 3 … n consecutive points; open traces: the `n − ℓ + 1`
 ///   windows inside, each with its own least-squares line removed; periodic
 ///   traces: the `n` wrapped windows (one for ℓ = n), each with its mean
-///   removed (the periodic rule of SPEC applied per window, so w(n) = W).
+///   removed (the periodic rule of docs/model.md applied per window, so w(n) = W).
 /// * S: `|Σ_j h̃(j) e^(−2πi jm/n)|² / n` of the detrended trace, m = 1 … ⌊n/2⌋,
 ///   keyed by the reduced fraction m/n so traces of different lengths meet at
 ///   equal k.

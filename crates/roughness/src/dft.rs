@@ -1,5 +1,5 @@
 //! The exact discrete Fourier transform of a real trace, for the power
-//! spectrum of SPEC "Local roughness and fracture statistics".
+//! spectrum of docs/model.md "Local roughness and fracture statistics".
 //!
 //! [`dft_power`] returns `|F_m|²` with `F_m = Σ_j h(j) e^(−2πi jm/n)` for
 //! `m = 1 … ⌊n/2⌋`: the whole DFT, not an approximation. Power-of-two lengths

@@ -1,4 +1,4 @@
-//! The height differences behind p(Δh(ℓ)) (SPEC "Local roughness and fracture
+//! The height differences behind p(Δh(ℓ)) (docs/model.md "Local roughness and fracture
 //! statistics"): every δ = h(i+ℓ) − h(i) at one lag, for histograms and
 //! collapses. [`LocalCurves::kurtosis`](crate::LocalCurves::kurtosis) already
 //! gives the excess kurtosis of the same values; p(Δh) is the distribution of

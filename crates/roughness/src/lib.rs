@@ -34,7 +34,7 @@
 //! is the slope of `ln W` against `ln L`, by weighted least squares with
 //! weights `1/σ²`, `σ = se(W)/W`, or unweighted when errors are unknown.
 //!
-//! # Local roughness (SPEC "Local roughness and fracture statistics")
+//! # Local roughness (docs/model.md "Local roughness and fracture statistics")
 //!
 //! Over every trace along X, along Y, or both ([`Along`]; the X trace
 //! `h(·, y)` is a CSV column, the Y trace `h(x, ·)` a CSV line, so profiles
@@ -129,7 +129,7 @@
 //! doi:10.3389/fphy.2014.00068. Eq. 25 defines the roughness `W_x` from the
 //! detrended variance of the X traces averaged over traces and samples; the
 //! crack surface is self-affine with `W ~ L^ζ` (the paper finds ζ ≃ 0.6).
-//! Local measures: SPEC "Local roughness and fracture statistics"; the
+//! Local measures: docs/model.md "Local roughness and fracture statistics"; the
 //! estimators and their biases as in J. Schmittbuhl, J.-P. Vilotte and S. Roux,
 //! "Reliability of self-affine measurements", Phys. Rev. E **51**, 131 (1995).
 //! The test profiles: R. B. Davies and D. S. Harte, "Tests for Hurst effect",

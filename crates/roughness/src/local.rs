@@ -1,6 +1,6 @@
 //! Local roughness of height maps and profile sets, alone or over an
 //! ensemble of samples: Δh(ℓ), w(ℓ), the kurtosis of p(Δh(ℓ)) and S(k)
-//! (SPEC "Local roughness and fracture statistics").
+//! (docs/model.md "Local roughness and fracture statistics").
 //!
 //! A [`LocalEnsemble`] collects the sums of `local_sums.rs` over every
 //! trace of every sample pushed; [`LocalEnsemble::curves`] turns the pooled

@@ -1,4 +1,4 @@
-//! Sums over traces behind Δh(ℓ), w(ℓ), p(Δh) and S(k): the formulas of SPEC
+//! Sums over traces behind Δh(ℓ), w(ℓ), p(Δh) and S(k): the formulas of docs/model.md
 //! "Local roughness and fracture statistics", one trace at a time.
 //!
 //! How the sums are pooled and which lags, windows and modes each trace gives: stated
@@ -15,7 +15,7 @@ use crate::trace::detrend;
 
 /// How an open trace is detrended before its spectrum is taken.
 ///
-/// The convention (SPEC "Local roughness and fracture statistics", amended
+/// The convention (docs/model.md "Local roughness and fracture statistics", amended
 /// 2026-12-23) is [`SpectrumDetrend::EndPoints`]: the DFT treats a trace as one
 /// period of a periodic signal, and the least-squares line leaves a jump between
 /// the trace's two ends, whose k⁻² spectrum caps the fitted ζ near 0.63 whatever
@@ -26,7 +26,7 @@ use crate::trace::detrend;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SpectrumDetrend {
-    /// The least-squares line is removed, as for Δh, w and W (SPEC's S(k)
+    /// The least-squares line is removed, as for Δh, w and W (the model document's S(k)
     /// before 2026-12-23): its periodic continuation jumps, which adds a k⁻²
     /// spectrum; for comparison.
     LeastSquares,

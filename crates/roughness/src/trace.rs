@@ -95,7 +95,7 @@ fn mean_of(n: usize, h: &impl Fn(usize) -> f64) -> f64 {
 }
 
 /// Population variance (divided by `n`) of a periodic profile: only its mean
-/// removed (SPEC "Model variants": periodic traces). Empty and one-point
+/// removed (docs/model.md "Model variants": periodic traces). Empty and one-point
 /// profiles give `0.0`.
 pub fn periodic_variance(profile: &[f64]) -> f64 {
     periodic_variance_by(profile.len(), |i| profile[i])

@@ -33,7 +33,7 @@ impl Roughness {
 
     /// The widths with the traces detrended as `boundary` says: [`Roughness::of`] for
     /// [`Boundary::Open`]; for [`Boundary::Periodic`] (a crack surface of a lattice with
-    /// periodic sides) each trace has only its mean removed (SPEC "Model variants").
+    /// periodic sides) each trace has only its mean removed (docs/model.md "Model variants").
     ///
     /// ```
     /// use roughness::{Boundary, HeightMap, Roughness};

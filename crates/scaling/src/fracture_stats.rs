@@ -1,5 +1,5 @@
 //! The report's fracture statistics per disorder and size: peak force, burst-size
-//! distributions and damage profiles (SPEC "Local roughness and fracture statistics"), from
+//! distributions and damage profiles (docs/model.md "Local roughness and fracture statistics"), from
 //! each sample's [`SampleFracture`] (the numbers of `fracture::FractureStatistics`).
 //!
 //! Rules, fixed before any campaign data were read with them:

@@ -1,5 +1,5 @@
 //! The report's local roughness per disorder and size: Δh(ℓ), the kurtosis of p(Δh(ℓ)),
-//! S(k), and the local exponents ζ_loc beside the global ζ of W(L) (SPEC "Local roughness
+//! S(k), and the local exponents ζ_loc beside the global ζ of W(L) (docs/model.md "Local roughness
 //! and fracture statistics"; [`roughness::LocalEnsemble`]).
 //!
 //! Rules, fixed before any campaign data were read with them: every X and Y trace of every

@@ -178,7 +178,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
     let _ = writeln!(
         md,
         "\n### Local roughness\n\nEvery X and Y trace of every crack surface of a size, \
-         pooled (SPEC \"Local roughness\"); ζ_loc over the roughness crate's default windows, \
+         pooled (docs/model.md \"Local roughness\"); ζ_loc over the roughness crate's default windows, \
          jackknife errors over samples.\n\n![Δh(ℓ) of every size, and collapsed as Δh/L^ζ \
          against ℓ/L with the headline ζ](dh_D{}.svg)\n",
         d.disorder

@@ -86,7 +86,7 @@ impl Window {
     }
 }
 
-/// The model variant of a benchmark run (SPEC "Model variants"); the default is the paper's.
+/// The model variant of a benchmark run (docs/model.md "Model variants"); the default is the paper's.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Model {
     /// Failure criterion.

@@ -268,7 +268,7 @@ fn committed_w_from_heights_equals_stored_and_report() {
             let v: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
             let heights: Vec<Vec<f64>> =
                 serde_json::from_value(v["summary"]["heights"].clone()).unwrap();
-            // Periodic samples detrend their traces by the mean only (SPEC "Model variants").
+            // Periodic samples detrend their traces by the mean only (docs/model.md "Model variants").
             let boundary = match v["summary"]["sides"].as_str() {
                 Some("periodic") => roughness::Boundary::Periodic,
                 _ => roughness::Boundary::Open,

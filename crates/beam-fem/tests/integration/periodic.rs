@@ -1,4 +1,4 @@
-//! Periodic sides (SPEC "Model variants"): the intact state, the null space of `K`, the wrap
+//! Periodic sides (docs/model.md "Model variants"): the intact state, the null space of `K`, the wrap
 //! beam's element, and the matrix-free operator against the assembled matrix.
 
 use beam_fem::*;

@@ -441,7 +441,7 @@ fn export_refuses_what_is_not_a_finished_run() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A notched run: the notch beams (SPEC "Model variants": Z beams (x < N, y, ⌊L/2⌋ − 1)) are
+/// A notched run: the notch beams (docs/model.md "Model variants": Z beams (x < N, y, ⌊L/2⌋ − 1)) are
 /// in the lattice file with `broken_step` −1, no break is one of them, and the replay that
 /// checks the heights removes them first (it would refuse the run otherwise).
 #[test]

@@ -6,7 +6,7 @@
 //! criteria plug in without touching it.
 //!
 //! - [`AxialBending`] (`hhr`, the default): the paper's Eqs. 23–24.
-//! - Variants beyond the paper (SPEC "Model variants"): [`AxialBendingVector`]
+//! - Variants beyond the paper (docs/model.md "Model variants"): [`AxialBendingVector`]
 //!   (`hhr-vector`), [`LinearTension`] (`linear-tension`), [`Principal`] (`principal`) and
 //!   [`Mises`] (`mises`); the last two use the shear and torsion thresholds t_V, t_T.
 //! - [`CriterionKind`] names them (`--criterion NAME`); [`CriterionKind::simulation`] runs a
@@ -28,7 +28,7 @@
 //! ```
 //!
 //! # Reference
-//! Skjetne, Helle & Hansen (2014), Eqs. 23–24; SPEC "Breaking" and "Model variants".
+//! Skjetne, Helle & Hansen (2014), Eqs. 23–24; docs/model.md "Breaking" and "Model variants".
 
 mod kind;
 mod variants;

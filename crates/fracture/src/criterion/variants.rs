@@ -1,4 +1,4 @@
-//! The failure criteria beyond the paper (SPEC "Model variants").
+//! The failure criteria beyond the paper (docs/model.md "Model variants").
 //!
 //! All read the local end forces at λ = 1, `[N1, Vy1, Vz1, T1, My1, Mz1, N2, Vy2, Vz2, T2,
 //! My2, Mz2]`: the axial force `A = N2` (positive in tension), `A₊ = max(A, 0)`, and at each

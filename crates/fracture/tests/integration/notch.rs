@@ -1,4 +1,4 @@
-//! The edge notch (SPEC "Model variants"): which beams, and that they are no breaks.
+//! The edge notch (docs/model.md "Model variants"): which beams, and that they are no breaks.
 
 use std::collections::BTreeSet;
 

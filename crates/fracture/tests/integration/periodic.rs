@@ -1,4 +1,4 @@
-//! Periodic sides (SPEC "Model variants") in the breaking loop: CG against the direct solver
+//! Periodic sides (docs/model.md "Model variants") in the breaking loop: CG against the direct solver
 //! for every criterion with and without a notch, thresholds of the wrap beams and their
 //! replay, and the summary (the first break is tested in `breaking_loop`, beside the open
 //! cube's).

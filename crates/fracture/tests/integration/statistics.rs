@@ -1,4 +1,4 @@
-//! Bursts, damage profiles and the break of peak force (SPEC "Local roughness and fracture
+//! Bursts, damage profiles and the break of peak force (docs/model.md "Local roughness and fracture
 //! statistics"), on hand-made sequences and on a real run.
 
 use fracture::{

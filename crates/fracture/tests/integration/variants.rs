@@ -1,4 +1,4 @@
-//! The failure criteria beyond the paper (SPEC "Model variants") on single-beam loads whose
+//! The failure criteria beyond the paper (docs/model.md "Model variants") on single-beam loads whose
 //! critical loads are worked out by hand in the comments.
 
 use beam_fem::EndForces;

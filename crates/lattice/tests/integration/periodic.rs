@@ -1,4 +1,4 @@
-//! Periodic sides (SPEC "Model variants"): counts, wrap ends and searches that follow the
+//! Periodic sides (docs/model.md "Model variants"): counts, wrap ends and searches that follow the
 //! wrap beams, each against a formula written out here independently of the crate.
 
 use lattice::{

@@ -46,7 +46,7 @@ fn default_estimates(e: &LocalEnsemble) -> [(f64, f64); 3] {
 #[test]
 fn fbm_profiles_recover_their_hurst_exponent() {
     // 100 profiles of 1024 points per H. Tolerances of the issue: Δh 0.02,
-    // w and S 0.05. SPEC's S (least-squares line) cannot meet it above H = 1/2
+    // w and S 0.05. The least-squares S (the convention before 2026-12-23) cannot meet it above H = 1/2
     // (the jump of the detrended trace's periodic continuation adds a k⁻²
     // spectrum); its measured deficit is pinned instead, and the end-point
     // detrended spectrum must meet 0.05.

@@ -1,5 +1,5 @@
 //! Local measures worked out by hand on 4- and 5-point traces, and the crate
-//! against a plain re-implementation of the SPEC formulas on random maps.
+//! against a plain re-implementation of the docs/model.md formulas on random maps.
 
 use std::f64::consts::PI;
 
@@ -127,7 +127,7 @@ fn end_point_detrending_by_hand() {
     );
 }
 
-/// Independent pooled sums of the SPEC formulas over a set of traces.
+/// Independent pooled sums of the docs/model.md formulas over a set of traces.
 struct Reference {
     dh2: Vec<(f64, f64)>,
     dh4: Vec<f64>,
