@@ -12,7 +12,7 @@
 //!   `samples`, `sizes` or `disorders` is accepted and the manifest updated.
 //! - Samples run one per thread (`--threads`, default: the available cores), largest first;
 //!   a sample claimed by another live process (another shard or run whose selection
-//!   overlaps) is left to it, and claims older than `--claim-max-age` hours are taken over.
+//!   overlaps) is left to it, and claims not refreshed for `--claim-max-age` hours are taken over.
 //! - A progress bar on stderr shows samples done/total, breaks per second, the samples done of
 //!   planned per (D, L) and the time left, estimated from this run's measured time per sample
 //!   at each size (`campaign::Tally`); when stderr is not a terminal (batch jobs) one line per
@@ -67,10 +67,11 @@ pub struct CampaignArgs {
     /// (the run takes the largest sizes first, so this fills a new size before a larger one).
     #[arg(long, value_name = "L")]
     pub min_size: Option<usize>,
-    /// Claims of other processes older than this many hours are stale and taken over (a
-    /// claim of a process gone from this host, or of an earlier run of this Slurm array
-    /// task, is taken over at once).
-    #[arg(long, value_name = "HOURS", default_value_t = 24.0)]
+    /// Claims of other processes not refreshed for this many hours are stale and taken over
+    /// (a runner refreshes its claim at each state save, every ten minutes; a claim of a
+    /// process gone from this host, or of an earlier run of this Slurm array task, is taken
+    /// over at once).
+    #[arg(long, value_name = "HOURS", default_value_t = 1.0)]
     pub claim_max_age: f64,
     /// Run nothing: print the samples done and left per (D, L) of this selection (--shard,
     /// --min-size, --max-size) and the CPU time they took and are estimated to take; writes

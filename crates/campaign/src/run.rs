@@ -29,7 +29,7 @@ use lattice::Lattice;
 use crate::clock;
 use crate::error::{CampaignError, Result};
 use crate::spec::{Campaign, SampleId};
-use crate::store::claim::{Attempt, Claim, Claimant};
+use crate::store::claim::{Attempt, Claim, ClaimGuard, Claimant};
 use crate::store::{self, FileState, Provenance, SAMPLE_FORMAT, SampleRecord, state};
 
 /// Test hooks of a run (all off by default): they make a kill and a resume testable at a
@@ -242,7 +242,7 @@ impl<'a> Runner<'a> {
         breaks: &AtomicU64,
         tx: &mpsc::Sender<Message>,
     ) -> Result<Option<SampleRecord>> {
-        let guard = match self.claimant.claim(&self.dir, s)? {
+        let mut guard = match self.claimant.claim(&self.dir, s)? {
             Attempt::Claimed(guard) => guard,
             Attempt::Busy(claim) => {
                 let _ = tx.send(Message::Elsewhere(*s, Some(claim)));
@@ -257,7 +257,7 @@ impl<'a> Runner<'a> {
             let _ = tx.send(Message::Elsewhere(*s, None));
             return Ok(None);
         }
-        let record = self.run_sample(s, pool, breaks, tx)?;
+        let record = self.run_sample(s, pool, breaks, tx, &mut guard)?;
         guard.release()?;
         Ok(Some(record))
     }
@@ -269,6 +269,7 @@ impl<'a> Runner<'a> {
         pool: &rayon::ThreadPool,
         breaks: &AtomicU64,
         tx: &mpsc::Sender<Message>,
+        claim: &mut ClaimGuard,
     ) -> Result<SampleRecord> {
         let compat = &self.campaign.compat;
         let lattice = Lattice::with_sides(s.l, compat.sides)?;
@@ -298,6 +299,7 @@ impl<'a> Runner<'a> {
                 runner: self,
                 sample: *s,
                 path: &state_file,
+                claim,
                 tx,
                 saves: 0,
                 clock,
@@ -386,6 +388,8 @@ struct Saver<'a> {
     runner: &'a Runner<'a>,
     sample: SampleId,
     path: &'a Path,
+    /// The sample's claim, refreshed at each save (`store::claim`, "Live, stale, ours").
+    claim: &'a mut ClaimGuard,
     tx: &'a mpsc::Sender<Message>,
     saves: usize,
     clock: Instant,
@@ -445,6 +449,9 @@ impl fracture::Observer for SampleObserver<'_> {
         };
         // A failed save costs only the protection it would have given: say so, go on.
         if let Err(e) = state::save(v.path, &saved) {
+            let _ = v.tx.send(Message::Warning(chain(&e)));
+        }
+        if let Err(e) = v.claim.refresh() {
             let _ = v.tx.send(Message::Warning(chain(&e)));
         }
         v.last = Instant::now();

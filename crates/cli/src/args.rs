@@ -76,13 +76,13 @@ pub enum PreconditionerChoice {
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// Lattice size L (nodes per edge). Taken from the file with --thresholds.
+    /// Lattice size L (nodes per edge) [default: 8]. Taken from the file with --thresholds.
     #[arg(long, short = 'L', allow_negative_numbers = true, value_parser = parse_size)]
     pub size: Option<usize>,
-    /// Disorder exponent D (thresholds t = r^D). Taken from the file with --thresholds.
+    /// Disorder exponent D (thresholds t = r^D) [default: 2]. Taken from the file with --thresholds.
     #[arg(long, short = 'D', allow_negative_numbers = true)]
     pub disorder: Option<f64>,
-    /// Seed of the threshold stream. Taken from the file with --thresholds.
+    /// Seed of the threshold stream [default: 1]. Taken from the file with --thresholds.
     #[arg(long, short = 's', allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Output directory.

@@ -14,7 +14,8 @@ use crate::output::{AtomicFile, prepare_dir, write_atomic};
 use crate::progress::RunObserver;
 use crate::stop::{Interrupted, StopSignal};
 
-/// Default size, disorder and seed when neither flags nor a thresholds file give them.
+/// Default size, disorder and seed when neither flags nor a thresholds file give them (the
+/// `--help` texts of `RunArgs` name them: keep the two equal).
 const DEFAULT_SIZE: usize = 8;
 const DEFAULT_DISORDER: f64 = 2.0;
 const DEFAULT_SEED: u64 = 1;

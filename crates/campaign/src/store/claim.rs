@@ -13,11 +13,17 @@
 //! A claim found in place is judged by [`Claimant::judge`]:
 //! - **ours**: it names the Slurm array job and task this process runs as (a requeued task
 //!   is a new process of the same task, on any host): taken over;
-//! - **stale**: it is older than the age limit ([`DEFAULT_MAX_AGE`], configurable), or it was
-//!   made on this host by a process that no longer exists (`/proc/PID` absent): taken over;
+//! - **stale**: it was last refreshed longer ago than the age limit ([`DEFAULT_MAX_AGE`],
+//!   configurable), or it was made on this host by a process that no longer exists
+//!   (`/proc/PID` absent): taken over;
 //! - **live** otherwise (a process of this host that exists, or one of another host younger
 //!   than the limit): the sample is left to it, and the status counts it as in progress
 //!   elsewhere.
+//!
+//! A runner refreshes its claim ([`ClaimGuard::refresh`]) each time it saves the sample's
+//! state, so a claim of a live process on another host (a Slurm task) is never older than
+//! about one save interval, and one whose process died is stale after the age limit, not
+//! after a day.
 //!
 //! Taking over is guarded by a second file, `sample{index:05}.claim.takeover`, created with
 //! `create_new`: the process that creates it checks that the claim is still the one it judged,
@@ -43,9 +49,10 @@ use crate::spec::SampleId;
 /// Format tag of a claim file.
 pub const CLAIM_FORMAT: &str = "beamfrac-claim/1";
 
-/// Age after which a claim is stale on any host: longer than a sample takes between two
-/// saves of its state and than a usual Slurm time limit, so a live claim is not taken over.
-pub const DEFAULT_MAX_AGE: Duration = Duration::from_secs(24 * 3600);
+/// Age since its last refresh after which a claim is stale on any host: six intervals of the
+/// state saves that refresh it ([`super::state::SAVE_INTERVAL`]), so a live claim is not taken
+/// over and a dead one on another host waits an hour, not a Slurm time limit.
+pub const DEFAULT_MAX_AGE: Duration = Duration::from_secs(3600);
 
 /// Age after which a takeover guard left by a dead process is removed.
 pub const TAKEOVER_TIMEOUT: Duration = Duration::from_secs(60);
@@ -83,6 +90,16 @@ pub struct Claim {
     /// The claimant's Slurm array job and task, if it runs as one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slurm: Option<SlurmTask>,
+    /// Seconds since the Unix epoch of the claimant's last refresh (none yet: `null`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refreshed_unix_s: Option<u64>,
+}
+
+impl Claim {
+    /// When the claimant last showed it was alive: the later of the claim and its refresh.
+    pub fn last_seen_unix_s(&self) -> u64 {
+        self.refreshed_unix_s.map_or(self.started_unix_s, |r| r.max(self.started_unix_s))
+    }
 }
 
 /// How a found claim stands for a would-be claimant ([`Claimant::judge`]).
@@ -124,6 +141,7 @@ impl Claimant {
                 pid: std::process::id(),
                 started_unix_s: now_unix_s(),
                 slurm: SlurmTask::from_env(),
+                refreshed_unix_s: None,
             },
             max_age: DEFAULT_MAX_AGE,
         }
@@ -134,7 +152,7 @@ impl Claimant {
         if found.slurm.is_some() && found.slurm == self.claim.slurm {
             return Standing::Ours;
         }
-        if now_unix_s.saturating_sub(found.started_unix_s) > self.max_age.as_secs() {
+        if now_unix_s.saturating_sub(found.last_seen_unix_s()) > self.max_age.as_secs() {
             return Standing::Stale;
         }
         if !found.host.is_empty() && found.host == self.claim.host && !process_exists(found.pid) {
@@ -206,6 +224,25 @@ impl ClaimGuard {
         out
     }
 
+    /// Records now as the claim's last sign of life, if the claim file is still ours (a
+    /// process that judged it stale may have replaced it: then it is left as it is). The
+    /// new claim replaces the old one by a rename, so a reader never sees half of it.
+    pub fn refresh(&mut self) -> Result<()> {
+        if self.path.as_os_str().is_empty()
+            || read(&self.path)?.as_ref() != Some(&self.claim)
+        {
+            return Ok(());
+        }
+        let refreshed = Claim {
+            refreshed_unix_s: Some(now_unix_s()),
+            ..self.claim.clone()
+        };
+        let text = serde_json::to_string_pretty(&refreshed)?;
+        super::write_atomic(&self.path, text.as_bytes())?;
+        self.claim = refreshed;
+        Ok(())
+    }
+
     fn remove(&self) -> Result<()> {
         if self.path.as_os_str().is_empty() {
             return Ok(());
@@ -248,6 +285,7 @@ pub fn read(path: &Path) -> Result<Option<Claim>> {
         pid: 0,
         started_unix_s: 0,
         slurm: None,
+        refreshed_unix_s: None,
     })))
 }
 

@@ -32,6 +32,7 @@ fn claim_of(host: &str, pid: u32, age: u64, slurm: Option<SlurmTask>) -> Claim {
         pid,
         started_unix_s: now() - age,
         slurm,
+        refreshed_unix_s: None,
     }
 }
 
@@ -141,7 +142,7 @@ fn a_stale_claim_is_taken_over() {
     // an old claim of another host is stale too, by age; a young one is live
     let old = claim_of("elsewhere", 1, 25 * 3600, None);
     assert_eq!(me.judge(&old, now()), Standing::Stale);
-    let young = claim_of("elsewhere", 1, 3600, None);
+    let young = claim_of("elsewhere", 1, 1800, None);
     assert_eq!(me.judge(&young, now()), Standing::Live);
     let strict = Claimant {
         max_age: Duration::from_secs(600),
@@ -153,6 +154,37 @@ fn a_stale_claim_is_taken_over() {
     let outcome = Runner::new(&c, &dir, "t").run(&[s], 1, &mut Quiet);
     assert_eq!((outcome.finished, outcome.elsewhere.len()), (1, 0));
     assert!(read_claim(&dir, &s).is_none());
+}
+
+/// A claim is judged by its last refresh: an old claim refreshed lately is live on another
+/// host; a holder's refresh keeps its own claim (and leaves one that another process took
+/// over as it is).
+#[test]
+fn a_refreshed_claim_stays_live() {
+    let c = tiny(1);
+    let dir = tmp("refresh");
+    let s = c.samples()[0];
+    let me = Claimant::this_process();
+    let mut old = claim_of("elsewhere", 1, 3 * 3600, None);
+    assert_eq!(me.judge(&old, now()), Standing::Stale);
+    old.refreshed_unix_s = Some(now() - 300);
+    assert_eq!(me.judge(&old, now()), Standing::Live);
+    let Attempt::Claimed(mut guard) = me.claim(&dir, &s).unwrap() else {
+        panic!("a free sample was not claimed");
+    };
+    let before = read_claim(&dir, &s).unwrap();
+    assert_eq!(before.refreshed_unix_s, None);
+    guard.refresh().unwrap();
+    let after = read_claim(&dir, &s).unwrap();
+    assert!(after.refreshed_unix_s.is_some_and(|r| r >= before.started_unix_s));
+    assert_eq!((after.pid, after.started_unix_s), (before.pid, before.started_unix_s));
+    // taken over meanwhile: the refresh leaves the other claim, the release too
+    let other = claim_of("elsewhere", 7, 0, None);
+    write_claim(&dir, &s, &other);
+    guard.refresh().unwrap();
+    assert_eq!(read_claim(&dir, &s), Some(other.clone()));
+    guard.release().unwrap();
+    assert_eq!(read_claim(&dir, &s), Some(other));
 }
 
 /// A requeued Slurm array task is a new process of the same array job and task, maybe on
