@@ -136,7 +136,7 @@ pub fn lattice_multigrid_with(
 /// Degree 3 costs two more fine-operator applications per V-cycle than degree 2 and saves
 /// about what they cost in CG iterations, so a sample takes the same time with lower
 /// iteration counts late in a run; degree 4 and other interval ratios gave nothing more
-/// (`docs/benchmarks.md`, History: the Chebyshev bullet).
+/// (`docs/benchmarks-history.md`: the Chebyshev bullet).
 ///
 /// The coarsest level, solved by a dense Cholesky factor updated after every break, has at
 /// most 300 DOFs (not 600): a larger one costs more to keep factored than the coarse solve it
