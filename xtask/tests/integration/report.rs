@@ -238,12 +238,15 @@ fn snapshot_of(dirs: &[std::path::PathBuf], tmp: &Path) -> Vec<std::path::PathBu
         .collect()
 }
 
-/// The committed directories of the paper's model (criterion `hhr`, no notch, open sides):
-/// one per disorder, so they report together.
+/// The committed directories of the paper's model (criterion `hhr`, no notch, open sides)
+/// that make its headline campaigns (`d1`, `d2`, `d4`, `d-4`): one per disorder, so they
+/// report together. Campaigns of the same model with seeds of their own (the parity
+/// campaigns) have another hash and are reported on their own.
 fn committed_paper_model() -> Vec<std::path::PathBuf> {
     let default = fracture::CriterionKind::default().name();
     committed()
         .into_iter()
+        .filter(|d| ["d1", "d2", "d4", "d-4"].iter().any(|n| d.ends_with(n)))
         .filter(|d| {
             let m: Value =
                 serde_json::from_slice(&std::fs::read(d.join("campaign.json")).unwrap()).unwrap();
