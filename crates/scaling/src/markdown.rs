@@ -328,7 +328,13 @@ fn robust(md: &mut String, r: &crate::robust::RobustReport) {
     let _ = writeln!(md, "| L | median W | ± (bootstrap) |");
     let _ = writeln!(md, "|---:|---:|---:|");
     for s in &r.sizes {
-        let _ = writeln!(md, "| {} | {:.4} | {} |", s.l, s.w_median, opt(s.w_median_err, 4));
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {} |",
+            s.l,
+            s.w_median,
+            opt(s.w_median_err, 4)
+        );
     }
     let verdict = match r.agree {
         Some(true) => "the two agree (within twice the error of their difference)",

@@ -144,9 +144,9 @@ pub fn robust_report(
         .map(|((l, w), boot)| RobustSize {
             l: *l,
             w_median: median(w),
-            w_median_err: boot.as_ref().and_then(|b| {
-                std_dev(&b.iter().map(|p| p.1).collect::<Vec<_>>())
-            }),
+            w_median_err: boot
+                .as_ref()
+                .and_then(|b| std_dev(&b.iter().map(|p| p.1).collect::<Vec<_>>())),
         })
         .collect();
     let in_fit: Vec<usize> = (0..sorted.len())
@@ -154,19 +154,46 @@ pub fn robust_report(
         .collect();
     let x: Vec<f64> = in_fit.iter().map(|&i| sorted[i].0 as f64).collect();
     let rms = |w: &[f64]| (w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64).sqrt();
-    let zeta = log_slope(&x, &in_fit.iter().map(|&i| rows[i].w_median).collect::<Vec<_>>());
-    let zeta_rms = log_slope(&x, &in_fit.iter().map(|&i| rms(&sorted[i].1)).collect::<Vec<_>>());
+    let zeta = log_slope(
+        &x,
+        &in_fit.iter().map(|&i| rows[i].w_median).collect::<Vec<_>>(),
+    );
+    let zeta_rms = log_slope(
+        &x,
+        &in_fit
+            .iter()
+            .map(|&i| rms(&sorted[i].1))
+            .collect::<Vec<_>>(),
+    );
     // Paired replicates of both slopes; a size without resamples (one sample) stays fixed.
     let mut boot_med = Vec::new();
     let mut boot_diff = Vec::new();
     if in_fit.iter().any(|&i| replicates[i].is_some()) {
         for b in 0..settings.resamples {
             let pick = |i: usize, median_of: bool| match &replicates[i] {
-                Some(r) => if median_of { r[b].1 } else { r[b].0 },
-                None => if median_of { rows[i].w_median } else { rms(&sorted[i].1) },
+                Some(r) => {
+                    if median_of {
+                        r[b].1
+                    } else {
+                        r[b].0
+                    }
+                }
+                None => {
+                    if median_of {
+                        rows[i].w_median
+                    } else {
+                        rms(&sorted[i].1)
+                    }
+                }
             };
-            let med = log_slope(&x, &in_fit.iter().map(|&i| pick(i, true)).collect::<Vec<_>>());
-            let r = log_slope(&x, &in_fit.iter().map(|&i| pick(i, false)).collect::<Vec<_>>());
+            let med = log_slope(
+                &x,
+                &in_fit.iter().map(|&i| pick(i, true)).collect::<Vec<_>>(),
+            );
+            let r = log_slope(
+                &x,
+                &in_fit.iter().map(|&i| pick(i, false)).collect::<Vec<_>>(),
+            );
             if let (Some(m), Some(r)) = (med, r) {
                 boot_med.push(m);
                 boot_diff.push(r - m);
@@ -187,7 +214,9 @@ pub fn robust_report(
         zeta_rms,
         difference,
         difference_err,
-        agree: difference.zip(difference_err).map(|(d, e)| d.abs() <= 2.0 * e),
+        agree: difference
+            .zip(difference_err)
+            .map(|(d, e)| d.abs() <= 2.0 * e),
     }
 }
 

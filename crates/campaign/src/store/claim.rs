@@ -98,7 +98,8 @@ pub struct Claim {
 impl Claim {
     /// When the claimant last showed it was alive: the later of the claim and its refresh.
     pub fn last_seen_unix_s(&self) -> u64 {
-        self.refreshed_unix_s.map_or(self.started_unix_s, |r| r.max(self.started_unix_s))
+        self.refreshed_unix_s
+            .map_or(self.started_unix_s, |r| r.max(self.started_unix_s))
     }
 }
 
@@ -228,9 +229,7 @@ impl ClaimGuard {
     /// process that judged it stale may have replaced it: then it is left as it is). The
     /// new claim replaces the old one by a rename, so a reader never sees half of it.
     pub fn refresh(&mut self) -> Result<()> {
-        if self.path.as_os_str().is_empty()
-            || read(&self.path)?.as_ref() != Some(&self.claim)
-        {
+        if self.path.as_os_str().is_empty() || read(&self.path)?.as_ref() != Some(&self.claim) {
             return Ok(());
         }
         let refreshed = Claim {

@@ -176,8 +176,15 @@ fn a_refreshed_claim_stays_live() {
     assert_eq!(before.refreshed_unix_s, None);
     guard.refresh().unwrap();
     let after = read_claim(&dir, &s).unwrap();
-    assert!(after.refreshed_unix_s.is_some_and(|r| r >= before.started_unix_s));
-    assert_eq!((after.pid, after.started_unix_s), (before.pid, before.started_unix_s));
+    assert!(
+        after
+            .refreshed_unix_s
+            .is_some_and(|r| r >= before.started_unix_s)
+    );
+    assert_eq!(
+        (after.pid, after.started_unix_s),
+        (before.pid, before.started_unix_s)
+    );
     // taken over meanwhile: the refresh leaves the other claim, the release too
     let other = claim_of("elsewhere", 7, 0, None);
     write_claim(&dir, &s, &other);
