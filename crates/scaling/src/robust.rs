@@ -154,47 +154,28 @@ pub fn robust_report(
         .collect();
     let x: Vec<f64> = in_fit.iter().map(|&i| sorted[i].0 as f64).collect();
     let rms = |w: &[f64]| (w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64).sqrt();
-    let zeta = log_slope(
-        &x,
-        &in_fit.iter().map(|&i| rows[i].w_median).collect::<Vec<_>>(),
-    );
-    let zeta_rms = log_slope(
-        &x,
-        &in_fit
-            .iter()
-            .map(|&i| rms(&sorted[i].1))
-            .collect::<Vec<_>>(),
-    );
+    // (⟨W²⟩^½, median) of each fitted size: of its samples, or of its resample `b`.
+    let measured: Vec<(f64, f64)> = in_fit
+        .iter()
+        .map(|&i| (rms(&sorted[i].1), rows[i].w_median))
+        .collect();
+    let slopes = |pairs: &[(f64, f64)]| {
+        let rms: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+        let med: Vec<f64> = pairs.iter().map(|p| p.1).collect();
+        (log_slope(&x, &rms), log_slope(&x, &med))
+    };
+    let (zeta_rms, zeta) = slopes(&measured);
     // Paired replicates of both slopes; a size without resamples (one sample) stays fixed.
     let mut boot_med = Vec::new();
     let mut boot_diff = Vec::new();
     if in_fit.iter().any(|&i| replicates[i].is_some()) {
         for b in 0..settings.resamples {
-            let pick = |i: usize, median_of: bool| match &replicates[i] {
-                Some(r) => {
-                    if median_of {
-                        r[b].1
-                    } else {
-                        r[b].0
-                    }
-                }
-                None => {
-                    if median_of {
-                        rows[i].w_median
-                    } else {
-                        rms(&sorted[i].1)
-                    }
-                }
-            };
-            let med = log_slope(
-                &x,
-                &in_fit.iter().map(|&i| pick(i, true)).collect::<Vec<_>>(),
-            );
-            let r = log_slope(
-                &x,
-                &in_fit.iter().map(|&i| pick(i, false)).collect::<Vec<_>>(),
-            );
-            if let (Some(m), Some(r)) = (med, r) {
+            let pairs: Vec<(f64, f64)> = in_fit
+                .iter()
+                .zip(&measured)
+                .map(|(&i, m)| replicates[i].as_ref().map_or(*m, |r| r[b]))
+                .collect();
+            if let (Some(r), Some(m)) = slopes(&pairs) {
                 boot_med.push(m);
                 boot_diff.push(r - m);
             }
