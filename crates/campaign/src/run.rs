@@ -412,7 +412,7 @@ impl<'a> Runner<'a> {
             &result,
             compat.params,
             compat.solver,
-            criterion.name(),
+            criterion,
         )
         .ok_or(CampaignError::NotSplit)?
         .with_notch(compat.notch);

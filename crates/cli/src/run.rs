@@ -181,7 +181,7 @@ impl RunPlan {
             result,
             self.settings.params,
             self.settings.solver,
-            self.criterion.name(),
+            self.criterion,
         )
         .context("a split run has a summary")?
         .with_notch(self.settings.notch))

@@ -298,13 +298,6 @@ fn local_plane(
     Some((solve(0), solve(1), solve(2)))
 }
 
-/// The criterion a summary names, by its recorded name or its flag.
-pub(crate) fn criterion_named(name: &str) -> Option<CriterionKind> {
-    CriterionKind::ALL
-        .into_iter()
-        .find(|k| k.name() == name || k.flag() == name)
-}
-
 /// Whether a body records its morphology in `summary.json` (the cylinder; the cube's summary
 /// stays as it was).
 pub(crate) fn records_morphology(g: Geometry) -> bool {

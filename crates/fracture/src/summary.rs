@@ -12,8 +12,10 @@ use beam_fem::BeamParams;
 use lattice::{Geometry, Sides};
 use serde::{Deserialize, Serialize};
 
-use crate::morphology::{criterion_named, records_morphology};
-use crate::{CrackMorphology, FractureStatistics, RunResult, SolverSettings, ThresholdSet};
+use crate::morphology::records_morphology;
+use crate::{
+    CrackMorphology, CriterionKind, FractureStatistics, RunResult, SolverSettings, ThresholdSet,
+};
 
 /// Everything `summary.json` holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -71,23 +73,23 @@ pub struct SampleSummary {
 }
 
 impl SampleSummary {
-    /// The summary of a run that split the cube; `None` if it was interrupted.
+    /// The summary of a run that split the body under `criterion`; `None` if it was
+    /// interrupted.
     pub fn new(
         thresholds: &ThresholdSet,
         result: &RunResult,
         params: BeamParams,
         solver: SolverSettings,
-        criterion: &str,
+        criterion: CriterionKind,
     ) -> Option<Self> {
         let (heights, r) = (result.heights.as_ref()?, result.roughness?);
         let peak = result.peak()?;
         let l = thresholds.lattice().size();
         let geometry = thresholds.lattice().geometry();
-        let morphology = match criterion_named(criterion) {
-            Some(kind) if records_morphology(geometry) => {
-                crate::crack_morphology(thresholds, kind, &result.events, heights).ok()
-            }
-            _ => None,
+        let morphology = if records_morphology(geometry) {
+            crate::crack_morphology(thresholds, criterion, &result.events, heights).ok()
+        } else {
+            None
         };
         Some(Self {
             l,
@@ -107,7 +109,7 @@ impl SampleSummary {
             ),
             params,
             solver,
-            criterion: criterion.to_string(),
+            criterion: criterion.name().to_string(),
             notch: 0,
             sides: thresholds.lattice().sides(),
             geometry,

@@ -15,19 +15,9 @@ use fracture::{
 };
 use lattice::Lattice;
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
+use test_support::damage::{config, cut_at, flip_bit, replace_field, wrong_value};
 
 use crate::common::{chain, tiny, tmp};
-
-/// Few cases, a fixed seed (the same cases on every run) and no regression files written.
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(38),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
 
 /// Stops a run after `after` breaks and keeps the state it hands out there.
 struct StopAfter {
@@ -151,50 +141,6 @@ fn states_carry_a_checksum_and_old_states_still_load() {
     assert!(state::decode(b"").is_err());
 }
 
-/// Values of the wrong type for any field of a record.
-fn wrong_value() -> impl Strategy<Value = serde_json::Value> {
-    prop_oneof![
-        Just(serde_json::json!(true)),
-        Just(serde_json::json!("text")),
-        Just(serde_json::json!({"k": 1})),
-        Just(serde_json::json!([[1, 2], "x"])),
-    ]
-}
-
-/// `value` with the `k`-th of its paths (objects' fields, first array entries; `k` modulo
-/// their number) replaced by `by`; returns the path and whether the value there had the
-/// JSON type of `by` already (then it is not a wrong type: free text replaced by text, an
-/// object of defaults by an object).
-fn replace_field(value: &mut serde_json::Value, k: usize, by: serde_json::Value) -> (String, bool) {
-    fn paths(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (key, child) in m {
-                    let p = format!("{at}/{key}");
-                    out.push(p.clone());
-                    paths(child, p, out);
-                }
-            }
-            serde_json::Value::Array(a) => {
-                if let Some(first) = a.first() {
-                    let p = format!("{at}/0");
-                    out.push(p.clone());
-                    paths(first, p, out);
-                }
-            }
-            _ => {}
-        }
-    }
-    let mut all = Vec::new();
-    paths(value, String::new(), &mut all);
-    let path = all[k % all.len()].clone();
-    let slot = value.pointer_mut(&path).unwrap();
-    let kind = |v: &serde_json::Value| std::mem::discriminant(v);
-    let same = kind(slot) == kind(&by);
-    *slot = by;
-    (path, same)
-}
-
 proptest! {
     #![proptest_config(config(64))]
 
@@ -202,8 +148,7 @@ proptest! {
     #[test]
     fn truncated_states_are_refused(cut in 0.0..1.0f64) {
         let (_, _, _, bytes) = fixture();
-        let n = ((bytes.len() as f64) * cut) as usize;
-        prop_assert!(state::decode(&bytes[..n.min(bytes.len() - 1)]).is_err());
+        prop_assert!(state::decode(&bytes[..cut_at(bytes.len(), cut)]).is_err());
     }
 
     /// A flipped bit anywhere, header or JSON, is refused (or, were it to leave the meaning
@@ -211,8 +156,7 @@ proptest! {
     #[test]
     fn flipped_bits_never_load_another_state(at in 0.0..1.0f64, bit in 0..8u8) {
         let (_, _, saved, mut bytes) = fixture();
-        let i = (((bytes.len() as f64) * at) as usize).min(bytes.len() - 1);
-        bytes[i] ^= 1 << bit;
+        flip_bit(&mut bytes, at, bit);
         match state::decode(&bytes) {
             Err(e) => prop_assert!(!e.to_string().is_empty()),
             Ok(loaded) => prop_assert_eq!(loaded, saved),
@@ -405,8 +349,7 @@ proptest! {
     #[test]
     fn truncated_sample_records_are_redone(cut in 0.0..1.0f64) {
         let (c, s, bytes) = sample_fixture();
-        let n = ((bytes.len() as f64) * cut) as usize;
-        let found = check_bytes(&c, &s, &bytes[..n.min(bytes.len() - 1)], "sample-cut");
+        let found = check_bytes(&c, &s, &bytes[..cut_at(bytes.len(), cut)], "sample-cut");
         prop_assert!(matches!(found, FileState::Invalid(_)), "{:?}", found);
     }
 
@@ -432,8 +375,7 @@ proptest! {
     #[test]
     fn flipped_bits_in_sample_records_never_panic(at in 0.0..1.0f64, bit in 0..8u8) {
         let (c, s, mut bytes) = sample_fixture();
-        let i = (((bytes.len() as f64) * at) as usize).min(bytes.len() - 1);
-        bytes[i] ^= 1 << bit;
+        flip_bit(&mut bytes, at, bit);
         match check_bytes(&c, &s, &bytes, "sample-flip") {
             FileState::Done(r) => prop_assert_eq!((r.seed, r.l, r.index), (s.seed, s.l, s.index)),
             FileState::Invalid(why) => prop_assert!(!why.is_empty()),
@@ -445,8 +387,7 @@ proptest! {
     #[test]
     fn damaged_manifests_are_errors(cut in 0.0..1.0f64, k in 0..256usize, by in wrong_value()) {
         let bytes = manifest_bytes();
-        let n = ((bytes.len() as f64) * cut) as usize;
-        let e = read_manifest(&bytes[..n.min(bytes.len() - 1)], "manifest-cut").unwrap_err();
+        let e = read_manifest(&bytes[..cut_at(bytes.len(), cut)], "manifest-cut").unwrap_err();
         prop_assert!(e.to_string().contains(store::MANIFEST_FILE), "{}", e);
         let mut value: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
         let (path, same_type) = replace_field(&mut value, k, by);
@@ -458,8 +399,7 @@ proptest! {
     #[test]
     fn flipped_bits_in_manifests_never_panic(at in 0.0..1.0f64, bit in 0..8u8) {
         let mut bytes = manifest_bytes();
-        let i = (((bytes.len() as f64) * at) as usize).min(bytes.len() - 1);
-        bytes[i] ^= 1 << bit;
+        flip_bit(&mut bytes, at, bit);
         match read_manifest(&bytes, "manifest-flip") {
             Ok(Some(m)) => prop_assert_eq!(m.format, store::MANIFEST_FORMAT),
             Ok(None) => prop_assert!(false, "a file is there"),
@@ -475,8 +415,7 @@ proptest! {
         let bytes = serde_json::to_vec_pretty(&me.claim).unwrap();
         let dir = tmp("claim-damaged");
         let path = dir.join("x.claim");
-        let n = ((bytes.len() as f64) * cut) as usize;
-        std::fs::write(&path, &bytes[..n.min(bytes.len() - 1)]).unwrap();
+        std::fs::write(&path, &bytes[..cut_at(bytes.len(), cut)]).unwrap();
         let found = claim::read(&path).unwrap().unwrap();
         let now = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -484,8 +423,7 @@ proptest! {
             .as_secs();
         prop_assert_eq!(me.judge(&found, now), claim::Standing::Stale);
         let mut flipped = bytes.clone();
-        let i = (((bytes.len() as f64) * at) as usize).min(bytes.len() - 1);
-        flipped[i] ^= 1 << bit;
+        flip_bit(&mut flipped, at, bit);
         std::fs::write(&path, &flipped).unwrap();
         prop_assert!(claim::read(&path).unwrap().is_some());
     }
@@ -502,8 +440,7 @@ proptest! {
             prop_assert!(!e.to_string().is_empty());
         }
         let mut flipped = bytes.to_vec();
-        let i = (((bytes.len() as f64) * at) as usize).min(bytes.len() - 1);
-        flipped[i] ^= 1 << bit;
+        flip_bit(&mut flipped, at, bit);
         if let Err(e) = Campaign::parse(&String::from_utf8_lossy(&flipped), String::new()) {
             prop_assert!(!e.to_string().is_empty());
         }

@@ -11,57 +11,15 @@
 //! (a skip, not a pass in disguise).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use campaign::run::{Hooks, Progress, Quiet, Runner};
 use campaign::spec::SampleId;
 use campaign::store::{self, FileState, SampleRecord, state};
 use campaign::{Campaign, CampaignError};
 
+use test_support::full_disk::{SmallDisk, under_file_size_limit};
+
 use crate::common::{chain, tiny, tmp};
-
-/// A tmpfs of a given size mounted on a directory, unmounted when dropped.
-struct SmallDisk {
-    dir: PathBuf,
-}
-
-impl SmallDisk {
-    /// Mounts a tmpfs of `bytes` on `dir`; the reason when it cannot.
-    fn mount(dir: &Path, bytes: usize) -> Result<Self, String> {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-        let out = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={bytes}"), "tmpfs"])
-            .arg(dir)
-            .output()
-            .map_err(|e| format!("cannot run mount: {e}"))?;
-        if !out.status.success() {
-            return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
-        }
-        Ok(Self {
-            dir: dir.to_path_buf(),
-        })
-    }
-
-    /// Gives the filesystem `bytes` in all (what it holds stays).
-    fn resize(&self, bytes: usize) {
-        let out = Command::new("mount")
-            .args(["-o", &format!("remount,size={bytes}")])
-            .arg(&self.dir)
-            .output()
-            .expect("mount runs");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-}
-
-impl Drop for SmallDisk {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg("-l").arg(&self.dir).status();
-    }
-}
 
 /// Failures and warnings of a run, kept.
 #[derive(Default)]
@@ -158,7 +116,7 @@ fn a_campaign_on_a_full_disk_fails_clearly_and_resumes_with_the_same_results() {
 
     let mount_point = tmp("full-disk");
     // Room for about half the sample files, none to spare for the states.
-    let disk = match SmallDisk::mount(&mount_point, (room / 2) as usize) {
+    let disk = match SmallDisk::mount(&mount_point, room / 2) {
         Ok(d) => d,
         Err(why) => return under_a_file_size_limit(&c, &reference_dir, &expected, &why),
     };
@@ -233,11 +191,7 @@ fn under_a_file_size_limit(
     let sample = std::fs::metadata(store::sample_path(reference, &c.samples()[0]))
         .map(|m| m.len())
         .unwrap_or(4096);
-    let child = Command::new("sh")
-        .arg("-c")
-        .arg("trap '' XFSZ; exec prlimit --fsize=\"$0\" -- \"$@\"")
-        .arg(sample.to_string())
-        .arg(std::env::current_exe().unwrap())
+    let child = under_file_size_limit(sample, std::env::current_exe().unwrap())
         .args([
             "--exact",
             "full_disk::campaign_child",

@@ -7,19 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
+use test_support::damage::{config, cut_at, flip_bit};
 
 use crate::{beamfrac, scratch};
-
-/// Few cases (each runs the binary), a fixed seed and no regression files written.
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(38),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
 
 /// A finished run at L = 4 (direct solver), made once.
 fn run_dir() -> &'static Path {
@@ -86,6 +76,7 @@ fn the_undamaged_run_exports() {
 }
 
 proptest! {
+    // few cases: each runs the binary
     #![proptest_config(config(12))]
 
     /// Any file cut short is refused, naming it (cutting only the last line's newline
@@ -94,7 +85,7 @@ proptest! {
     fn truncated_files_are_refused(which in 0..3usize, cut in 0.0..1.0f64) {
         let file = FILES[which];
         let bytes = std::fs::read(run_dir().join(file)).unwrap();
-        let n = ((bytes.len() as f64 * cut) as usize).min(bytes.len() - 1);
+        let n = cut_at(bytes.len(), cut);
         let o = export_with(file, &bytes[..n], "cut");
         if bytes[n..].iter().all(u8::is_ascii_whitespace) {
             prop_assert!(o.status.success());
@@ -142,8 +133,7 @@ proptest! {
     fn flipped_bits_never_panic(which in 0..3usize, at in 0.0..1.0f64, bit in 0..8u8) {
         let file = FILES[which];
         let mut bytes = std::fs::read(run_dir().join(file)).unwrap();
-        let i = ((bytes.len() as f64 * at) as usize).min(bytes.len() - 1);
-        bytes[i] ^= 1 << bit;
+        flip_bit(&mut bytes, at, bit);
         let o = export_with(file, &bytes, "flip");
         let stderr = String::from_utf8_lossy(&o.stderr);
         prop_assert!(!stderr.contains("panicked"), "{}", stderr);

@@ -8,61 +8,16 @@
 //! large") stands in for it; where neither works the test says so on stderr and checks
 //! nothing.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
+
+use test_support::full_disk::{SmallDisk, under_file_size_limit};
 
 use crate::{beamfrac, scratch};
 
-/// A tmpfs mounted on a directory, unmounted when dropped.
-struct SmallDisk {
-    dir: PathBuf,
-}
-
-impl SmallDisk {
-    /// Mounts a tmpfs of `bytes` on `dir`; the reason when it cannot.
-    fn mount(dir: &Path, bytes: u64) -> Result<Self, String> {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-        let out = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={bytes}"), "tmpfs"])
-            .arg(dir)
-            .output()
-            .map_err(|e| format!("cannot run mount: {e}"))?;
-        if !out.status.success() {
-            return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
-        }
-        Ok(Self {
-            dir: dir.to_path_buf(),
-        })
-    }
-
-    /// Gives the filesystem `bytes` in all.
-    fn resize(&self, bytes: u64) {
-        let out = Command::new("mount")
-            .args(["-o", &format!("remount,size={bytes}")])
-            .arg(&self.dir)
-            .output()
-            .expect("mount runs");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-}
-
-impl Drop for SmallDisk {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg("-l").arg(&self.dir).status();
-    }
-}
-
 /// `beamfrac` with `args` under a file size limit of `bytes` (SIGXFSZ ignored).
 fn beamfrac_limited(bytes: u64, args: &[&str]) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg("trap '' XFSZ; exec prlimit --fsize=\"$0\" -- \"$@\"")
-        .arg(bytes.to_string())
-        .arg(env!("CARGO_BIN_EXE_beamfrac"))
+    under_file_size_limit(bytes, env!("CARGO_BIN_EXE_beamfrac"))
         .args(args)
         .output()
         .expect("sh runs")

@@ -5,19 +5,9 @@
 
 use fracture::{BreakEvent, SampleSummary, SolverSettings, ThresholdSet};
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
+use test_support::damage::{config, flipped, replace_field, truncated, wrong_value};
 
 use super::common::{run, thresholds};
-
-/// Few cases, a fixed seed (the same cases on every run) and no regression files written.
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(38),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
 
 /// The three files of a direct-solver run at L = 3 (events: the first line).
 fn files() -> &'static (String, String, String) {
@@ -30,7 +20,7 @@ fn files() -> &'static (String, String, String) {
             &result,
             Default::default(),
             SolverSettings::Direct,
-            "hhr",
+            fracture::CriterionKind::Hhr,
         )
         .expect("a split run");
         (
@@ -41,63 +31,12 @@ fn files() -> &'static (String, String, String) {
     })
 }
 
-/// Values of the wrong type for any field.
-fn wrong_value() -> impl Strategy<Value = serde_json::Value> {
-    prop_oneof![
-        Just(serde_json::json!(true)),
-        Just(serde_json::json!("text")),
-        Just(serde_json::json!({"k": 1})),
-        Just(serde_json::json!([[1, 2], "x"])),
-    ]
-}
-
-/// `text` (JSON) with its `k`-th path (fields, first array entries; modulo their number)
-/// replaced by `by`: the new text, the path, and whether the old value had `by`'s JSON type.
-fn replace_field(text: &str, k: usize, by: serde_json::Value) -> (String, String, bool) {
-    fn paths(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
-        match v {
-            serde_json::Value::Object(m) => {
-                for (key, child) in m {
-                    let p = format!("{at}/{key}");
-                    out.push(p.clone());
-                    paths(child, p, out);
-                }
-            }
-            serde_json::Value::Array(a) => {
-                if let Some(first) = a.first() {
-                    let p = format!("{at}/0");
-                    out.push(p.clone());
-                    paths(first, p, out);
-                }
-            }
-            _ => {}
-        }
-    }
+/// `text` (JSON) with its `k`-th path replaced by `by` ([`replace_field`]): the new text,
+/// the path, and whether the old value had `by`'s JSON type.
+fn replaced(text: &str, k: usize, by: serde_json::Value) -> (String, String, bool) {
     let mut value: serde_json::Value = serde_json::from_str(text).unwrap();
-    let mut all = Vec::new();
-    paths(&value, String::new(), &mut all);
-    let path = all[k % all.len()].clone();
-    let slot = value.pointer_mut(&path).unwrap();
-    let same = std::mem::discriminant(slot) == std::mem::discriminant(&by);
-    *slot = by;
+    let (path, same) = replace_field(&mut value, k, by);
     (value.to_string(), path, same)
-}
-
-/// `text` cut at fraction `cut` of its bytes (never the whole), on a character boundary.
-fn truncated(text: &str, cut: f64) -> &str {
-    let mut n = ((text.len() as f64 * cut) as usize).min(text.len() - 1);
-    while !text.is_char_boundary(n) {
-        n -= 1;
-    }
-    &text[..n]
-}
-
-/// `text` with one bit flipped at fraction `at` of its bytes (invalid UTF-8 made lossy).
-fn flipped(text: &str, at: f64, bit: u8) -> String {
-    let mut bytes = text.as_bytes().to_vec();
-    let i = ((bytes.len() as f64 * at) as usize).min(bytes.len() - 1);
-    bytes[i] ^= 1 << bit;
-    String::from_utf8_lossy(&bytes).into_owned()
 }
 
 /// The fixture is what the tests below damage: a valid file of each kind.
@@ -127,11 +66,11 @@ proptest! {
     #[test]
     fn wrong_types_are_refused(k in 0..256usize, by in wrong_value()) {
         let (t, e, s) = files();
-        let (text, path, same) = replace_field(t, k, by.clone());
+        let (text, path, same) = replaced(t, k, by.clone());
         prop_assert!(same || ThresholdSet::from_json(&text).is_err(), "thresholds {} accepted", path);
-        let (text, path, same) = replace_field(e, k, by.clone());
+        let (text, path, same) = replaced(e, k, by.clone());
         prop_assert!(same || serde_json::from_str::<BreakEvent>(&text).is_err(), "event {} accepted", path);
-        let (text, path, same) = replace_field(s, k, by);
+        let (text, path, same) = replaced(s, k, by);
         // `criterion` and `version` are free text
         prop_assert!(
             same || serde_json::from_str::<SampleSummary>(&text).is_err(),

@@ -116,7 +116,7 @@ fn summary_names_the_cylinder_and_its_widths_ignore_the_outside() {
         &result,
         RunSettings::for_size(8).params,
         SolverSettings::for_size(8),
-        kind.name(),
+        kind,
     )
     .unwrap();
     let text = serde_json::to_string(&summary).unwrap();

@@ -289,7 +289,7 @@ fn a_cylinder_summary_records_its_morphology() {
         let t = ThresholdSet::generate(&lat, 2.0, 5).unwrap();
         let s = RunSettings::for_size(8);
         let r = kind.simulation(&t, s).unwrap().run(&mut Silent).unwrap();
-        let summary = SampleSummary::new(&t, &r, s.params, s.solver, kind.name()).unwrap();
+        let summary = SampleSummary::new(&t, &r, s.params, s.solver, kind).unwrap();
         let m = summary
             .morphology
             .expect("a cylinder records its morphology");
@@ -318,7 +318,7 @@ fn a_cylinder_summary_records_its_morphology() {
         .unwrap()
         .run(&mut Silent)
         .unwrap();
-    let summary = SampleSummary::new(&cube, &r, s.params, s.solver, "hhr").unwrap();
+    let summary = SampleSummary::new(&cube, &r, s.params, s.solver, CriterionKind::Hhr).unwrap();
     assert!(summary.morphology.is_none());
     assert!(
         !serde_json::to_string(&summary)

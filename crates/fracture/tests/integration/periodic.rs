@@ -115,7 +115,7 @@ fn periodic_summary_records_sides_and_periodic_widths() {
     let t = periodic(5, 2.0, 3);
     let s = settings(SolverSettings::Direct, 0);
     let r = run_with(&t, CriterionKind::Hhr, s);
-    let summary = SampleSummary::new(&t, &r, s.params, s.solver, "hhr").unwrap();
+    let summary = SampleSummary::new(&t, &r, s.params, s.solver, CriterionKind::Hhr).unwrap();
     assert_eq!(summary.sides, Sides::Periodic);
     let json = serde_json::to_string(&summary).unwrap();
     assert!(json.contains(r#""sides":"periodic""#));
@@ -134,7 +134,7 @@ fn periodic_summary_records_sides_and_periodic_widths() {
         .unwrap()
         .run(&mut Silent)
         .unwrap();
-    let summary = SampleSummary::new(&open, &r, s.params, s.solver, "hhr").unwrap();
+    let summary = SampleSummary::new(&open, &r, s.params, s.solver, CriterionKind::Hhr).unwrap();
     assert_eq!(summary.sides, Sides::Open);
     assert!(!serde_json::to_string(&summary).unwrap().contains("sides"));
 }

@@ -2,8 +2,8 @@
 //! statistics"), on hand-made sequences and on a real run.
 
 use fracture::{
-    BreakEvent, FractureStatistics, RunSettings, SampleSummary, Silent, Simulation, SolverSettings,
-    burst_sizes,
+    BreakEvent, CriterionKind, FractureStatistics, RunSettings, SampleSummary, Silent, Simulation,
+    SolverSettings, burst_sizes,
 };
 use roughness::HeightMap;
 
@@ -91,7 +91,7 @@ fn a_run_records_its_statistics_and_old_summaries_still_load() {
         &result,
         Default::default(),
         SolverSettings::Direct,
-        "test",
+        CriterionKind::Hhr,
     )
     .unwrap();
     let s = summary.statistics.as_ref().expect("statistics recorded");

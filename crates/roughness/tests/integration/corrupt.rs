@@ -5,18 +5,8 @@
 //! cannot tell), but never a ragged one.
 
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 use roughness::{HeightMap, parse_height_map, to_csv};
-
-/// Few cases, a fixed seed (the same cases on every run) and no regression files written.
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_seed: RngSeed::Fixed(38),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+use test_support::damage::{config, cut_at, flipped};
 
 /// A 5 × 4 map with heights of every sign and size.
 fn map() -> HeightMap {
@@ -59,12 +49,10 @@ proptest! {
     #[test]
     fn truncated_maps(cut in 0.0..1.0f64) {
         for text in json_texts() {
-            let n = ((text.len() as f64 * cut) as usize).min(text.len() - 1);
-            prop_assert!(parse_height_map(&text[..n]).is_err());
+            prop_assert!(parse_height_map(&text[..cut_at(text.len(), cut)]).is_err());
         }
         let csv = to_csv(&map());
-        let n = ((csv.len() as f64 * cut) as usize).min(csv.len() - 1);
-        if let Ok(m) = parse_height_map(&csv[..n]) {
+        if let Ok(m) = parse_height_map(&csv[..cut_at(csv.len(), cut)]) {
             // cut in the first line: that line alone, shorter; later: whole rows only
             let rows_kept = m.ly() == 4 && m.lx() <= 5;
             prop_assert!((rows_kept || (m.lx() == 1 && m.ly() < 4)) && is_sound(&m), "{:?}", m);
@@ -77,10 +65,7 @@ proptest! {
     fn flipped_bits(at in 0.0..1.0f64, bit in 0..8u8) {
         let texts = json_texts();
         for text in texts.iter().chain([&to_csv(&map())]) {
-            let mut bytes = text.as_bytes().to_vec();
-            let i = ((bytes.len() as f64 * at) as usize).min(bytes.len() - 1);
-            bytes[i] ^= 1 << bit;
-            if let Ok(m) = parse_height_map(&String::from_utf8_lossy(&bytes)) {
+            if let Ok(m) = parse_height_map(&flipped(text, at, bit)) {
                 prop_assert!(is_sound(&m), "{:?}", m);
             }
         }
