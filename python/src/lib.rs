@@ -2,14 +2,14 @@
 //!
 //! Every function here is a thin layer over the workspace's crates, so Python runs the code
 //! the command line runs, not a second copy of it:
-//! - [`run`] turns its arguments into the words of `beamfrac run` and parses them with the
+//! - `run::run` turns its arguments into the words of `beamfrac run` and parses them with the
 //!   program's own parser ([`beamfrac_cli::args::Cli`]), so bad input is refused with the
 //!   command line's message, then carries the run out with [`beamfrac_cli::run::RunPlan`];
-//! - [`RunRecord::save`] writes the files `beamfrac run` writes, with its functions
-//!   ([`beamfrac_cli::output::write_run`]); [`load`] reads them with `beamfrac export`'s checks;
-//! - [`roughness_json`] is `beamfrac roughness --json` on an array;
-//! - [`scaling_json`] is the `scaling` crate's finite-size analysis on arrays;
-//! - [`campaign_samples`] reads a campaign's results directory (`campaign::store`).
+//! - `run::RunRecord::save` writes the files `beamfrac run` writes, with its functions
+//!   ([`beamfrac_cli::output::write_run`]); `run::load` reads them with `beamfrac export`'s checks;
+//! - `roughness::roughness_json` is `beamfrac roughness --json` on an array;
+//! - `scaling::scaling_json` is the `scaling` crate's finite-size analysis on arrays;
+//! - `campaign::campaign_samples` reads a campaign's results directory (`campaign::store`).
 //!
 //! The Python side (`python/beamfrac/*.py`) gives these their keyword arguments, docstrings and
 //! numpy types. Errors: bad input raises `ValueError`, a file that cannot be read or written

@@ -2,8 +2,8 @@
 //! text and PNG bytes in memory: per disorder, for all disorders, and for model variants side by
 //! side; beside them the local-roughness, p(Δh) and burst-size figures of one disorder.
 //!
-//! Each figure has two panels: W against L on log-log axes (upper, [`w_panel`]) and the local
-//! slopes between successive sizes (lower, [`slope_panel`]), on the same logarithmic L axis.
+//! Each figure has two panels: W against L on log-log axes (upper, `w_panel.rs`) and the local
+//! slopes between successive sizes (lower, `slope_panel.rs`), on the same logarithmic L axis.
 //! In the upper panel filled circles are the sizes in the headline fit, open circles the
 //! others, with ±1 standard-error bars (delta method); the solid line is the headline fit over
 //! its sizes; in the one-disorder figure the dotted green curve is the fit with a correction
@@ -138,7 +138,7 @@ pub fn disorder_figure(d: &DisorderReport) -> Result<Figure> {
     )
 }
 
-/// The local-roughness panels of one disorder ([`dh_panel`]).
+/// The local-roughness panels of one disorder (`dh_panel.rs`).
 pub fn local_figure(d: &DisorderReport) -> Result<Figure> {
     sized(
         (1300, 560),
@@ -147,7 +147,7 @@ pub fn local_figure(d: &DisorderReport) -> Result<Figure> {
     )
 }
 
-/// The burst-size distributions of one disorder ([`burst_panel`]); `None` when no sample
+/// The burst-size distributions of one disorder (`burst_panel.rs`); `None` when no sample
 /// records bursts.
 pub fn bursts_figure(d: &DisorderReport) -> Result<Option<Figure>> {
     if d.fracture.iter().all(|s| s.bursts_displacement.bursts == 0) {
@@ -161,7 +161,7 @@ pub fn bursts_figure(d: &DisorderReport) -> Result<Option<Figure>> {
     .map(Some)
 }
 
-/// p(Δh(ℓ)) of one disorder's largest size ([`pdh_panel`]); `None` without distributions.
+/// p(Δh(ℓ)) of one disorder's largest size (`pdh_panel.rs`); `None` without distributions.
 pub fn differences_figure(d: &DisorderReport) -> Result<Option<Figure>> {
     if d.difference_distributions.is_empty() {
         return Ok(None);

@@ -267,7 +267,8 @@ pub(crate) fn surface_box(heights: &HeightMap) -> (Vec3, Vec3) {
 
 /// The lower part of a broken cube in perspective: its top is the crack surface `heights`
 /// (`h(x, y)` at `(x, y, h)`, coloured by height over the map's range), its sides grey walls
-/// down to the floor of [`surface_box`]; with `x`, `y`, `h` axes in lattice units and a colour bar of `h`.
+/// down to a floor below the lowest point (by half the height range, at least 2, not below 0
+/// unless the map is); with `x`, `y`, `h` axes in lattice units and a colour bar of `h`.
 pub fn crack_surface(heights: &HeightMap, view: &View) -> Result<Image, RenderError> {
     draw_surface(heights, None, view)
 }
