@@ -5,7 +5,8 @@
 # 2. `cargo xtask slurm` shards it into 7 array tasks;
 # 3. array task 1 alone gets a 1-minute limit and its breaks are slowed (a test hook), so its
 #    samples outlast the limit: Slurm's notice stops the campaign, which saves its states, and
-#    the task requeues itself and resumes (checked: it restarted, and its log says so);
+#    the task requeues itself and resumes its saved states (checked: it restarted, and its
+#    log says both);
 # 4. the submit script submits the array with an abort hook: the tasks with samples left fail
 #    after one sample each, and the report job is left pending with DependencyNeverSatisfied;
 # 5. the submit script is run again, with no scancel by hand: it cancels that report job,
@@ -94,6 +95,8 @@ state=$(field "${limited}_1" JobState)
 grep -q "stopped by SIGTERM: saved the state of" "$task_log" || fail "no states saved: $(cat "$task_log")"
 grep -q "time limit near: states saved; requeueing ${limited}_1" "$task_log" \
   || fail "no requeue in the log: $(cat "$task_log")"
+grep -q "resumed from its saved state: D = " "$task_log" \
+  || fail "the requeued task resumed no saved state: $(cat "$task_log")"
 say "task 1 stopped at its limit, requeued $restarts time(s), completed"
 
 say "the whole array by the submit script, each task aborted after one sample"

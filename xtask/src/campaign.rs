@@ -16,8 +16,11 @@
 //! - A progress bar on stderr shows samples done/total, breaks per second, the samples done of
 //!   planned per (D, L) and the time left, estimated from this run's measured time per sample
 //!   at each size (`campaign::Tally`); when stderr is not a terminal (batch jobs) one line per
-//!   finished sample is printed instead, with the same tally. `--quiet` prints nothing but
-//!   errors.
+//!   finished sample is printed instead, with the same tally, and one line per saved state
+//!   (`saved: D = 4 L = 32 sample 1 after 12345 breaks (1 h 02 min CPU so far)`, every 10
+//!   minutes of a sample), so that a log of hours-long samples shows them going. A sample
+//!   resumed from its saved state says so (`resumed from its saved state: …`). `--quiet`
+//!   prints nothing but errors.
 //! - `--status` runs nothing and writes nothing: it prints what the results directory holds of
 //!   the selected samples and the CPU time left (`campaign::status`).
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
@@ -47,7 +50,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use campaign::run::{Hooks, Outcome, Progress, Runner, StoppedSample};
+use campaign::run::{Checkpoint, Hooks, Outcome, Progress, Runner, StoppedSample};
 use campaign::store::claim::{Claim, Claimant};
 use campaign::store::{self, Manifest, SampleRecord};
 use campaign::{Campaign, CampaignError, SampleId, Selection, Shard, Tally};
@@ -514,6 +517,20 @@ impl Progress for Display {
         }
     }
 
+    fn resumed(&mut self, at: &Checkpoint) {
+        if !self.quiet {
+            let line = format!("resumed from its saved state: {}", checkpoint_line(at));
+            self.bar.suspend(|| eprintln!("{line}"));
+        }
+    }
+
+    fn saved(&mut self, at: &Checkpoint) {
+        // on a terminal the bar shows the run going; a batch log gets a line per save
+        if !self.quiet && !self.tty {
+            eprintln!("saved: {}", checkpoint_line(at));
+        }
+    }
+
     fn tick(&mut self, breaks: u64) {
         let rate = breaks as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
         self.bar.set_message(format!(
@@ -523,6 +540,20 @@ impl Progress for Display {
             self.tally.line()
         ));
     }
+}
+
+/// `D = 4 L = 32 sample 1 after 12345 breaks (1 h 02 min CPU so far)`; wall time where the
+/// CPU time was not measured.
+fn checkpoint_line(at: &Checkpoint) -> String {
+    let s = at.sample;
+    let spent = match at.cpu_time_s {
+        Some(cpu) => format!("{} CPU", campaign::duration(cpu)),
+        None => format!("{} wall", campaign::duration(at.wall_time_s)),
+    };
+    format!(
+        "D = {} L = {} sample {} after {} breaks ({spent} so far)",
+        s.d, s.l, s.index, at.breaks
+    )
 }
 
 /// Program version and the workspace's git commit at run time (`-dirty` when the work tree

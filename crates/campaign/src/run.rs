@@ -11,7 +11,9 @@
 //!   claims is left to it, and one finished meanwhile is not run again, so processes whose
 //!   selections overlap never run the same sample.
 //! - A sample in progress saves its state every [`state::SAVE_INTERVAL`], and a stopped
-//!   sample continues from it with the same result bit for bit ([`store::state`]).
+//!   sample continues from it with the same result bit for bit ([`store::state`]). Each
+//!   resume and each save on the way is reported ([`Progress::resumed`], [`Progress::saved`]),
+//!   so that a log of a sample hours long shows where it stands.
 //! - A stop ([`Runner::stop`], set by the caller's signal handler) starts no further sample;
 //!   each sample in progress saves its state at its next break and ends there
 //!   ([`Outcome::stopped`]), so a later run resumes it bit for bit. The flag is only read,
@@ -75,6 +77,12 @@ pub trait Progress {
     /// A sample was stopped by a stop request, its state saved (or not: `saved` false, and a
     /// [`Progress::warning`] said why).
     fn stopped(&mut self, _stopped: &StoppedSample) {}
+    /// A sample continues from its saved state (where the earlier parts left it).
+    fn resumed(&mut self, _at: &Checkpoint) {}
+    /// A sample in progress saved its state on the way (every [`state::SAVE_INTERVAL`]); the
+    /// save at a stop is reported by [`Progress::stopped`], a failed save by
+    /// [`Progress::warning`].
+    fn saved(&mut self, _at: &Checkpoint) {}
     /// About four times a second, and after each sample: the breaks of this run so far.
     fn tick(&mut self, _breaks: u64) {}
 }
@@ -84,6 +92,20 @@ pub trait Progress {
 pub struct Quiet;
 
 impl Progress for Quiet {}
+
+/// Where a sample in progress stands: at a resume, what its earlier parts did; at a save, all
+/// its parts so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Checkpoint {
+    /// The sample.
+    pub sample: SampleId,
+    /// Its breaks so far.
+    pub breaks: usize,
+    /// Wall seconds spent on it so far.
+    pub wall_time_s: f64,
+    /// CPU seconds spent on it so far, where every part could measure them.
+    pub cpu_time_s: Option<f64>,
+}
 
 /// What is left to run of a selection ([`Runner::plan`]).
 #[derive(Debug, Clone, Default)]
@@ -160,6 +182,8 @@ enum Message {
     Failed(SampleId, CampaignError),
     Elsewhere(SampleId, Option<Claim>),
     Stopped(StoppedSample),
+    Resumed(Checkpoint),
+    Saved(Checkpoint),
     Warning(String),
 }
 
@@ -257,6 +281,8 @@ impl<'a> Runner<'a> {
                         progress.stopped(&stopped);
                         outcome.stopped.push(stopped);
                     }
+                    Ok(Message::Resumed(at)) => progress.resumed(&at),
+                    Ok(Message::Saved(at)) => progress.saved(&at),
                     Ok(Message::Warning(text)) => progress.warning(&text),
                     Err(mpsc::RecvTimeoutError::Timeout) => {}
                     Err(mpsc::RecvTimeoutError::Disconnected) => break,
@@ -365,6 +391,14 @@ impl<'a> Runner<'a> {
             )));
             None
         });
+        if let Some(p) = &saved {
+            let _ = tx.send(Message::Resumed(Checkpoint {
+                sample: *s,
+                breaks: p.state.events.len(),
+                wall_time_s: p.wall_time_s,
+                cpu_time_s: p.cpu_time_s,
+            }));
+        }
         let clock = Instant::now();
         let mut observer = SampleObserver {
             breaks,
@@ -567,6 +601,14 @@ impl fracture::Observer for SampleObserver<'_> {
                 false
             }
         };
+        if v.last_saved && !self.stopping {
+            let _ = v.tx.send(Message::Saved(Checkpoint {
+                sample: v.sample,
+                breaks: events.len(),
+                wall_time_s: wall,
+                cpu_time_s: cpu,
+            }));
+        }
         if let Err(e) = v.claim.refresh() {
             let _ = v.tx.send(Message::Warning(chain(&e)));
         }

@@ -195,7 +195,7 @@ fn disorder(md: &mut String, d: &DisorderReport) {
         md,
         "\n### Fracture statistics\n\nPeak force over all samples; bursts and damage over the \
          samples that record them (files from before 2026-12-20 do not: counted as missing). \
-         Rules: `xtask/src/report/fracture_stats.rs`.\n"
+         Rules: `crates/scaling/src/fracture_stats.rs`.\n"
     );
     md.push_str(&crate::fracture_stats::markdown(&d.fracture));
     if d.fracture.iter().any(|s| s.bursts_displacement.bursts > 0) {

@@ -104,7 +104,37 @@ fn a_sample_killed_in_the_middle_resumes_from_its_state() {
         "{text}"
     );
 
-    campaign_ok(&file, &out, &["--threads", "1"]);
+    // Resumed (not --quiet, stderr not a terminal: the batch log), still saving every 40th
+    // break: the log says where the sample resumed and each save on the way.
+    let o = xtask()
+        .arg("campaign")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .args(["--threads", "1"])
+        .env("XTASK_CAMPAIGN_SAVE_EVERY", "40")
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(
+        log.contains("resumed from its saved state: D = 2 L = 6 sample 0 after 80 breaks ("),
+        "{log}"
+    );
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("D2/L6/sample00000.json")).unwrap())
+            .unwrap();
+    let broken = record["summary"]["broken"].as_u64().unwrap();
+    let saves: Vec<u64> = (120..broken).step_by(40).collect();
+    assert!(!saves.is_empty(), "{broken} breaks");
+    for n in saves {
+        let line = format!("saved: D = 2 L = 6 sample 0 after {n} breaks (");
+        assert!(log.contains(&line), "{line} missing: {log}");
+    }
+    assert!(
+        !log.contains("after 40 breaks") && !log.contains("saved: D = 2 L = 6 sample 0 after 80"),
+        "{log}"
+    );
     assert!(!state.exists(), "the state file outlived its sample");
     let clean = dir.join("clean");
     campaign_ok(&file, &clean, &["--threads", "1"]);

@@ -4,10 +4,26 @@
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use campaign::run::{Hooks, Quiet, Runner, StoppedSample};
+use campaign::run::{Checkpoint, Hooks, Progress, Quiet, Runner, StoppedSample};
 use campaign::store::{self, state};
 
 use crate::common::{tiny, tmp};
+
+/// The checkpoints a run reports: resumes and saves on the way.
+#[derive(Default)]
+struct Checkpoints {
+    resumed: Vec<Checkpoint>,
+    saved: Vec<Checkpoint>,
+}
+
+impl Progress for Checkpoints {
+    fn resumed(&mut self, at: &Checkpoint) {
+        self.resumed.push(*at);
+    }
+    fn saved(&mut self, at: &Checkpoint) {
+        self.saved.push(*at);
+    }
+}
 
 /// Requested before the run: nothing starts, nothing is written.
 #[test]
@@ -28,7 +44,8 @@ fn a_stop_before_the_run_starts_nothing() {
 /// Requested while the first sample is held after its first save (the pause hook, so the
 /// request meets it in progress): it saves at its next break and ends there, its claim
 /// released; the other samples do not start; a new runner resumes it and its record is the
-/// one of a run never stopped.
+/// one of a run never stopped. The save on the way is reported, the save at the stop is not
+/// (the stop reports it), and the resume reports where the state left the sample.
 #[test]
 fn a_stop_saves_the_sample_in_progress_and_a_resume_gives_the_same_record() {
     let c = tiny(1);
@@ -47,6 +64,7 @@ fn a_stop_saves_the_sample_in_progress_and_a_resume_gives_the_same_record() {
     let first = all[0];
     assert_eq!(first.l, 4);
     let state_file = state::state_path(&dir, &first);
+    let mut journal = Checkpoints::default();
     let outcome = std::thread::scope(|scope| {
         let stop = &runner.stop;
         let path = &state_file;
@@ -57,7 +75,7 @@ fn a_stop_saves_the_sample_in_progress_and_a_resume_gives_the_same_record() {
             }
             stop.store(true, Ordering::SeqCst);
         });
-        runner.run(&all, 1, &mut Quiet)
+        runner.run(&all, 1, &mut journal)
     });
     assert_eq!(outcome.finished, 0);
     assert_eq!(
@@ -74,8 +92,25 @@ fn a_stop_saves_the_sample_in_progress_and_a_resume_gives_the_same_record() {
         .expect("a state");
     assert_eq!(saved.state.events.len(), 11);
     assert!(!store::claim::claim_path(&dir, &first).exists());
+    assert!(journal.resumed.is_empty());
+    assert_eq!(journal.saved.len(), 1, "{:?}", journal.saved);
+    let on_the_way = journal.saved[0];
+    assert_eq!((on_the_way.sample, on_the_way.breaks), (first, 10));
+    assert!(on_the_way.wall_time_s > 0.0 && on_the_way.wall_time_s <= saved.wall_time_s);
 
-    let resumed = Runner::new(&c, &dir, "test").run(&all, 1, &mut Quiet);
+    let mut journal = Checkpoints::default();
+    let resumed = Runner::new(&c, &dir, "test").run(&all, 1, &mut journal);
+    assert_eq!(
+        journal.resumed,
+        [Checkpoint {
+            sample: first,
+            breaks: 11,
+            wall_time_s: saved.wall_time_s,
+            cpu_time_s: saved.cpu_time_s,
+        }]
+    );
+    // no save on the way: the interval is 10 minutes
+    assert!(journal.saved.is_empty(), "{:?}", journal.saved);
     assert_eq!(resumed.finished, all.len());
     assert!(!state_file.exists());
     let clean = tmp("stop-clean");
