@@ -49,8 +49,12 @@ def analyze(
     Returns a dict with ``sizes`` (``L``, ``samples``, ``w``, ``w_err``, ``w_err_bootstrap``),
     ``local_slopes`` (``l_lo``, ``l_hi``, ``zeta``, ``err_delta``, ``err_bootstrap``),
     ``windows`` (ζ over windows dropping the smallest sizes one at a time, ``headline``
-    marking the given one) and ``correction`` (``fit`` with ``zeta``, ``b``… or ``refused``
-    with why). A size with one sample has no error and is left out of fits while two sizes
+    marking the given one), ``correction`` (``fit`` with ``zeta``, ``b``… or ``refused``
+    with why) and ``robust``: the median of W per size with its bootstrap error
+    (``sizes``: ``L``, ``w_median``, ``w_median_err``), its ζ over the headline fit's sizes
+    (``zeta``, ``zeta_err``; unweighted, as ``zeta_rms`` of ⟨W²⟩^½ beside it) and the paired
+    bootstrap test of the two (``difference``, ``difference_err``, ``agree``: within twice the
+    error), as ``cargo xtask report`` gives them. A size with one sample has no error and is left out of fits while two sizes
     have errors. Bad input (no sizes, an empty size, a negative or non-finite width) raises
     ``ValueError``.
     """

@@ -3,7 +3,8 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use scaling::{
-    Settings, SizeWindow, correction_report, local_slopes, size_stats, std_dev, window_fits,
+    Settings, SizeWindow, correction_report, local_slopes, robust_report, size_stats, std_dev,
+    window_fits,
 };
 use serde::Serialize;
 
@@ -31,9 +32,11 @@ struct Analysis {
     local_slopes: Vec<scaling::LocalSlope>,
     windows: Vec<scaling::WindowFit>,
     correction: scaling::CorrectionReport,
+    robust: scaling::RobustReport,
 }
 
-/// `W(L)`, local slopes, ζ over windows and the correction-to-scaling fit of the samples'
+/// `W(L)`, local slopes, ζ over windows, the correction-to-scaling fit and the median of W
+/// beside `⟨W²⟩^½` (`scaling::robust_report`, over the headline fit's sizes) of the samples'
 /// widths `widths` (pairs of L and the W of each sample at that L), as JSON; the headline
 /// window is `min_l..=max_l`, the bootstrap `resamples` from `seed` (streams named by
 /// `disorder` and L, as in `cargo xtask report`).
@@ -92,14 +95,21 @@ pub fn scaling_json(
             sizes.push(stats);
         }
         let window = SizeWindow { min_l, max_l };
+        let windows = window_fits(&sizes, window);
+        // the sizes of the headline fit (none when it could not be made), as the report's
+        let fitted = windows
+            .iter()
+            .find(|w| w.headline)
+            .map_or(Vec::new(), |w| w.sizes.clone());
         let analysis = Analysis {
             disorder,
             window,
             resamples,
             seed,
             local_slopes: local_slopes(&sizes),
-            windows: window_fits(&sizes, window),
+            windows,
             correction: correction_report(&sizes, correction_min_l, max_l),
+            robust: robust_report(disorder, &widths, &fitted, &settings),
             sizes: rows,
         };
         serde_json::to_string(&analysis).map_err(|e| PyValueError::new_err(e.to_string()))

@@ -78,6 +78,9 @@ def test_analyze_reproduces_the_report(committed):
     mine, theirs = out["correction"], d["correction"]
     assert mine["fit"].pop("iterations") > 0 and theirs["fit"].pop("iterations") > 0
     assert close(mine, theirs, rel=1e-6)
+    # the median of W beside <W^2>^(1/2): the report's, from the same bootstrap draws
+    assert out["robust"]["window"] == headline[0]["sizes"]
+    assert close(out["robust"], d["robust"])
 
 
 def test_analyze_recovers_a_power_law():
