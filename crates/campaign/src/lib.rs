@@ -30,6 +30,14 @@
 //!   are never mixed in one directory, and options at their defaults leave the hash as it was.
 //! - **Old files stay readable**: fields added to the records are optional.
 //!
+//! # Reference
+//! The measurement a campaign makes is the paper's (B. Skjetne, T. Helle & A. Hansen,
+//! *Frontiers in Physics* 2:68 (2014), Sec. 3 and Figs. 3–5): many samples of each disorder
+//! and size, W averaged per size, and ζ the slope of ln W against ln L over a window of sizes
+//! that leaves the smallest out (the paper's fits start at L = 10, or 16 for D = 1). The
+//! project's rules for seeds, the hash, the fit window written before the data and the
+//! results layout are in `docs/model.md`, "Campaigns and seeds".
+//!
 //! # Example
 //! ```
 //! let text = r#"

@@ -15,6 +15,11 @@
 //! | a run's three files, written atomically / read back checked | [`output::write_run`], [`export::FinishedRun::load`] |
 //! | `beamfrac roughness --json` of a height map in memory | [`roughness_cmd::json_report`] |
 //!
+//! # Reference
+//! The run is the paper's quasi-static loop (Skjetne, Helle & Hansen 2014, Sec. 2), carried
+//! out by `fracture`; the files it writes and reads, the VTK export's included, are
+//! specified in `docs/model.md`, "Files".
+//!
 //! # Example
 //! A run planned from the command line's words and carried out in memory:
 //! ```
