@@ -9,7 +9,8 @@ command line's message (as ``ValueError``; ``OSError`` for files).
   :class:`Run`, whose :meth:`Run.save` writes the files ``beamfrac run`` writes.
 - :mod:`beamfrac.roughness`: W and the local measures of any height map or profile.
 - :mod:`beamfrac.scaling`: W(L), local slopes, ζ over windows, the correction fit.
-- :mod:`beamfrac.campaign`: a campaign's results directory as arrays.
+- :mod:`beamfrac.campaign`: run a campaign file's samples, and read a results directory as
+  arrays.
 
 Quick start::
 

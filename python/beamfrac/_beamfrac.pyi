@@ -31,3 +31,12 @@ def scaling_json(
     correction_min_l: int,
 ) -> str: ...
 def campaign_samples(dir: str) -> dict[str, Any]: ...
+def campaign_run(
+    file: str,
+    out: str,
+    threads: int | None = None,
+    shard: tuple[int, int] = (0, 1),
+    min_size: int | None = None,
+    max_size: int | None = None,
+    progress: Callable[[dict[str, Any]], Any] | None = None,
+) -> dict[str, Any]: ...

@@ -1,9 +1,12 @@
-"""A campaign's results directory (``cargo xtask campaign --out DIR``) as numpy arrays."""
+"""Campaigns: run a campaign file's samples (:func:`run`, as ``cargo xtask campaign``) and read
+a results directory back as numpy arrays (:func:`load`)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -62,4 +65,48 @@ def load(dir: str | os.PathLike[str]) -> Campaign:
         samples=samples,
         skipped=[tuple(x) for x in found["skipped"]],
         geometry=found["geometry"],
+    )
+
+
+def run(
+    file: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    threads: int | None = None,
+    shard: tuple[int, int] = (0, 1),
+    min_size: int | None = None,
+    max_size: int | None = None,
+    progress: Callable[[dict[str, Any]], Any] | None = None,
+) -> dict[str, Any]:
+    """Run the samples of the campaign file ``file`` into the results directory ``out``, as
+    ``cargo xtask campaign FILE --out OUT`` does, with the same runner: the same sample files,
+    bit for bit, whatever ``threads``; finished samples skipped, saved states resumed, a
+    sample claimed by another live process left to it, a directory of another campaign hash
+    refused (``ValueError``).
+
+    - ``threads``: samples run at the same time, one per thread [the available cores];
+    - ``shard``: ``(I, N)``, run only the samples at positions I, I + N, … of the list;
+    - ``min_size``, ``max_size``: run only the sizes in that range this time;
+    - ``progress``: called with a dict per report, its ``event`` one of ``finished`` (``D``,
+      ``L``, ``index``, ``seed``, ``broken``, ``w``, ``wall_time_s``), ``failed`` (``error``),
+      ``elsewhere`` (``claimed_by``), ``resumed`` and ``saved`` (``breaks``, ``wall_time_s``,
+      ``cpu_time_s`` so far), ``stopped`` (``breaks``, ``saved``), ``warning``
+      (``message``), or ``tick`` (``breaks`` of this run; at most every 250 ms).
+
+    Ctrl-C, or an exception raised by ``progress``, stops the run: each sample in progress
+    saves its state at its next break (a later call resumes it, to the same result), no other
+    starts, and the exception is raised once the run has stopped. Returns what the run did:
+    ``name``, ``dir``, ``selected``, ``already`` (finished before), ``finished``, ``failed``,
+    ``stopped``, ``unstarted``, ``elsewhere``, ``interrupted`` and ``redone`` (invalid files
+    found, whose samples ran again). :func:`load` reads the results.
+    """
+    i, n = shard
+    return _beamfrac.campaign_run(
+        os.fspath(file),
+        os.fspath(out),
+        threads=threads,
+        shard=(int(i), int(n)),
+        min_size=min_size,
+        max_size=max_size,
+        progress=progress,
     )

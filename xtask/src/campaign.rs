@@ -172,7 +172,7 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     let signal = StopSignal::install(Arc::clone(&runner.stop))?;
 
     // What is left to do in this selection.
-    let plan = runner.plan(&mine);
+    let plan = runner.plan(&mine).largest_first();
     if !args.quiet {
         for (path, why) in &plan.redo {
             eprintln!("redoing {}: {why}", path.display());
@@ -184,10 +184,8 @@ pub fn run(args: CampaignArgs) -> Result<()> {
             );
         }
     }
-    let mut todo = plan.todo;
+    let todo = plan.todo;
     let already = mine.len() - todo.len();
-    // Largest first (stable, so the order is still deterministic) to shorten the tail.
-    todo.sort_by_key(|s| std::cmp::Reverse(s.l));
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -256,7 +254,7 @@ fn report_failures(outcome: &Outcome) {
             s.l,
             s.index,
             s.seed,
-            ErrorText::of(e)
+            e.chain()
         );
     }
 }
@@ -389,28 +387,6 @@ impl std::fmt::Display for Stopped {
 
 impl std::error::Error for Stopped {}
 
-/// An error with its sources, as one `: `-separated line.
-struct ErrorText(String);
-
-impl ErrorText {
-    fn of(e: &CampaignError) -> Self {
-        let mut out = e.to_string();
-        let mut source = std::error::Error::source(e);
-        while let Some(s) = source {
-            out.push_str(": ");
-            out.push_str(&s.to_string());
-            source = s.source();
-        }
-        Self(out)
-    }
-}
-
-impl std::fmt::Display for ErrorText {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
 /// Relative cost of a sample of size `l` for the progress bar's ETA (time per sample grows
 /// about as L⁷: L³ breaks, each a CG solve of L³ unknowns in O(L) iterations).
 fn cost(l: usize) -> u64 {
@@ -480,7 +456,7 @@ impl Progress for Display {
         self.bar.inc(cost(sample.l));
         self.tally.failed(sample);
         if !self.quiet {
-            let text = ErrorText::of(error);
+            let text = error.chain();
             self.bar.suspend(|| {
                 eprintln!(
                     "failed: D = {} L = {} sample {}: {text}",

@@ -99,6 +99,19 @@ impl CampaignError {
             source: Box::new(self),
         }
     }
+
+    /// The message and those of its sources, `: `-separated, in one line (what a warning or
+    /// a failed sample's report shows; `anyhow`'s `{:#}` prints the same).
+    pub fn chain(&self) -> String {
+        let mut out = self.to_string();
+        let mut source = std::error::Error::source(self);
+        while let Some(s) = source {
+            out.push_str(": ");
+            out.push_str(&s.to_string());
+            source = s.source();
+        }
+        out
+    }
 }
 
 /// A [`CampaignError::Invalid`] unless `cond` holds.

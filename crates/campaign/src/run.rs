@@ -118,6 +118,16 @@ pub struct Plan {
     pub leftovers: usize,
 }
 
+impl Plan {
+    /// The plan with its samples to run ordered largest first (stable: the order among
+    /// samples of one size stays the selection's), the order the campaign commands give
+    /// [`Runner::run`], so that the longest samples do not make the tail of a run.
+    pub fn largest_first(mut self) -> Self {
+        self.todo.sort_by_key(|s| std::cmp::Reverse(s.l));
+        self
+    }
+}
+
 /// A sample in progress that a stop request ended ([`Outcome::stopped`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StoppedSample {
@@ -387,7 +397,7 @@ impl<'a> Runner<'a> {
         let saved = state::load(&state_file, s, &self.hash).unwrap_or_else(|e| {
             let _ = tx.send(Message::Warning(format!(
                 "{}; the sample runs from the start",
-                chain(&e)
+                e.chain()
             )));
             None
         });
@@ -493,18 +503,6 @@ struct Counters<'a> {
     written: &'a AtomicUsize,
 }
 
-/// An error and its sources, `: `-separated, for a warning's text.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut out = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        out.push_str(": ");
-        out.push_str(&s.to_string());
-        source = s.source();
-    }
-    out
-}
-
 /// Counts a sample's breaks and iterations and saves its state now and then
 /// ([`store::state`]).
 struct SampleObserver<'a> {
@@ -597,7 +595,7 @@ impl fracture::Observer for SampleObserver<'_> {
         v.last_saved = match state::save(v.path, &saved) {
             Ok(()) => true,
             Err(e) => {
-                let _ = v.tx.send(Message::Warning(chain(&e)));
+                let _ = v.tx.send(Message::Warning(e.chain()));
                 false
             }
         };
@@ -610,7 +608,7 @@ impl fracture::Observer for SampleObserver<'_> {
             }));
         }
         if let Err(e) = v.claim.refresh() {
-            let _ = v.tx.send(Message::Warning(chain(&e)));
+            let _ = v.tx.send(Message::Warning(e.chain()));
         }
         v.last = Instant::now();
         v.saves += 1;

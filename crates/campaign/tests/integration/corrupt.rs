@@ -17,7 +17,7 @@ use lattice::Lattice;
 use proptest::prelude::*;
 use test_support::damage::{config, cut_at, flip_bit, replace_field, wrong_value};
 
-use crate::common::{chain, tiny, tmp};
+use crate::common::{tiny, tmp};
 
 /// Stops a run after `after` breaks and keeps the state it hands out there.
 struct StopAfter {
@@ -130,7 +130,7 @@ fn states_carry_a_checksum_and_old_states_still_load() {
     );
     // … but plain JSON claiming the new format has lost its header: refused
     std::fs::write(&path, serde_json::to_vec(&saved).unwrap()).unwrap();
-    let e = chain(&state::load(&path, &s, &c.hash()).unwrap_err());
+    let e = state::load(&path, &s, &c.hash()).unwrap_err().chain();
     assert!(e.contains("without a checksum header"), "{e}");
     // a header of a future format is refused by name
     let mut future = bytes.clone();

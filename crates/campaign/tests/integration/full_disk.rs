@@ -19,7 +19,7 @@ use campaign::{Campaign, CampaignError};
 
 use test_support::full_disk::{SmallDisk, under_file_size_limit};
 
-use crate::common::{chain, tiny, tmp};
+use crate::common::{tiny, tmp};
 
 /// Failures and warnings of a run, kept.
 #[derive(Default)]
@@ -34,7 +34,7 @@ impl Progress for Kept {
     }
 
     fn failed(&mut self, _: &SampleId, error: &CampaignError) {
-        self.failures.push(chain(error));
+        self.failures.push(error.chain());
     }
 }
 
@@ -271,7 +271,7 @@ fn a_failed_rename_names_the_file_and_leaves_no_temporary() {
     let dir = tmp("failed-rename");
     let target = dir.join("sample00000.json");
     std::fs::create_dir_all(target.join("in-the-way")).unwrap();
-    let e = chain(&store::write_atomic(&target, b"{}").unwrap_err());
+    let e = store::write_atomic(&target, b"{}").unwrap_err().chain();
     assert!(
         e.starts_with(&format!("cannot rename into place {}", target.display())),
         "{e}"

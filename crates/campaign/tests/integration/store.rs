@@ -48,6 +48,10 @@ fn a_run_is_found_finished() {
     let all = c.samples();
     let plan = runner.plan(&all);
     assert_eq!(plan.todo, all);
+    // largest first, and within a size in the selection's order
+    let ordered = runner.plan(&all).largest_first().todo;
+    let keys: Vec<(usize, usize)> = ordered.iter().map(|s| (s.l, s.index)).collect();
+    assert_eq!(keys, [(4, 0), (4, 1), (3, 0), (3, 1)]);
     let outcome = runner.run(&plan.todo, 2, &mut Quiet);
     assert!(outcome.failures.is_empty(), "{:?}", outcome.failures);
     assert_eq!(outcome.finished, all.len());

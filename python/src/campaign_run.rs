@@ -1,0 +1,298 @@
+//! `campaign_run`: a campaign file's samples run into a results directory, as `cargo xtask
+//! campaign` runs them (the same runner, so the same sample files, claims, states and resume).
+
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use campaign::run::{Checkpoint, Outcome, Progress, Runner, StoppedSample};
+use campaign::store::claim::Claim;
+use campaign::store::{Manifest, SampleRecord};
+use campaign::{Campaign, CampaignError, SampleId, Selection, Shard};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::errors::{guarded, panic_error, to_py};
+
+/// How long the waiting thread sleeps between looks at the run, the signals and the progress.
+const POLL: Duration = Duration::from_millis(20);
+/// How often, at most, a `tick` reaches the progress callable.
+const TICK_EVERY: Duration = Duration::from_millis(250);
+
+/// What the runner reports, sent from its thread to the waiting (Python) thread.
+enum Report {
+    Finished(SampleId, usize, f64, f64),
+    Failed(SampleId, String),
+    Elsewhere(SampleId, Option<String>),
+    Stopped(StoppedSample),
+    Resumed(Checkpoint),
+    Saved(Checkpoint),
+    Warning(String),
+    Tick(u64),
+}
+
+/// Passes the runner's reports on (it runs on the runner's own thread).
+struct Relay(mpsc::Sender<Report>);
+
+impl Progress for Relay {
+    fn finished(&mut self, s: &SampleId, r: &SampleRecord) {
+        let (broken, w, wall) = (r.summary.broken, r.summary.w, r.provenance.wall_time_s);
+        let _ = self.0.send(Report::Finished(*s, broken, w, wall));
+    }
+    fn failed(&mut self, s: &SampleId, e: &CampaignError) {
+        let _ = self.0.send(Report::Failed(*s, e.chain()));
+    }
+    fn elsewhere(&mut self, s: &SampleId, claim: Option<&Claim>) {
+        let who = claim.map(|c| format!("{} pid {}", c.host, c.pid));
+        let _ = self.0.send(Report::Elsewhere(*s, who));
+    }
+    fn warning(&mut self, message: &str) {
+        let _ = self.0.send(Report::Warning(message.to_string()));
+    }
+    fn stopped(&mut self, stopped: &StoppedSample) {
+        let _ = self.0.send(Report::Stopped(*stopped));
+    }
+    fn resumed(&mut self, at: &Checkpoint) {
+        let _ = self.0.send(Report::Resumed(*at));
+    }
+    fn saved(&mut self, at: &Checkpoint) {
+        let _ = self.0.send(Report::Saved(*at));
+    }
+    fn tick(&mut self, breaks: u64) {
+        let _ = self.0.send(Report::Tick(breaks));
+    }
+}
+
+/// A sample as a dict: `D`, `L`, `index`, `seed`.
+fn sample_dict<'py>(py: Python<'py>, s: &SampleId) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("D", s.d)?;
+    d.set_item("L", s.l)?;
+    d.set_item("index", s.index)?;
+    d.set_item("seed", s.seed)?;
+    Ok(d)
+}
+
+/// A checkpoint as a dict: the sample's keys, `breaks`, `wall_time_s`, `cpu_time_s`.
+fn checkpoint_dict<'py>(py: Python<'py>, at: &Checkpoint) -> PyResult<Bound<'py, PyDict>> {
+    let d = sample_dict(py, &at.sample)?;
+    d.set_item("breaks", at.breaks)?;
+    d.set_item("wall_time_s", at.wall_time_s)?;
+    d.set_item("cpu_time_s", at.cpu_time_s)?;
+    Ok(d)
+}
+
+/// A report as the dict the progress callable gets; its `event` names it.
+fn event_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDict>> {
+    let (event, d) = match report {
+        Report::Finished(s, broken, w, wall) => {
+            let d = sample_dict(py, s)?;
+            d.set_item("broken", broken)?;
+            d.set_item("w", w)?;
+            d.set_item("wall_time_s", wall)?;
+            ("finished", d)
+        }
+        Report::Failed(s, why) => {
+            let d = sample_dict(py, s)?;
+            d.set_item("error", why)?;
+            ("failed", d)
+        }
+        Report::Elsewhere(s, who) => {
+            let d = sample_dict(py, s)?;
+            d.set_item("claimed_by", who)?;
+            ("elsewhere", d)
+        }
+        Report::Stopped(st) => {
+            let d = sample_dict(py, &st.sample)?;
+            d.set_item("breaks", st.breaks)?;
+            d.set_item("saved", st.saved)?;
+            ("stopped", d)
+        }
+        Report::Resumed(at) => ("resumed", checkpoint_dict(py, at)?),
+        Report::Saved(at) => ("saved", checkpoint_dict(py, at)?),
+        Report::Warning(text) => {
+            let d = PyDict::new(py);
+            d.set_item("message", text)?;
+            ("warning", d)
+        }
+        Report::Tick(breaks) => {
+            let d = PyDict::new(py);
+            d.set_item("breaks", breaks)?;
+            ("tick", d)
+        }
+    };
+    d.set_item("event", event)?;
+    Ok(d)
+}
+
+/// What a run did, as a dict: `name`, `dir`, `selected` and `already` (samples of the
+/// selection, and those finished before this run), `finished`, `failed` (sample dicts with
+/// `error`), `stopped` (sample dicts with `breaks` and `saved`), `unstarted`, `elsewhere`
+/// (sample dicts with `claimed_by`).
+fn outcome_dict<'py>(
+    py: Python<'py>,
+    campaign: &Campaign,
+    dir: &std::path::Path,
+    selected: usize,
+    already: usize,
+    outcome: &Outcome,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("name", &campaign.name)?;
+    out.set_item("dir", dir.display().to_string())?;
+    out.set_item("selected", selected)?;
+    out.set_item("already", already)?;
+    out.set_item("finished", outcome.finished)?;
+    let failed = PyList::empty(py);
+    for (s, e) in &outcome.failures {
+        let d = sample_dict(py, s)?;
+        d.set_item("error", e.chain())?;
+        failed.append(d)?;
+    }
+    out.set_item("failed", failed)?;
+    let stopped = PyList::empty(py);
+    let mut in_order = outcome.stopped.clone();
+    in_order.sort_by(|a, b| {
+        let key = |s: &StoppedSample| (s.sample.l, s.sample.index);
+        a.sample.d.total_cmp(&b.sample.d).then(key(a).cmp(&key(b)))
+    });
+    for st in &in_order {
+        let d = sample_dict(py, &st.sample)?;
+        d.set_item("breaks", st.breaks)?;
+        d.set_item("saved", st.saved)?;
+        stopped.append(d)?;
+    }
+    out.set_item("stopped", stopped)?;
+    out.set_item("unstarted", outcome.unstarted)?;
+    let elsewhere = PyList::empty(py);
+    for (s, claim) in &outcome.elsewhere {
+        let d = sample_dict(py, s)?;
+        d.set_item(
+            "claimed_by",
+            claim.as_ref().map(|c| format!("{} pid {}", c.host, c.pid)),
+        )?;
+        elsewhere.append(d)?;
+    }
+    out.set_item("elsewhere", elsewhere)?;
+    Ok(out)
+}
+
+/// Runs the samples of campaign `file` that `shard` (index, count) and the sizes
+/// `min_size..=max_size` select and that `out` does not hold finished, `threads` at a time
+/// (one sample per thread; default: the available cores), largest first, as `cargo xtask
+/// campaign` does: the manifest written or updated (a campaign of another hash refused),
+/// finished samples skipped, saved states resumed, claims honoured. `progress`, if given, is
+/// called on this thread with a dict per report (`event`: `finished`, `failed`,
+/// `elsewhere`, `stopped`, `resumed`, `saved`, `warning`, or `tick` at most every 250 ms with
+/// the breaks of this run). The GIL is released while samples run; Ctrl-C (or an exception
+/// raised by `progress`) stops the run: every sample in progress saves its state at its next
+/// break, no other starts, and the exception is raised once the run has stopped. Returns
+/// what the run did (`outcome_dict`), with `interrupted` (whether a stop ended it) and
+/// `redone` (the invalid files found, with why: their samples run again).
+#[pyfunction]
+#[pyo3(signature = (file, out, threads=None, shard=(0, 1), min_size=None, max_size=None, progress=None))]
+pub fn campaign_run<'py>(
+    py: Python<'py>,
+    file: PathBuf,
+    out: PathBuf,
+    threads: Option<usize>,
+    shard: (usize, usize),
+    min_size: Option<usize>,
+    max_size: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        if threads == Some(0) {
+            return Err(PyValueError::new_err("threads must be at least 1"));
+        }
+        let campaign = Campaign::load(&file).map_err(|e| to_py(e.into()))?;
+        // the command line's rule and message (`--shard I/N`)
+        let shard: Shard = format!("{}/{}", shard.0, shard.1)
+            .parse()
+            .map_err(PyValueError::new_err)?;
+        let selection = Selection {
+            shard,
+            min_size,
+            max_size,
+        };
+        let mine = selection.select(&campaign).map_err(|e| to_py(e.into()))?;
+        std::fs::create_dir_all(&out).map_err(|e| {
+            to_py(anyhow::Error::new(e).context(format!("cannot create {}", out.display())))
+        })?;
+        if let Some(manifest) =
+            Manifest::update(&campaign, &file, &out).map_err(|e| to_py(e.into()))?
+        {
+            manifest.write(&out).map_err(|e| to_py(e.into()))?;
+        }
+        let runner = Runner::new(&campaign, &out, env!("CARGO_PKG_VERSION"));
+        let plan = runner.plan(&mine).largest_first();
+        let todo = plan.todo;
+        let already = mine.len() - todo.len();
+        let threads = threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .min(todo.len().max(1));
+        let mut raised: Option<PyErr> = None;
+        let outcome = std::thread::scope(|scope| {
+            let (tx, mut rx) = mpsc::channel::<Report>();
+            let (runner, todo) = (&runner, &todo);
+            let worker = scope.spawn(move || runner.run(todo, threads, &mut Relay(tx)));
+            let mut last_tick: Option<Instant> = None;
+            loop {
+                // the receiver is moved into the GIL-free wait and back (it is not `Sync`)
+                let (reports, receiver, over) = py.detach(move || {
+                    let mut reports = Vec::new();
+                    let over = match rx.recv_timeout(POLL) {
+                        Ok(r) => {
+                            reports.push(r);
+                            reports.extend(rx.try_iter());
+                            false
+                        }
+                        Err(mpsc::RecvTimeoutError::Timeout) => false,
+                        Err(mpsc::RecvTimeoutError::Disconnected) => true,
+                    };
+                    (reports, rx, over)
+                });
+                rx = receiver;
+                if raised.is_none()
+                    && let Err(e) = py.check_signals()
+                {
+                    raised = Some(e);
+                    runner.stop.store(true, Ordering::SeqCst);
+                }
+                for report in &reports {
+                    if let Report::Tick(_) = report {
+                        if last_tick.is_some_and(|t| t.elapsed() < TICK_EVERY) {
+                            continue;
+                        }
+                        last_tick = Some(Instant::now());
+                    }
+                    if let (Some(callback), None) = (&progress, raised.as_ref()) {
+                        let call = event_dict(py, report).and_then(|d| callback.call1(py, (d,)));
+                        if let Err(e) = call {
+                            raised = Some(e);
+                            runner.stop.store(true, Ordering::SeqCst);
+                        }
+                    }
+                }
+                // the runner's sender is gone once it returns (or panicked): all is received
+                if over {
+                    break worker.join();
+                }
+            }
+        });
+        let outcome = outcome.map_err(panic_error)?;
+        if let Some(e) = raised {
+            return Err(e);
+        }
+        let result = outcome_dict(py, &campaign, &out, mine.len(), already, &outcome)?;
+        result.set_item("interrupted", runner.stop.load(Ordering::SeqCst))?;
+        let redone = PyList::empty(py);
+        for (path, why) in &plan.redo {
+            redone.append((path.display().to_string(), why))?;
+        }
+        result.set_item("redone", redone)?;
+        Ok(result)
+    })
+}

@@ -1,0 +1,131 @@
+"""``beamfrac.campaign.run``: a campaign file's samples run from Python with the runner of
+``cargo xtask campaign``, each sample the run ``beamfrac.run`` gives for its seed, whatever the
+threads; finished samples skipped, a stop saving the samples in progress and a rerun resuming
+them to the same records."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import pytest
+
+import beamfrac
+
+SOLVER = """
+[solver]
+kind = "cg"
+preconditioner = "block-jacobi"
+rel_tol = 1e-8
+lambda_tol = 1e-8
+max_iter = 50000
+"""
+
+
+def write_campaign(tmp_path: pathlib.Path, name: str, body: str) -> pathlib.Path:
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'name = "{name}"\n{body}{SOLVER}')
+    return path
+
+
+def records(out: pathlib.Path) -> dict[str, dict]:
+    """Each sample file's record without its provenance (where and how long it ran)."""
+    found = {}
+    for f in sorted(out.glob("D*/L*/sample*.json")):
+        record = json.loads(f.read_text())
+        record.pop("provenance")
+        found[str(f.relative_to(out))] = record
+    return found
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    body = "disorders = [2.0, -4.0]\nsizes = [4, 6]\nsamples = 2\nbase_seed = 7\n"
+    return write_campaign(tmp_path, "tiny", body + "[fit]\nmin_l = 4\nmax_l = 6\n")
+
+
+def test_samples_are_the_single_runs_of_their_seeds(tiny, tmp_path):
+    events = []
+    out = beamfrac.campaign.run(tiny, tmp_path / "out", threads=2, progress=events.append)
+    assert (out["selected"], out["already"], out["finished"]) == (8, 0, 8)
+    assert out["failed"] == [] and out["stopped"] == [] and not out["interrupted"]
+    finished = [e for e in events if e["event"] == "finished"]
+    assert len(finished) == 8
+    found = records(tmp_path / "out")
+    assert len(found) == 8
+    for record in found.values():
+        r = beamfrac.run(
+            record["L"], record["D"], record["seed"],
+            preconditioner="block-jacobi", tol=1e-8, lambda_tol=1e-8,
+        )  # fmt: skip
+        assert record["summary"] == r.summary
+        key = (record["D"], record["L"], record["index"])
+        e = next(e for e in finished if (e["D"], e["L"], e["index"]) == key)
+        assert (e["seed"], e["broken"], e["w"]) == (record["seed"], len(r), r.w)
+    # the directory reads back as the campaign's
+    c = beamfrac.campaign.load(tmp_path / "out")
+    assert c.name == "tiny" and sorted(c.samples) == [(-4.0, 4), (-4.0, 6), (2.0, 4), (2.0, 6)]
+
+
+def test_threads_do_not_change_the_files_and_a_rerun_runs_nothing(tiny, tmp_path):
+    beamfrac.campaign.run(tiny, tmp_path / "one", threads=1)
+    beamfrac.campaign.run(tiny, tmp_path / "two", threads=2)
+    assert records(tmp_path / "one") == records(tmp_path / "two")
+    again = beamfrac.campaign.run(tiny, tmp_path / "one")
+    assert (again["already"], again["finished"]) == (8, 0)
+
+
+def test_shards_and_sizes_select_samples(tiny, tmp_path):
+    a = beamfrac.campaign.run(tiny, tmp_path / "s", shard=(0, 2), max_size=4)
+    b = beamfrac.campaign.run(tiny, tmp_path / "s", shard=(1, 2), max_size=4)
+    assert a["selected"] + b["selected"] == 4 and a["finished"] + b["finished"] == 4
+    assert {k.split("/")[1] for k in records(tmp_path / "s")} == {"L4"}
+
+
+def test_a_stop_saves_the_sample_and_a_rerun_resumes_it(tmp_path):
+    body = "disorders = [2.0]\nsizes = [8]\nsamples = 1\nbase_seed = 3\n"
+    body += "[fit]\nmin_l = 8\nmax_l = 8\n"
+    file = write_campaign(tmp_path, "long", body)
+
+    def stop_at_first_tick(event):
+        if event["event"] == "tick":
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        beamfrac.campaign.run(file, tmp_path / "out", progress=stop_at_first_tick)
+    states = list((tmp_path / "out").glob("D2/L8/*.state"))
+    assert len(states) == 1, "no state saved at the stop"
+    assert records(tmp_path / "out") == {}
+
+    events = []
+    out = beamfrac.campaign.run(file, tmp_path / "out", progress=events.append)
+    assert out["finished"] == 1 and not list((tmp_path / "out").glob("D2/L8/*.state"))
+    resumed = [e for e in events if e["event"] == "resumed"]
+    assert len(resumed) == 1 and resumed[0]["breaks"] > 0
+    beamfrac.campaign.run(file, tmp_path / "clean")
+    assert records(tmp_path / "out") == records(tmp_path / "clean")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"shard": (2, 2)}, ValueError, "shard 2/2"),
+        ({"threads": 0}, ValueError, "threads"),
+        ({"min_size": 6, "max_size": 4}, ValueError, "no size would run"),
+    ],
+)
+def test_bad_input_raises(tiny, tmp_path, kwargs, error, message):
+    with pytest.raises(error, match=message):
+        beamfrac.campaign.run(tiny, tmp_path / "out", **kwargs)
+
+
+def test_a_missing_file_or_another_campaigns_directory_raises(tiny, tmp_path):
+    with pytest.raises(OSError):
+        beamfrac.campaign.run(tmp_path / "missing.toml", tmp_path / "out")
+    beamfrac.campaign.run(tiny, tmp_path / "out", max_size=4)
+    other = write_campaign(
+        tmp_path, "tiny2",
+        "disorders = [2.0]\nsizes = [4]\nsamples = 1\nbase_seed = 8\n[fit]\nmin_l = 4\nmax_l = 4\n",
+    )  # fmt: skip
+    with pytest.raises(ValueError, match="campaign"):
+        beamfrac.campaign.run(other, tmp_path / "out")
