@@ -153,12 +153,7 @@ fn outcome_dict<'py>(
     }
     out.set_item("failed", failed)?;
     let stopped = PyList::empty(py);
-    let mut in_order = outcome.stopped.clone();
-    in_order.sort_by(|a, b| {
-        let key = |s: &StoppedSample| (s.sample.l, s.sample.index);
-        a.sample.d.total_cmp(&b.sample.d).then(key(a).cmp(&key(b)))
-    });
-    for st in &in_order {
+    for st in &outcome.stopped {
         let d = sample_dict(py, &st.sample)?;
         d.set_item("breaks", st.breaks)?;
         d.set_item("saved", st.saved)?;

@@ -321,15 +321,9 @@ pub struct Stopped {
 
 impl Stopped {
     fn new(signal: i32, outcome: &Outcome) -> Self {
-        let mut stopped = outcome.stopped.clone();
-        // In sample order, not in the order the workers happened to stop.
-        stopped.sort_by(|a, b| {
-            let key = |s: &StoppedSample| (s.sample.l, s.sample.index);
-            a.sample.d.total_cmp(&b.sample.d).then(key(a).cmp(&key(b)))
-        });
         Self {
             signal,
-            stopped,
+            stopped: outcome.stopped.clone(),
             unstarted: outcome.unstarted,
         }
     }

@@ -149,7 +149,8 @@ pub struct Outcome {
     pub failures: Vec<(SampleId, CampaignError)>,
     /// Samples left to other processes (their claim, or `None` if finished meanwhile).
     pub elsewhere: Vec<(SampleId, Option<Claim>)>,
-    /// Samples in progress when a stop was requested, in the order they stopped.
+    /// Samples in progress when a stop was requested, in sample order (D, L, index), not in
+    /// the order the workers happened to stop.
     pub stopped: Vec<StoppedSample>,
     /// Samples of the list not started because a stop was requested first.
     pub unstarted: usize,
@@ -301,6 +302,10 @@ impl<'a> Runner<'a> {
             }
         });
         outcome.unstarted = todo.len().saturating_sub(started.load(Ordering::SeqCst));
+        outcome.stopped.sort_by(|a, b| {
+            let key = |s: &StoppedSample| (s.sample.l, s.sample.index);
+            a.sample.d.total_cmp(&b.sample.d).then(key(a).cmp(&key(b)))
+        });
         outcome
     }
 
