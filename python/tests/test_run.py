@@ -225,3 +225,14 @@ def test_a_cylinder_run_has_its_morphology():
     assert 0.0 <= m["inclination_deg"] < 90.0 and m["w_normal"] >= 0.0
     assert sum(m["broken_by"].values()) == pytest.approx(1.0, abs=1e-12)
     assert beamfrac.run(4, 2.0, 1).morphology is None
+
+
+def test_the_readme_s_python_example_prints_what_it_says(repo):
+    """The README's "From Python" block: its first run prints the W and shape it quotes."""
+    readme = (repo / "README.md").read_text()
+    block = readme.split("```python", 1)[1].split("```", 1)[0]
+    line = next(l for l in block.splitlines() if l.startswith("print(r.w, r.heights.shape)"))
+    quoted = line.split("#", 1)[1].strip()
+    assert "r = beamfrac.run(8, 2.0, 1)" in block
+    r = beamfrac.run(8, 2.0, 1)
+    assert f"{r.w!r} {r.heights.shape}" == quoted

@@ -482,6 +482,7 @@ mod integration {
     mod export;
     mod full_disk;
     mod geometry;
+    mod readme;
     mod render;
     mod roughness_local;
     mod signals;
