@@ -40,3 +40,10 @@ def campaign_run(
     max_size: int | None = None,
     progress: Callable[[dict[str, Any]], Any] | None = None,
 ) -> dict[str, Any]: ...
+def campaign_status(
+    file: str,
+    out: str,
+    shard: tuple[int, int] = (0, 1),
+    min_size: int | None = None,
+    max_size: int | None = None,
+) -> str: ...

@@ -1,5 +1,6 @@
-"""Campaigns: run a campaign file's samples (:func:`run`, as ``cargo xtask campaign``) and read
-a results directory back as numpy arrays (:func:`load`)."""
+"""Campaigns: run a campaign file's samples (:func:`run`, as ``cargo xtask campaign``), see
+what is done and left (:func:`status`) and read a results directory back as numpy arrays
+(:func:`load`)."""
 
 from __future__ import annotations
 
@@ -110,3 +111,23 @@ def run(
         max_size=max_size,
         progress=progress,
     )
+
+
+def status(
+    file: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    shard: tuple[int, int] = (0, 1),
+    min_size: int | None = None,
+    max_size: int | None = None,
+) -> str:
+    """The status table of campaign ``file`` in the results directory ``out``, as ``cargo
+    xtask campaign FILE --out OUT --status`` prints it: per (D, L) of the selection, samples
+    done and planned, in progress (with a saved state, or claimed by another process), to
+    redo, and the CPU time spent and left. Reads only; raises ``ValueError`` for a directory
+    of another campaign."""
+    i, n = shard
+    return _beamfrac.campaign_status(
+        os.fspath(file), os.fspath(out), shard=(int(i), int(n)), min_size=min_size,
+        max_size=max_size,
+    )  # fmt: skip

@@ -1,14 +1,15 @@
 //! `campaign_run`: a campaign file's samples run into a results directory, as `cargo xtask
-//! campaign` runs them (the same runner, so the same sample files, claims, states and resume).
+//! campaign` runs them (the same runner, so the same sample files, claims, states and resume);
+//! `campaign_status`: its status table, as `cargo xtask campaign --status`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use campaign::run::{Checkpoint, Outcome, Progress, Runner, StoppedSample};
-use campaign::store::claim::Claim;
-use campaign::store::{Manifest, SampleRecord};
+use campaign::store::claim::{Claim, Claimant};
+use campaign::store::{self, Manifest, SampleRecord};
 use campaign::{Campaign, CampaignError, SampleId, Selection, Shard};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -134,7 +135,7 @@ fn event_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDi
 fn outcome_dict<'py>(
     py: Python<'py>,
     campaign: &Campaign,
-    dir: &std::path::Path,
+    dir: &Path,
     selected: usize,
     already: usize,
     outcome: &Outcome,
@@ -174,6 +175,50 @@ fn outcome_dict<'py>(
     Ok(out)
 }
 
+/// The campaign in `file` and the samples that `shard` (index, count) and the sizes
+/// `min_size..=max_size` select, refused with the command line's messages.
+fn selected(
+    file: &Path,
+    shard: (usize, usize),
+    min_size: Option<usize>,
+    max_size: Option<usize>,
+) -> PyResult<(Campaign, Vec<SampleId>)> {
+    let campaign = Campaign::load(file).map_err(|e| to_py(e.into()))?;
+    // the command line's rule and message (`--shard I/N`)
+    let shard: Shard = format!("{}/{}", shard.0, shard.1)
+        .parse()
+        .map_err(PyValueError::new_err)?;
+    let selection = Selection {
+        shard,
+        min_size,
+        max_size,
+    };
+    let mine = selection.select(&campaign).map_err(|e| to_py(e.into()))?;
+    Ok((campaign, mine))
+}
+
+/// The status table of the samples of campaign `file` that the selection picks, in the
+/// results directory `out` (`cargo xtask campaign --status`: samples done, in progress with a
+/// saved state or elsewhere, to redo, and the CPU time spent and left per (D, L)). Reads
+/// only; a directory of another campaign hash is refused.
+#[pyfunction]
+#[pyo3(signature = (file, out, shard=(0, 1), min_size=None, max_size=None))]
+pub fn campaign_status(
+    file: PathBuf,
+    out: PathBuf,
+    shard: (usize, usize),
+    min_size: Option<usize>,
+    max_size: Option<usize>,
+) -> PyResult<String> {
+    guarded(|| {
+        let (campaign, mine) = selected(&file, shard, min_size, max_size)?;
+        Manifest::update(&campaign, &file, &out).map_err(|e| to_py(e.into()))?;
+        let claimant = Claimant::this_process();
+        let found = store::survey(&out, &mine, &campaign.hash(), &campaign.compat, &claimant);
+        Ok(campaign::status::status(&campaign, &out, &found))
+    })
+}
+
 /// Runs the samples of campaign `file` that `shard` (index, count) and the sizes
 /// `min_size..=max_size` select and that `out` does not hold finished, `threads` at a time
 /// (one sample per thread; default: the available cores), largest first, as `cargo xtask
@@ -202,17 +247,7 @@ pub fn campaign_run<'py>(
         if threads == Some(0) {
             return Err(PyValueError::new_err("threads must be at least 1"));
         }
-        let campaign = Campaign::load(&file).map_err(|e| to_py(e.into()))?;
-        // the command line's rule and message (`--shard I/N`)
-        let shard: Shard = format!("{}/{}", shard.0, shard.1)
-            .parse()
-            .map_err(PyValueError::new_err)?;
-        let selection = Selection {
-            shard,
-            min_size,
-            max_size,
-        };
-        let mine = selection.select(&campaign).map_err(|e| to_py(e.into()))?;
+        let (campaign, mine) = selected(&file, shard, min_size, max_size)?;
         std::fs::create_dir_all(&out).map_err(|e| {
             to_py(anyhow::Error::new(e).context(format!("cannot create {}", out.display())))
         })?;

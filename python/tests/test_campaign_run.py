@@ -129,3 +129,23 @@ def test_a_missing_file_or_another_campaigns_directory_raises(tiny, tmp_path):
     )  # fmt: skip
     with pytest.raises(ValueError, match="campaign"):
         beamfrac.campaign.run(other, tmp_path / "out")
+
+
+def test_status_counts_what_the_directory_holds(tiny, tmp_path):
+    out = tmp_path / "out"
+    beamfrac.campaign.run(tiny, out, max_size=4)
+    text = beamfrac.campaign.status(tiny, out)
+    first = text.splitlines()[0]
+    assert first.startswith(f"campaign tiny in {out}: 4 of 8 samples done"), text
+    rows = [line.split() for line in text.splitlines()[2:6]]
+    done = {(float(r[0]), int(r[1])): (int(r[2]), int(r[3])) for r in rows}
+    assert done == {(-4.0, 4): (2, 2), (-4.0, 6): (0, 2), (2.0, 4): (2, 2), (2.0, 6): (0, 2)}
+    only_six = beamfrac.campaign.status(tiny, out, min_size=6)
+    assert only_six.splitlines()[0].startswith(f"campaign tiny in {out}: 0 of 4 samples done")
+    assert records(out) and not list(out.glob("**/*.state"))  # it wrote nothing
+    other = write_campaign(
+        tmp_path, "tiny3",
+        "disorders = [2.0]\nsizes = [4]\nsamples = 1\nbase_seed = 9\n[fit]\nmin_l = 4\nmax_l = 4\n",
+    )  # fmt: skip
+    with pytest.raises(ValueError, match="campaign"):
+        beamfrac.campaign.status(other, out)
