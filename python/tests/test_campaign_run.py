@@ -149,3 +149,22 @@ def test_status_counts_what_the_directory_holds(tiny, tmp_path):
     )  # fmt: skip
     with pytest.raises(ValueError, match="campaign"):
         beamfrac.campaign.status(other, out)
+
+
+def test_the_campaign_example_runs(repo, tmp_path):
+    """python/examples/campaign.py on the smoke campaign: runs it, then a second time skips it."""
+    import subprocess
+    import sys
+
+    example = repo / "python" / "examples" / "campaign.py"
+    smoke = repo / "data" / "campaigns" / "smoke.toml"
+    out = tmp_path / "smoke"
+    for expected in ("14 samples run, 0 were done already", "0 samples run, 14 were done"):
+        done = subprocess.run(
+            [sys.executable, str(example), str(smoke), str(out)],
+            capture_output=True, text=True, check=False,
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        assert expected in done.stdout, done.stdout
+        assert "14 of 14 samples done" in done.stdout
+        assert done.stdout.rstrip().splitlines()[-1].startswith("D = 2.0: ζ = ")
