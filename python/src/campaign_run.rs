@@ -46,8 +46,7 @@ impl Progress for Relay {
         let _ = self.0.send(Report::Failed(*s, e.chain()));
     }
     fn elsewhere(&mut self, s: &SampleId, claim: Option<&Claim>) {
-        let who = claim.map(|c| format!("{} pid {}", c.host, c.pid));
-        let _ = self.0.send(Report::Elsewhere(*s, who));
+        let _ = self.0.send(Report::Elsewhere(*s, claim.map(Claim::holder)));
     }
     fn warning(&mut self, message: &str) {
         let _ = self.0.send(Report::Warning(message.to_string()));
@@ -73,6 +72,14 @@ fn sample_dict<'py>(py: Python<'py>, s: &SampleId) -> PyResult<Bound<'py, PyDict
     d.set_item("L", s.l)?;
     d.set_item("index", s.index)?;
     d.set_item("seed", s.seed)?;
+    Ok(d)
+}
+
+/// A stopped sample as a dict: the sample's keys, `breaks`, `saved`.
+fn stopped_dict<'py>(py: Python<'py>, st: &StoppedSample) -> PyResult<Bound<'py, PyDict>> {
+    let d = sample_dict(py, &st.sample)?;
+    d.set_item("breaks", st.breaks)?;
+    d.set_item("saved", st.saved)?;
     Ok(d)
 }
 
@@ -105,12 +112,7 @@ fn event_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDi
             d.set_item("claimed_by", who)?;
             ("elsewhere", d)
         }
-        Report::Stopped(st) => {
-            let d = sample_dict(py, &st.sample)?;
-            d.set_item("breaks", st.breaks)?;
-            d.set_item("saved", st.saved)?;
-            ("stopped", d)
-        }
+        Report::Stopped(st) => ("stopped", stopped_dict(py, st)?),
         Report::Resumed(at) => ("resumed", checkpoint_dict(py, at)?),
         Report::Saved(at) => ("saved", checkpoint_dict(py, at)?),
         Report::Warning(text) => {
@@ -155,20 +157,14 @@ fn outcome_dict<'py>(
     out.set_item("failed", failed)?;
     let stopped = PyList::empty(py);
     for st in &outcome.stopped {
-        let d = sample_dict(py, &st.sample)?;
-        d.set_item("breaks", st.breaks)?;
-        d.set_item("saved", st.saved)?;
-        stopped.append(d)?;
+        stopped.append(stopped_dict(py, st)?)?;
     }
     out.set_item("stopped", stopped)?;
     out.set_item("unstarted", outcome.unstarted)?;
     let elsewhere = PyList::empty(py);
     for (s, claim) in &outcome.elsewhere {
         let d = sample_dict(py, s)?;
-        d.set_item(
-            "claimed_by",
-            claim.as_ref().map(|c| format!("{} pid {}", c.host, c.pid)),
-        )?;
+        d.set_item("claimed_by", claim.as_ref().map(Claim::holder))?;
         elsewhere.append(d)?;
     }
     out.set_item("elsewhere", elsewhere)?;
@@ -260,9 +256,7 @@ pub fn campaign_run<'py>(
         let plan = runner.plan(&mine).largest_first();
         let todo = plan.todo;
         let already = mine.len() - todo.len();
-        let threads = threads
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-            .min(todo.len().max(1));
+        let threads = campaign::run::worker_threads(threads, todo.len());
         let mut raised: Option<PyErr> = None;
         let outcome = std::thread::scope(|scope| {
             let (tx, mut rx) = mpsc::channel::<Report>();

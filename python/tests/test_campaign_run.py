@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 import pathlib
+import subprocess
+import sys
 
 import pytest
 
@@ -153,9 +155,6 @@ def test_status_counts_what_the_directory_holds(tiny, tmp_path):
 
 def test_the_campaign_example_runs(repo, tmp_path):
     """python/examples/campaign.py on the smoke campaign: runs it, then a second time skips it."""
-    import subprocess
-    import sys
-
     example = repo / "python" / "examples" / "campaign.py"
     smoke = repo / "data" / "campaigns" / "smoke.toml"
     out = tmp_path / "smoke"

@@ -186,10 +186,7 @@ pub fn run(args: CampaignArgs) -> Result<()> {
     }
     let todo = plan.todo;
     let already = mine.len() - todo.len();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(todo.len().max(1));
+    let threads = campaign::run::worker_threads(args.threads, todo.len());
     if !args.quiet {
         eprintln!(
             "campaign {} (shard {}/{}): {} samples, {} already done{}, {} to run on {} thread(s)",
@@ -466,10 +463,7 @@ impl Progress for Display {
         self.tally.elsewhere(sample);
         if !self.quiet {
             let who = match claim {
-                Some(c) => format!(
-                    "in progress elsewhere (claimed by {} pid {})",
-                    c.host, c.pid
-                ),
+                Some(c) => format!("in progress elsewhere (claimed by {})", c.holder()),
                 None => "finished elsewhere".to_string(),
             };
             self.bar.suspend(|| {

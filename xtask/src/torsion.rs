@@ -4,8 +4,9 @@
 //! - Reads cylinder campaigns only (a cube campaign is refused by name, as `report` refuses
 //!   cylinders), merged and deduplicated as `cargo xtask report` does. Each sample's widths
 //!   over the chords are recomputed from its stored heights and checked against the stored W
-//!   as `report` does ([`crate::report::inputs::checked_surface`]), and its morphology is recomputed from the heights
-//!   ([`fracture::surface_morphology`]) and checked against the recorded one.
+//!   as `report` does ([`crate::report::inputs::checked_surface`]), and its morphology is
+//!   recomputed from the heights ([`fracture::surface_morphology`]) and checked against the
+//!   recorded one.
 //! - Groups the samples by (D, L, model), the model being the campaign's criterion, and hands
 //!   their measures to [`scaling::morphology_group`]: means with standard errors, and the
 //!   separations of the models in combined standard errors ([`scaling::morphology_markdown`]).

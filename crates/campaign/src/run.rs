@@ -128,6 +128,14 @@ impl Plan {
     }
 }
 
+/// The workers of a run of `samples` samples: `requested`, or else the available cores, and
+/// never more than the samples (at least 1). The campaign commands' rule.
+pub fn worker_threads(requested: Option<usize>, samples: usize) -> usize {
+    requested
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .min(samples.max(1))
+}
+
 /// A sample in progress that a stop request ended ([`Outcome::stopped`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StoppedSample {

@@ -3,11 +3,11 @@
 //!
 //! Contract: every sample's W is recomputed from its stored height map ([`checked_surface`]:
 //! [`fracture::crack_roughness`], traces detrended as its sides say) and must equal the stored
-//! W (relative 1e-9), or the report is refused. The samples of one
-//! disorder must come from one campaign hash, hence one model (criterion, notch, sides). The
-//! fit window of a disorder must be the same in every campaign that has it. The samples keep
-//! the order of [`Loaded::records`], so the ensemble sums and bootstrap draws are those of
-//! every earlier report.
+//! W (relative 1e-9), or the report is refused. The samples of one disorder must come from
+//! one campaign hash, hence one model (criterion, notch, sides). The fit window of a disorder
+//! must be the same in every campaign that has it. The samples keep the order of
+//! [`Loaded::records`], so the ensemble sums and bootstrap draws are those of every earlier
+//! report.
 
 use std::collections::BTreeMap;
 

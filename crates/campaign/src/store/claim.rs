@@ -96,6 +96,11 @@ pub struct Claim {
 }
 
 impl Claim {
+    /// Who holds the claim, as messages name it: `HOST pid PID`.
+    pub fn holder(&self) -> String {
+        format!("{} pid {}", self.host, self.pid)
+    }
+
     /// When the claimant last showed it was alive: the later of the claim and its refresh.
     pub fn last_seen_unix_s(&self) -> u64 {
         self.refreshed_unix_s
