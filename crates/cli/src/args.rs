@@ -126,9 +126,23 @@ pub struct RunArgs {
     /// 8); run several samples at once to use more cores]. Results do not depend on it.
     #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
     pub threads: Option<usize>,
-    /// Overwrite an output directory that holds another run.
+    /// Overwrite an output directory that holds another run (or a stopped one's state).
     #[arg(long)]
     pub force: bool,
+    /// Continue the run stopped in --out from its saved state (run.state, written every 10
+    /// minutes and at a stop). Every input comes from that directory, so the flags that set
+    /// inputs are refused beside it; the results are those of the run never stopped.
+    #[arg(
+        long,
+        conflicts_with_all = [
+            "size", "disorder", "seed", "thresholds", "solver", "preconditioner", "tol",
+            "lambda_tol", "max_iter", "force", "criterion", "notch", "sides", "geometry",
+        ]
+    )]
+    pub resume: bool,
+    /// Test hook: also save the run's state after every N-th break.
+    #[arg(long, hide = true, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub state_every: Option<u64>,
     /// No progress bar and no summary on the terminal.
     #[arg(long, short = 'q')]
     pub quiet: bool,

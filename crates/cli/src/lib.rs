@@ -13,6 +13,7 @@
 //! | check a run's inputs, draw its thresholds, pick the solver and criterion | [`run::RunPlan::of`] |
 //! | run it and make its summary | [`RunPlan::simulation`](run::RunPlan::simulation), [`RunPlan::summary`](run::RunPlan::summary) |
 //! | a run's three files, written atomically / read back checked | [`output::write_run`], [`export::FinishedRun::load`] |
+//! | save a run's state, resume it (`--resume`) | [`saved_run::SavedRun`], [`saved_run::StateSaver`] |
 //! | `beamfrac roughness --json` of a height map in memory | [`roughness_cmd::json_report`] |
 //!
 //! # Reference
@@ -47,6 +48,7 @@ pub mod progress;
 pub mod render_cmd;
 pub mod roughness_cmd;
 pub mod run;
+pub mod saved_run;
 pub mod stop;
 pub mod vtk;
 

@@ -51,13 +51,23 @@ pub fn write_run(
     write_atomic(&dir.join(SUMMARY_FILE), summary)
 }
 
-/// Creates `dir`, refusing one that holds another run unless `force`.
+/// Creates `dir`, refusing one that holds another run, or the saved state of a stopped one,
+/// unless `force` (which removes them).
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.exists() {
         if !dir.is_dir() {
             bail!(
                 "output path {} exists and is not a directory",
                 dir.display()
+            );
+        }
+        let state = dir.join(crate::saved_run::RUN_STATE_FILE);
+        if state.exists() && !force {
+            bail!(
+                "output directory {} holds the saved state of a stopped run ({}): pass --resume \
+                 (and no other inputs) to continue it, or --force to start over",
+                dir.display(),
+                crate::saved_run::RUN_STATE_FILE
             );
         }
         let existing: Vec<_> = RUN_FILES.iter().filter(|f| dir.join(f).exists()).collect();
@@ -72,7 +82,7 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
                     .join(", ")
             );
         }
-        for f in RUN_FILES {
+        for f in RUN_FILES.iter().chain([&crate::saved_run::RUN_STATE_FILE]) {
             let p = dir.join(f);
             if p.exists() {
                 fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;

@@ -1,4 +1,5 @@
-//! Progress bar on stderr, event streaming and the stop on a signal, as a fracture observer.
+//! Progress bar on stderr, event streaming, the saves of the run's state and the stop on a
+//! signal, as a fracture observer.
 
 use std::io::Write;
 
@@ -6,6 +7,7 @@ use fracture::{BreakEvent, Control, Observer, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::output::{AtomicFile, event_line};
+use crate::saved_run::StateSaver;
 use crate::stop::StopSignal;
 
 /// Shows progress and streams events to `events.jsonl` (under its temporary name).
@@ -14,11 +16,30 @@ pub struct RunObserver {
     events: AtomicFile,
     error: Option<std::io::Error>,
     stop: Option<StopSignal>,
+    saver: Option<StateSaver>,
+}
+
+/// What a run's observer leaves: the events file, any write error met on the way, and the
+/// state saver (which knows the last state written).
+pub struct Observed {
+    /// `events.jsonl`, under its temporary name until committed.
+    pub events: AtomicFile,
+    /// The first error writing the events, if any (the run was stopped by it).
+    pub write_error: Option<std::io::Error>,
+    /// The saver of the run's state, if it had one.
+    pub saver: Option<StateSaver>,
 }
 
 impl RunObserver {
-    /// Stops the run after the break during which `stop` (if given) received a signal.
-    pub fn new(beams: usize, events: AtomicFile, quiet: bool, stop: Option<StopSignal>) -> Self {
+    /// Stops the run after the break during which `stop` (if given) received a signal; saves
+    /// the run's state with `saver` (if given) when it is due and at that stop.
+    pub fn new(
+        beams: usize,
+        events: AtomicFile,
+        quiet: bool,
+        stop: Option<StopSignal>,
+        saver: Option<StateSaver>,
+    ) -> Self {
         let bar = (!quiet).then(|| {
             let bar = ProgressBar::new(beams as u64);
             bar.set_style(
@@ -34,15 +55,24 @@ impl RunObserver {
             events,
             error: None,
             stop,
+            saver,
         }
     }
 
-    /// The events file and any write error met on the way.
-    pub fn finish(self) -> (AtomicFile, Option<std::io::Error>) {
+    /// Ends the progress bar and hands over what the run left.
+    pub fn finish(self) -> Observed {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
-        (self.events, self.error)
+        Observed {
+            events: self.events,
+            write_error: self.error,
+            saver: self.saver,
+        }
+    }
+
+    fn stopping(&self) -> bool {
+        self.error.is_some() || self.stop.as_ref().is_some_and(|s| s.received().is_some())
     }
 }
 
@@ -59,9 +89,32 @@ impl Observer for RunObserver {
                 p.force, p.peak_force, p.lambda, p.iterations
             ));
         }
-        if self.stop.as_ref().is_some_and(|s| s.received().is_some()) {
+        if self.stopping() {
             return Control::Stop;
         }
         Control::Continue
+    }
+
+    fn wants_state(&mut self, p: &Progress) -> bool {
+        let stopping = self.stopping();
+        self.saver
+            .as_ref()
+            .is_some_and(|s| s.due(p.broken, stopping))
+    }
+
+    fn on_state(&mut self, events: &[BreakEvent], displacement: &[f64]) {
+        let stopping = self.stopping();
+        let Some(saver) = &mut self.saver else { return };
+        // A failed save on the way is a warning and the run goes on; at a stop, the stop's
+        // report says whether the state was saved.
+        if let Err(e) = saver.save(events, displacement)
+            && !stopping
+        {
+            let text = format!("warning: cannot save the run's state: {e:#}");
+            match &self.bar {
+                Some(bar) => bar.println(text),
+                None => eprintln!("{text}"),
+            }
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! `beamfrac run`.
 
-use std::time::Instant;
+use std::io::Write;
 
 use anyhow::{Context, Result, bail};
 use fracture::{
@@ -11,10 +11,11 @@ use lattice::Lattice;
 
 use crate::args::{PreconditionerChoice, RunArgs, SolverChoice};
 use crate::output::{
-    AtomicFile, EVENTS_FILE, SUMMARY_FILE, THRESHOLDS_FILE, prepare_dir, summary_bytes,
+    AtomicFile, EVENTS_FILE, SUMMARY_FILE, THRESHOLDS_FILE, event_line, prepare_dir, summary_bytes,
     write_atomic,
 };
-use crate::progress::RunObserver;
+use crate::progress::{Observed, RunObserver};
+use crate::saved_run::{SavedRun, StateSaver, state_path};
 use crate::stop::{Interrupted, StopSignal};
 
 /// Default size, disorder and seed when neither flags nor a thresholds file give them (the
@@ -131,6 +132,12 @@ pub struct RunPlan {
 impl RunPlan {
     /// Checks `args` and draws (or reads) the thresholds.
     pub fn of(args: &RunArgs) -> Result<Self> {
+        if args.resume {
+            bail!(
+                "--resume continues a run saved in an output directory: that is `beamfrac run \
+                 --out DIR --resume`, not a new run"
+            );
+        }
         if args.threads == Some(0) {
             bail!("--threads must be at least 1");
         }
@@ -149,6 +156,26 @@ impl RunPlan {
             thresholds_file: args.thresholds.clone(),
         };
         // the criterion's and the notch's checks, before anything is written
+        plan.simulation()?;
+        Ok(plan)
+    }
+
+    /// The plan of the run saved in `dir`: the thresholds of its `thresholds.json`
+    /// (`thresholds_json`, checked against the state by [`SavedRun::load`]), the saved
+    /// settings and criterion, and the threads of `args`.
+    pub fn resumed(args: &RunArgs, saved: &SavedRun, thresholds_json: &[u8]) -> Result<Self> {
+        let path = args.out.join(THRESHOLDS_FILE);
+        let text = std::str::from_utf8(thresholds_json)
+            .with_context(|| format!("{} is not text", path.display()))?;
+        let thresholds =
+            ThresholdSet::from_json(text).with_context(|| format!("in {}", path.display()))?;
+        let plan = Self {
+            thresholds,
+            settings: saved.settings,
+            criterion: saved.criterion()?,
+            threads: args.threads.unwrap_or(DEFAULT_THREADS),
+            thresholds_file: Some(path),
+        };
         plan.simulation()?;
         Ok(plan)
     }
@@ -188,40 +215,104 @@ impl RunPlan {
     }
 }
 
-/// `beamfrac run`.
+/// `beamfrac run`: a new run, or with `--resume` the run saved in `--out` (module
+/// [`crate::saved_run`]).
 pub fn run(args: RunArgs) -> Result<()> {
     // Before anything is written: a signal from here on stops the run cleanly (`stop`).
     let stop = StopSignal::install()?;
-    let plan = RunPlan::of(&args)?;
+    let (plan, resumed, thresholds_json) = if args.resume {
+        let (saved, thresholds_json) = SavedRun::load(&args.out)?;
+        if args.out.join(SUMMARY_FILE).exists() {
+            bail!(
+                "{} holds a finished run ({SUMMARY_FILE}): there is nothing to resume",
+                args.out.display()
+            );
+        }
+        let plan = RunPlan::resumed(&args, &saved, &thresholds_json)?;
+        crate::vtk::remove_stale(&args.out)?;
+        (plan, Some(saved), thresholds_json)
+    } else {
+        let plan = RunPlan::of(&args)?;
+        prepare_dir(&args.out, args.force)?;
+        crate::vtk::remove_stale(&args.out)?;
+        let json = plan.thresholds.to_json().into_bytes();
+        write_atomic(&args.out.join(THRESHOLDS_FILE), &json)?;
+        (plan, None, json)
+    };
     let pool = plan.pool()?;
     let simulation = plan.simulation()?;
     let thresholds = &plan.thresholds;
     let settings = plan.settings;
-    prepare_dir(&args.out, args.force)?;
-    crate::vtk::remove_stale(&args.out)?;
-    write_atomic(
-        &args.out.join(THRESHOLDS_FILE),
-        thresholds.to_json().as_bytes(),
-    )?;
 
     let lattice = *thresholds.lattice();
-    let events = AtomicFile::create(&args.out.join(EVENTS_FILE))?;
-    let mut observer =
-        RunObserver::new(lattice.beam_count(), events, args.quiet, Some(stop.clone()));
-    let start = Instant::now();
-    let result = pool.install(|| simulation.run(&mut observer));
-    let (events, write_error) = observer.finish();
+    let mut events = AtomicFile::create(&args.out.join(EVENTS_FILE))?;
+    let saver = StateSaver::new(
+        &args.out,
+        &thresholds_json,
+        settings,
+        plan.criterion,
+        resumed.as_ref().map_or(0.0, |s| s.wall_time_s),
+        args.state_every.map(|n| n as usize),
+    );
+    if let Some(saved) = &resumed {
+        // the replayed breaks are not reported to the observer: their lines come first
+        for event in &saved.state.events {
+            events
+                .writer()
+                .write_all(event_line(event).as_bytes())
+                .with_context(|| {
+                    format!("cannot write {}", args.out.join(EVENTS_FILE).display())
+                })?;
+        }
+        if !args.quiet {
+            eprintln!(
+                "resuming from {}: {} breaks done, {:.0} s of wall time so far",
+                state_path(&args.out).display(),
+                saved.state.events.len(),
+                saved.wall_time_s
+            );
+        }
+    }
+    let mut observer = RunObserver::new(
+        lattice.beam_count(),
+        events,
+        args.quiet,
+        Some(stop.clone()),
+        Some(saver),
+    );
+    let result = pool.install(|| match &resumed {
+        Some(saved) => simulation.resume(&saved.state, &mut observer),
+        None => simulation.run(&mut observer),
+    });
+    let Observed {
+        events,
+        write_error,
+        saver,
+    } = observer.finish();
+    let saver = saver.context("the run's observer has its saver")?;
     let result = result?;
     if let Some(e) = write_error {
+        let breaks = result.events.len();
+        if saver.saved_after(breaks).is_ok() {
+            bail!(
+                "cannot write events.jsonl: {e}; the state after break {breaks} is saved in {}, \
+                 and `beamfrac run --out {} --resume` continues the run",
+                state_path(&args.out).display(),
+                args.out.display()
+            );
+        }
         return Err(e).context("cannot write events.jsonl");
     }
     if result.ending != Ending::Split {
         // `events` is dropped uncommitted: its temporary file goes with it.
         if let Some(signal) = stop.received() {
+            let breaks = result.events.len();
             return Err(Interrupted {
                 signal,
-                breaks: result.events.len(),
+                breaks,
                 last_lambda: result.events.last().map(|e| e.lambda),
+                out: args.out.clone(),
+                saved: saver.saved_after(breaks),
             }
             .into());
         }
@@ -230,6 +321,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     events.commit()?;
     let summary = plan.summary(&result)?;
     write_atomic(&args.out.join(SUMMARY_FILE), &summary_bytes(&summary)?)?;
+    saver.remove()?;
     if args.vtk {
         let heights = result
             .heights
@@ -238,7 +330,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         crate::vtk::RunPicture::new(thresholds, &result.events, heights, settings.notch)?
             .write(&args.out)?;
     }
-    let elapsed = start.elapsed().as_secs_f64();
+    let elapsed = saver.wall_time_s();
     if !args.quiet {
         // the cylinder's load is a torque and its λ a twist angle (docs/model.md "Torsion")
         let (load, factor) = match lattice.geometry() {

@@ -3,9 +3,11 @@
 //! Contract: the signal handler only records which signal came; the run's observer
 //! ([`crate::progress::RunObserver`]) reads it after each break and stops the breaking loop
 //! there, so the solve under way is finished, never cut. A run stopped before the cube split
-//! writes no summary and no events file (files are written under a temporary name and
-//! renamed when complete, and an unfinished one is removed), says where it stopped and exits
-//! with 128 + the signal's number, the shell's convention (130 for SIGINT, 143 for SIGTERM).
+//! saves its state (`run.state`, [`crate::saved_run`]), from which `beamfrac run --resume`
+//! continues it, and writes no summary and no events file (files are written under a
+//! temporary name and renamed when complete, and an unfinished one is removed); it says
+//! where it stopped and how to resume, and exits with 128 + the signal's number, the shell's
+//! convention (130 for SIGINT, 143 for SIGTERM).
 //! A second signal ends the process at once with that status (the temporary file of the
 //! events may then remain, under its temporary name only).
 //!
@@ -71,6 +73,10 @@ pub struct Interrupted {
     pub breaks: usize,
     /// λ_c of the last break, if there was one.
     pub last_lambda: Option<f64>,
+    /// The output directory.
+    pub out: std::path::PathBuf,
+    /// Whether the state after the last break was saved (`Ok`), or why not.
+    pub saved: Result<(), String>,
 }
 
 impl Interrupted {
@@ -91,11 +97,21 @@ impl fmt::Display for Interrupted {
         if let Some(l) = self.last_lambda {
             write!(f, " (last λ_c = {l:.6e})")?;
         }
-        write!(
-            f,
-            ", before the cube split: no summary.json or events.jsonl written (thresholds.json \
-             is complete)"
-        )
+        write!(f, ", before the cube split")?;
+        match &self.saved {
+            Ok(()) => write!(
+                f,
+                ": its state is saved in {}; `beamfrac run --out {} --resume` continues it \
+                 (no summary.json or events.jsonl written yet)",
+                self.out.join(crate::saved_run::RUN_STATE_FILE).display(),
+                self.out.display()
+            ),
+            Err(e) => write!(
+                f,
+                ": no summary.json or events.jsonl written (thresholds.json is complete), and \
+                 its state could not be saved: {e}"
+            ),
+        }
     }
 }
 

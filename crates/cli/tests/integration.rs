@@ -484,6 +484,7 @@ mod integration {
     mod geometry;
     mod readme;
     mod render;
+    mod resume;
     mod roughness_local;
     mod signals;
 }

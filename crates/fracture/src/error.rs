@@ -68,6 +68,10 @@ pub enum FractureError {
     /// an unfinished run of this sample.
     #[error("cannot resume: {0}")]
     BadResume(String),
+    /// A saved state file whose header, length or checksum do not hold
+    /// ([`unseal_state`](crate::unseal_state)); the text says which.
+    #[error("{0}")]
+    DamagedState(String),
 }
 
 #[cfg(test)]

@@ -16,7 +16,8 @@
 //! - [`Simulation::run`] breaks beams one at a time until the cube splits, reporting each
 //!   break as a [`BreakEvent`] to an [`Observer`], and returns a [`RunResult`] with the crack
 //!   surface and its [`Roughness`](roughness::Roughness). A stopped run continues exactly
-//!   from its [`RunState`] with [`Simulation::resume`].
+//!   from its [`RunState`] with [`Simulation::resume`]; [`seal_state`] and [`unseal_state`]
+//!   frame a saved state with its checksum.
 //! - [`SampleSummary`] is the `summary.json` record of a finished sample, with its
 //!   [`FractureStatistics`] (bursts, damage profiles, the break of peak force).
 //!
@@ -51,6 +52,7 @@ mod morphology;
 mod resume;
 mod settings;
 mod simulation;
+mod state_file;
 mod statistics;
 mod summary;
 
@@ -75,5 +77,6 @@ pub use simulation::{
     Ending, HANGING_SEARCH_INTERVAL, RunResult, RunSettings, Simulation, TIE_TOLERANCE,
     crack_roughness, crack_surface, mean_crack_height, pick_weakest, trace_boundary,
 };
+pub use state_file::{seal_state, sha256_hex, unseal_state};
 pub use statistics::{DamageProfile, FractureStatistics, burst_sizes};
 pub use summary::SampleSummary;

@@ -91,7 +91,7 @@ pub const HANGING_SEARCH_INTERVAL: usize = 4;
 ///
 /// `Default` suits lattices up to L = 16; for any size, [`RunSettings::for_size`] gives the
 /// defaults that keep λ_c to about 1e-6 ([`default_rel_tol`](crate::default_rel_tol)).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct RunSettings {
     /// Beam constants.
     pub params: BeamParams,

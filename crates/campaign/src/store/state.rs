@@ -46,10 +46,8 @@ use std::time::Duration;
 use fracture::RunState;
 use serde::{Deserialize, Serialize};
 
-use sha2::{Digest, Sha256};
-
 use crate::error::{CampaignError, Result};
-use crate::spec::{SampleId, hex};
+use crate::spec::SampleId;
 use crate::store;
 
 /// Format tag of a state file: the first word of its header and the `format` of its JSON
@@ -58,9 +56,6 @@ pub const STATE_FORMAT: &str = "beamfrac-sample-state/2";
 
 /// Format tag of the states written before the checksum: JSON alone, loaded unverified.
 pub const LEGACY_STATE_FORMAT: &str = "beamfrac-sample-state/1";
-
-/// Longest header line read (the header is about 120 bytes; a longer first line is not one).
-const MAX_HEADER: usize = 256;
 
 /// Wall time of a sample between two saves of its state.
 pub const SAVE_INTERVAL: Duration = Duration::from_secs(10 * 60);
@@ -130,22 +125,17 @@ pub fn load(path: &Path, s: &SampleId, hash: &str) -> Result<Option<SavedState>>
 }
 
 /// The bytes of a state file: the header line with the JSON's length and SHA-256, then the
-/// JSON (module docs, "File format and checksum").
+/// JSON (module docs, "File format and checksum"; [`fracture::seal_state`]).
 pub fn encode(saved: &SavedState) -> Result<Vec<u8>> {
-    let body = serde_json::to_vec(saved)?;
-    let mut out = format!(
-        "{STATE_FORMAT} sha256={} bytes={}\n",
-        hex(&Sha256::digest(&body)),
-        body.len()
-    )
-    .into_bytes();
-    out.extend_from_slice(&body);
-    Ok(out)
+    Ok(fracture::seal_state(
+        STATE_FORMAT,
+        &serde_json::to_vec(saved)?,
+    ))
 }
 
 /// The state in the bytes of a state file: of this format only when the header's length and
-/// checksum match the JSON, or of the legacy format (JSON alone, unverified). Does not check
-/// whose state it is ([`SavedState::belongs_to`]).
+/// checksum match the JSON ([`fracture::unseal_state`]), or of the legacy format (JSON alone,
+/// unverified). Does not check whose state it is ([`SavedState::belongs_to`]).
 ///
 /// # Errors
 /// [`CampaignError::Invalid`] naming what is wrong (no header, a header of another format,
@@ -162,34 +152,8 @@ pub fn decode(bytes: &[u8]) -> Result<SavedState> {
         );
         return Ok(saved);
     }
-    let end = bytes
-        .iter()
-        .take(MAX_HEADER)
-        .position(|&b| b == b'\n')
-        .ok_or_else(|| {
-            CampaignError::Invalid(format!(
-                "not a state file: no `{STATE_FORMAT} sha256=… bytes=…` header line"
-            ))
-        })?;
-    let (header, body) = (&bytes[..end], &bytes[end + 1..]);
-    let header = std::str::from_utf8(header)
-        .map_err(|_| CampaignError::Invalid("the state header is not text".into()))?;
-    let (sha, len) = parse_header(header)?;
-    crate::error::ensure!(
-        body.len() == len,
-        "the state is damaged: {} bytes of JSON where the header says {len} ({})",
-        body.len(),
-        if body.len() < len {
-            "cut short"
-        } else {
-            "bytes added"
-        }
-    );
-    let actual = hex(&Sha256::digest(body));
-    crate::error::ensure!(
-        actual == sha,
-        "the state is damaged: its SHA-256 is {actual}, the header says {sha}"
-    );
+    let body = fracture::unseal_state(STATE_FORMAT, bytes)
+        .map_err(|e| CampaignError::Invalid(e.to_string()))?;
     let saved: SavedState = serde_json::from_slice(body).map_err(not_a_state)?;
     crate::error::ensure!(
         saved.format == STATE_FORMAT,
@@ -202,39 +166,6 @@ pub fn decode(bytes: &[u8]) -> Result<SavedState> {
 /// The error of JSON that is not a [`SavedState`].
 fn not_a_state(e: serde_json::Error) -> CampaignError {
     CampaignError::Invalid(format!("not a state file: {e}"))
-}
-
-/// The checksum and length of a header line `beamfrac-sample-state/2 sha256=HEX bytes=N`
-/// (lower-case hex, as written: an upper-case digit is a flipped bit).
-fn parse_header(header: &str) -> Result<(String, usize)> {
-    let bad = || {
-        CampaignError::Invalid(format!(
-            "the state header `{}` is not `{STATE_FORMAT} sha256=<64 hex digits> bytes=<length>`",
-            header.chars().take(80).collect::<String>()
-        ))
-    };
-    let mut words = header.split(' ');
-    let format = words.next().ok_or_else(bad)?;
-    crate::error::ensure!(
-        format == STATE_FORMAT,
-        "a state file of format `{}`, not {STATE_FORMAT}",
-        format.chars().take(40).collect::<String>()
-    );
-    let sha = words
-        .next()
-        .and_then(|w| w.strip_prefix("sha256="))
-        .filter(|h| h.len() == 64 && h.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f')))
-        .ok_or_else(bad)?;
-    let len = words
-        .next()
-        .and_then(|w| w.strip_prefix("bytes="))
-        .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-        .and_then(|n| n.parse::<usize>().ok())
-        .ok_or_else(bad)?;
-    if words.next().is_some() {
-        return Err(bad());
-    }
-    Ok((sha.to_string(), len))
 }
 
 /// Writes a state file atomically ([`encode`]).

@@ -1,6 +1,7 @@
 //! `beamfrac run` stopped by SIGTERM or SIGINT: a real signal to a real process. It stops
-//! after the break under way, writes no summary or events file (nor a temporary one), says
-//! where it stopped and exits with 128 + the signal.
+//! after the break under way, saves its state, writes no summary or events file (nor a
+//! temporary one), says where it stopped and how to resume, and exits with 128 + the signal.
+//! The resume itself: `resume.rs`.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -10,7 +11,7 @@ use crate::scratch;
 
 /// Waits until the run has broken a beam (its events file under the temporary name is not
 /// empty), so the signal meets the breaking loop and not the start-up.
-fn wait_for_a_break(out: &Path, child: &mut std::process::Child) {
+pub(crate) fn wait_for_a_break(out: &Path, child: &mut std::process::Child) {
     let partial = out.join(".events.jsonl.partial");
     let start = Instant::now();
     while std::fs::metadata(&partial).map_or(true, |m| m.len() == 0) {
@@ -52,7 +53,12 @@ fn stopped_by(signal: &str, name: &str, code: i32) {
     );
     assert!(stderr.contains("last λ_c = "), "{stderr}");
     assert!(
-        stderr.contains("no summary.json or events.jsonl written"),
+        stderr.contains(&format!(
+            "its state is saved in {}; `beamfrac run --out {} --resume` continues it (no \
+             summary.json or events.jsonl written yet)",
+            out.join("run.state").display(),
+            out.display()
+        )),
         "{stderr}"
     );
     let breaks: usize = stderr
@@ -62,13 +68,13 @@ fn stopped_by(signal: &str, name: &str, code: i32) {
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no break count in {stderr}"));
     assert!(breaks >= 1, "{stderr}");
-    // nothing half-written: only the complete thresholds file is there
+    // nothing half-written: only the complete thresholds file and the state are there
     let mut files: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     files.sort();
-    assert_eq!(files, ["thresholds.json"], "{signal}");
+    assert_eq!(files, ["run.state", "thresholds.json"], "{signal}");
     let text = std::fs::read_to_string(out.join("thresholds.json")).unwrap();
     let thresholds: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(thresholds["seed"], 5);
