@@ -4,9 +4,8 @@
 
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
-use super::signals::wait_for_a_break;
+use super::signals::{wait_for_a_break, wait_for_file};
 use crate::{assert_clean_error, beamfrac, scratch};
 
 /// The run of these tests: 445 breaks, about two seconds.
@@ -122,19 +121,7 @@ fn a_killed_run_resumes_from_its_last_save() {
     let out = dir.join("run");
     // a save after every 40th break stands for the 10-minute saves of a long run
     let mut child = start(&out, &["--state-every", "40"]);
-    let state = out.join("run.state");
-    let begun = Instant::now();
-    while std::fs::metadata(&state).map_or(true, |m| m.len() == 0) {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before a save"
-        );
-        assert!(
-            begun.elapsed() < Duration::from_secs(120),
-            "no save in two minutes"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_file(&out.join("run.state"), &mut child, "a save");
     // SIGKILL: no handler runs, the temporary events file stays behind
     signal(&child, "KILL");
     let o = child.wait_with_output().unwrap();

@@ -12,18 +12,23 @@ use crate::scratch;
 /// Waits until the run has broken a beam (its events file under the temporary name is not
 /// empty), so the signal meets the breaking loop and not the start-up.
 pub(crate) fn wait_for_a_break(out: &Path, child: &mut std::process::Child) {
-    let partial = out.join(".events.jsonl.partial");
+    wait_for_file(&out.join(".events.jsonl.partial"), child, "a break");
+}
+
+/// Waits until `path` exists and is not empty while `child` runs (`what` names it in the
+/// failure: the child ended first, or two minutes passed).
+pub(crate) fn wait_for_file(path: &Path, child: &mut std::process::Child, what: &str) {
     let start = Instant::now();
-    while std::fs::metadata(&partial).map_or(true, |m| m.len() == 0) {
+    while std::fs::metadata(path).map_or(true, |m| m.len() == 0) {
         assert!(
             child.try_wait().unwrap().is_none(),
-            "the run ended before it was signalled"
+            "the run ended before {what}"
         );
         assert!(
             start.elapsed() < Duration::from_secs(120),
-            "no break in two minutes"
+            "no {what} in two minutes"
         );
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(10));
     }
 }
 
