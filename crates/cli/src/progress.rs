@@ -1,7 +1,11 @@
 //! Progress bar on stderr, event streaming, the saves of the run's state and the stop on a
 //! signal, as a fracture observer.
+//!
+//! Where stderr is not a terminal (a batch job's log), the bar draws nothing; there, unless
+//! `--quiet`, each save of the state prints a line (`saved: N breaks …`), so that a run of
+//! hours shows it is going.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 
 use fracture::{BreakEvent, Control, Observer, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -17,6 +21,7 @@ pub struct RunObserver {
     error: Option<std::io::Error>,
     stop: Option<StopSignal>,
     saver: Option<StateSaver>,
+    log_saves: bool,
 }
 
 /// What a run's observer leaves: the events file, any write error met on the way, and the
@@ -56,6 +61,7 @@ impl RunObserver {
             error: None,
             stop,
             saver,
+            log_saves: !quiet && !std::io::stderr().is_terminal(),
         }
     }
 
@@ -107,14 +113,19 @@ impl Observer for RunObserver {
         let Some(saver) = &mut self.saver else { return };
         // A failed save on the way is a warning and the run goes on; at a stop, the stop's
         // report says whether the state was saved.
-        if let Err(e) = saver.save(events, displacement)
-            && !stopping
-        {
-            let text = format!("warning: cannot save the run's state: {e:#}");
-            match &self.bar {
-                Some(bar) => bar.println(text),
-                None => eprintln!("{text}"),
-            }
+        let text = match saver.save(events, displacement) {
+            Err(_) if stopping => return,
+            Err(e) => format!("warning: cannot save the run's state: {e:#}"),
+            Ok(()) if self.log_saves && !stopping => format!(
+                "saved: {} breaks, {:.0} s of wall time so far",
+                events.len(),
+                saver.wall_time_s()
+            ),
+            Ok(()) => return,
+        };
+        match &self.bar {
+            Some(bar) if !self.log_saves => bar.println(text),
+            _ => eprintln!("{text}"),
         }
     }
 }

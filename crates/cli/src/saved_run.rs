@@ -8,7 +8,8 @@
 //! criterion, and the SHA-256 of the `thresholds.json` beside it, under the checked header of
 //! [`fracture::seal_state`] (format [`RUN_STATE_FORMAT`]): a damaged or cut-short file is
 //! refused, never resumed from. It is written atomically, as every file of a run, and removed
-//! once `summary.json` is written.
+//! once `summary.json` is written. In a batch log (stderr not a terminal) each save prints
+//! a `saved: N breaks …` line, so a run of hours shows it is going.
 //!
 //! `--resume` takes every input from the directory (the thresholds from `thresholds.json`,
 //! whose checksum must be the state's; the settings and criterion from the state), so the

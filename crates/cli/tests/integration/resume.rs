@@ -221,3 +221,29 @@ fn force_starts_over_and_removes_the_state() {
     assert_finished_as_never_stopped(&out);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_batch_log_shows_each_save() {
+    let dir = scratch("resume-log");
+    let out = dir.join("run");
+    let mut args = RUN.to_vec();
+    args.extend(["--state-every", "100", "--out", out.to_str().unwrap()]);
+    // stderr is a pipe here, as in a batch job's log: no bar, a line per save
+    let o = beamfrac(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let saves: Vec<&str> = std::str::from_utf8(&o.stderr)
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("saved: "))
+        .collect();
+    assert_eq!(saves.len(), 4, "445 breaks, a save every 100: {saves:?}");
+    for (k, line) in saves.iter().enumerate() {
+        let want = format!("saved: {} breaks, ", 100 * (k + 1));
+        assert!(
+            line.starts_with(&want) && line.ends_with(" s of wall time so far"),
+            "{line}"
+        );
+    }
+    assert_finished_as_never_stopped(&out);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
