@@ -96,7 +96,7 @@ impl SavedRun {
     pub fn save(&self, dir: &Path) -> Result<()> {
         let json = serde_json::to_vec(self)?;
         write_atomic(
-            &dir.join(RUN_STATE_FILE),
+            &state_path(dir),
             &fracture::seal_state(RUN_STATE_FORMAT, &json),
         )
     }
@@ -108,7 +108,7 @@ impl SavedRun {
     /// [`fracture::unseal_state`]), JSON that is not a state, a missing `thresholds.json`, or
     /// one whose checksum is not the state's (the directory's files are of two runs).
     pub fn load(dir: &Path) -> Result<(Self, Vec<u8>)> {
-        let path = dir.join(RUN_STATE_FILE);
+        let path = state_path(dir);
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => bail!(
