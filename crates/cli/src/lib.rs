@@ -42,6 +42,7 @@
 // clap turns doc comments into `--help` text: the argument types are documented by their help
 #[allow(missing_docs)]
 pub mod args;
+pub mod dir_claim;
 pub mod export;
 pub mod output;
 pub mod progress;

@@ -30,7 +30,8 @@ pub fn summary_bytes(summary: &SampleSummary) -> Result<Vec<u8>> {
 
 /// Writes the three files of a finished run into `dir` as `beamfrac run` does (the same
 /// bytes, in the same order: thresholds, events, `summary` — the bytes of `summary.json`,
-/// [`summary_bytes`] — last), refusing a directory that holds another run unless `force`.
+/// [`summary_bytes`] — last), refusing a directory that holds another run unless `force`,
+/// or that another process is writing ([`crate::dir_claim`]).
 pub fn write_run(
     dir: &Path,
     thresholds: &ThresholdSet,
@@ -38,6 +39,7 @@ pub fn write_run(
     summary: &[u8],
     force: bool,
 ) -> Result<()> {
+    let _claim = crate::dir_claim::claim(dir)?;
     prepare_dir(dir, force)?;
     crate::vtk::remove_stale(dir)?;
     write_atomic(&dir.join(THRESHOLDS_FILE), thresholds.to_json().as_bytes())?;

@@ -10,6 +10,7 @@ use fracture::{
 use lattice::Lattice;
 
 use crate::args::{PreconditionerChoice, RunArgs, SolverChoice};
+use crate::dir_claim;
 use crate::output::{
     AtomicFile, EVENTS_FILE, SUMMARY_FILE, THRESHOLDS_FILE, event_line, prepare_dir, summary_bytes,
     write_atomic,
@@ -220,7 +221,15 @@ impl RunPlan {
 pub fn run(args: RunArgs) -> Result<()> {
     // Before anything is written: a signal from here on stops the run cleanly (`stop`).
     let stop = StopSignal::install()?;
-    let (plan, resumed, thresholds_json) = if args.resume {
+    // Every process that writes into the directory claims it first (`dir_claim`).
+    let (plan, resumed, thresholds_json, claim) = if args.resume {
+        if !args.out.is_dir() {
+            bail!(
+                "{} does not exist: there is no saved run to resume",
+                args.out.display()
+            );
+        }
+        let claim = dir_claim::claim(&args.out)?;
         let (saved, thresholds_json) = SavedRun::load(&args.out)?;
         if args.out.join(SUMMARY_FILE).exists() {
             bail!(
@@ -230,14 +239,15 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
         let plan = RunPlan::resumed(&args, &saved, &thresholds_json)?;
         crate::vtk::remove_stale(&args.out)?;
-        (plan, Some(saved), thresholds_json)
+        (plan, Some(saved), thresholds_json, claim)
     } else {
         let plan = RunPlan::of(&args)?;
+        let claim = dir_claim::claim(&args.out)?;
         prepare_dir(&args.out, args.force)?;
         crate::vtk::remove_stale(&args.out)?;
         let json = plan.thresholds.to_json().into_bytes();
         write_atomic(&args.out.join(THRESHOLDS_FILE), &json)?;
-        (plan, None, json)
+        (plan, None, json, claim)
     };
     let pool = plan.pool()?;
     let simulation = plan.simulation()?;
@@ -253,6 +263,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         plan.criterion,
         resumed.as_ref().map_or(0.0, |s| s.wall_time_s),
         args.state_every.map(|n| n as usize),
+        Some(claim),
     );
     if let Some(saved) = &resumed {
         // the replayed breaks are not reported to the observer: their lines come first

@@ -53,6 +53,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
+use campaign::store::claim::ClaimGuard;
 use fracture::{BreakEvent, CriterionKind, RunSettings, RunState};
 use serde::{Deserialize, Serialize};
 
@@ -163,11 +164,15 @@ pub struct StateSaver {
     every: Option<usize>,
     /// Breaks of the last state written, or the error of the last save if it failed.
     last: Option<std::result::Result<usize, String>>,
+    /// The claim of the directory, refreshed at each save (released when the saver goes).
+    claim: Option<ClaimGuard>,
 }
 
 impl StateSaver {
     /// A saver into `dir` for the run whose `thresholds.json` there holds `thresholds_json`,
-    /// after `earlier_wall_s` seconds spent in earlier parts of the run (0 for a new run).
+    /// after `earlier_wall_s` seconds spent in earlier parts of the run (0 for a new run);
+    /// it refreshes `claim`, the directory's ([`crate::dir_claim`]), at each save and holds
+    /// it until dropped.
     pub fn new(
         dir: &Path,
         thresholds_json: &[u8],
@@ -175,6 +180,7 @@ impl StateSaver {
         criterion: CriterionKind,
         earlier_wall_s: f64,
         every: Option<usize>,
+        claim: Option<ClaimGuard>,
     ) -> Self {
         let now = Instant::now();
         Self {
@@ -187,6 +193,7 @@ impl StateSaver {
             last_save: now,
             every,
             last: None,
+            claim,
         }
     }
 
@@ -217,7 +224,13 @@ impl StateSaver {
             Ok(()) => Ok(events.len()),
             Err(e) => Err(format!("{e:#}")),
         });
-        done
+        done?;
+        if let Some(claim) = &mut self.claim {
+            claim
+                .refresh()
+                .context("the state is saved, but the directory's claim was not refreshed")?;
+        }
+        Ok(())
     }
 
     /// Whether the state after break `breaks` was the last written; if not, why not (the

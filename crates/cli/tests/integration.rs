@@ -479,6 +479,7 @@ fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
 mod integration {
     mod arguments;
     mod corrupt;
+    mod dir_claim;
     mod export;
     mod full_disk;
     mod geometry;

@@ -171,7 +171,13 @@ impl Claimant {
     /// stale one (or one of our own Slurm task); a live claim is returned as
     /// [`Attempt::Busy`].
     pub fn claim(&self, dir: &Path, s: &SampleId) -> Result<Attempt> {
-        let path = claim_path(dir, s);
+        self.claim_file(claim_path(dir, s))
+    }
+
+    /// Claims whatever the claim file `path` guards (a sample's, for [`Claimant::claim`];
+    /// `beamfrac run` claims its output directory so): the same creation, judgement and
+    /// takeover as a sample's claim (module docs).
+    pub fn claim_file(&self, path: PathBuf) -> Result<Attempt> {
         let parent = path.parent().expect("a claim path has a parent");
         fs::create_dir_all(parent).map_err(|e| CampaignError::io("create", parent, e))?;
         let mine = Claim {

@@ -80,11 +80,16 @@ fn a_run_on_a_full_disk_fails_clearly_and_reruns_to_the_same_files() {
             let out = mount_point.join("out");
             let mut args = ARGS.to_vec();
             args.extend(["--out", out.to_str().unwrap()]);
-            // room for nothing, for thresholds.json only, for both but the summary
+            // room for nothing, for thresholds.json only, for both but the summary; besides
+            // the directory's claim, one page while the run writes (`dir_claim`)
+            let claim = 4096;
             for (room, file) in [
-                (pages(thresholds) - 4096, "thresholds.json"),
-                (pages(thresholds) + pages(events) / 2, "events.jsonl"),
-                (pages(thresholds) + pages(events), "summary.json"),
+                (claim + pages(thresholds) - 4096, "thresholds.json"),
+                (
+                    claim + pages(thresholds) + pages(events) / 2,
+                    "events.jsonl",
+                ),
+                (claim + pages(thresholds) + pages(events), "summary.json"),
             ] {
                 disk.resize(room);
                 let o = beamfrac(&[&args[..], &["--force"]].concat());
