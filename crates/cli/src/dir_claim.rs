@@ -24,9 +24,15 @@ pub const CLAIM_FILE: &str = ".beamfrac-run.claim";
 /// Creates `dir` if needed and claims it for this process until the guard is dropped.
 ///
 /// # Errors
-/// The directory is claimed by another live process (its host and process id named), or the
+/// `dir` is a file, not a directory; the directory is claimed by another live process (its host and process id named), or the
 /// claim cannot be written (the file and the reason named).
 pub fn claim(dir: &Path) -> Result<ClaimGuard> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "output path {} exists and is not a directory",
+            dir.display()
+        );
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     match Claimant::this_process().claim_file(dir.join(CLAIM_FILE))? {
         Attempt::Claimed(guard) => Ok(guard),

@@ -18,6 +18,7 @@ use crate::output::{
 use crate::progress::{Observed, RunObserver};
 use crate::saved_run::{SavedRun, StateSaver, state_path};
 use crate::stop::{Interrupted, StopSignal};
+use campaign::store::claim::ClaimGuard;
 
 /// Default size, disorder and seed when neither flags nor a thresholds file give them (the
 /// `--help` texts of `RunArgs` name them: keep the two equal).
@@ -216,13 +217,20 @@ impl RunPlan {
     }
 }
 
-/// `beamfrac run`: a new run, or with `--resume` the run saved in `--out` (module
-/// [`crate::saved_run`]).
-pub fn run(args: RunArgs) -> Result<()> {
-    // Before anything is written: a signal from here on stops the run cleanly (`stop`).
-    let stop = StopSignal::install()?;
-    // Every process that writes into the directory claims it first (`dir_claim`).
-    let (plan, resumed, thresholds_json, claim) = if args.resume {
+/// A run's directory made ready: its plan, the saved state it resumes (if any), the bytes of
+/// its `thresholds.json` and the directory's claim.
+struct Opened {
+    plan: RunPlan,
+    resumed: Option<SavedRun>,
+    thresholds_json: Vec<u8>,
+    claim: ClaimGuard,
+}
+
+/// Claims the output directory (every process that writes there does so first,
+/// [`dir_claim`]), then loads the saved run (`--resume`) or checks the inputs, prepares the
+/// directory and writes `thresholds.json` (a new run).
+fn open(args: &RunArgs) -> Result<Opened> {
+    if args.resume {
         if !args.out.is_dir() {
             bail!(
                 "{} does not exist: there is no saved run to resume",
@@ -237,18 +245,41 @@ pub fn run(args: RunArgs) -> Result<()> {
                 args.out.display()
             );
         }
-        let plan = RunPlan::resumed(&args, &saved, &thresholds_json)?;
+        let plan = RunPlan::resumed(args, &saved, &thresholds_json)?;
         crate::vtk::remove_stale(&args.out)?;
-        (plan, Some(saved), thresholds_json, claim)
+        Ok(Opened {
+            plan,
+            resumed: Some(saved),
+            thresholds_json,
+            claim,
+        })
     } else {
-        let plan = RunPlan::of(&args)?;
+        let plan = RunPlan::of(args)?;
         let claim = dir_claim::claim(&args.out)?;
         prepare_dir(&args.out, args.force)?;
         crate::vtk::remove_stale(&args.out)?;
         let json = plan.thresholds.to_json().into_bytes();
         write_atomic(&args.out.join(THRESHOLDS_FILE), &json)?;
-        (plan, None, json, claim)
-    };
+        Ok(Opened {
+            plan,
+            resumed: None,
+            thresholds_json: json,
+            claim,
+        })
+    }
+}
+
+/// `beamfrac run`: a new run, or with `--resume` the run saved in `--out` (module
+/// [`crate::saved_run`]).
+pub fn run(args: RunArgs) -> Result<()> {
+    // Before anything is written: a signal from here on stops the run cleanly (`stop`).
+    let stop = StopSignal::install()?;
+    let Opened {
+        plan,
+        resumed,
+        thresholds_json,
+        claim,
+    } = open(&args)?;
     let pool = plan.pool()?;
     let simulation = plan.simulation()?;
     let thresholds = &plan.thresholds;

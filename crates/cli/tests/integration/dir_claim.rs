@@ -133,3 +133,14 @@ fn a_second_run_into_a_running_ones_directory_is_refused() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_output_path_that_is_a_file_is_refused_before_any_claim() {
+    let dir = scratch("claim-file");
+    let file = dir.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let o = run_into(&file, &[]);
+    crate::assert_clean_error(&o, "exists and is not a directory");
+    assert_eq!(files(&dir), ["file"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
