@@ -186,8 +186,11 @@ def run(
       thread) and once at the end; an exception it raises stops the run and propagates.
 
     The GIL is released while the lattice breaks. Ctrl-C stops the run at its next break and
-    raises ``KeyboardInterrupt``. Bad input raises ``ValueError`` with the command line's
-    message, an unreadable thresholds file ``OSError``.
+    raises ``KeyboardInterrupt``; the breaks done are lost (a run in memory saves no state).
+    For samples of hours (L ≥ 32), run a campaign (:func:`beamfrac.campaign.run`) or
+    ``beamfrac run``: both save their state every ten minutes and resume from it. Bad input
+    raises ``ValueError`` with the command line's message, an unreadable thresholds file
+    ``OSError``.
     """
     words: list[str] = []
     if size is not None:
