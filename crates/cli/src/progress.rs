@@ -20,7 +20,7 @@ pub struct RunObserver {
     events: AtomicFile,
     error: Option<std::io::Error>,
     stop: Option<StopSignal>,
-    saver: Option<StateSaver>,
+    saver: StateSaver,
     log_saves: bool,
 }
 
@@ -31,19 +31,19 @@ pub struct Observed {
     pub events: AtomicFile,
     /// The first error writing the events, if any (the run was stopped by it).
     pub write_error: Option<std::io::Error>,
-    /// The saver of the run's state, if it had one.
-    pub saver: Option<StateSaver>,
+    /// The saver of the run's state.
+    pub saver: StateSaver,
 }
 
 impl RunObserver {
     /// Stops the run after the break during which `stop` (if given) received a signal; saves
-    /// the run's state with `saver` (if given) when it is due and at that stop.
+    /// the run's state with `saver` when it is due and at that stop.
     pub fn new(
         beams: usize,
         events: AtomicFile,
         quiet: bool,
         stop: Option<StopSignal>,
-        saver: Option<StateSaver>,
+        saver: StateSaver,
     ) -> Self {
         let bar = (!quiet).then(|| {
             let bar = ProgressBar::new(beams as u64);
@@ -103,23 +103,20 @@ impl Observer for RunObserver {
 
     fn wants_state(&mut self, p: &Progress) -> bool {
         let stopping = self.stopping();
-        self.saver
-            .as_ref()
-            .is_some_and(|s| s.due(p.broken, stopping))
+        self.saver.due(p.broken, stopping)
     }
 
     fn on_state(&mut self, events: &[BreakEvent], displacement: &[f64]) {
         let stopping = self.stopping();
-        let Some(saver) = &mut self.saver else { return };
         // A failed save on the way is a warning and the run goes on; at a stop, the stop's
         // report says whether the state was saved.
-        let text = match saver.save(events, displacement) {
+        let text = match self.saver.save(events, displacement) {
             Err(_) if stopping => return,
             Err(e) => format!("warning: cannot save the run's state: {e:#}"),
             Ok(()) if self.log_saves && !stopping => format!(
                 "saved: {} breaks, {:.0} s of wall time so far",
                 events.len(),
-                saver.wall_time_s()
+                self.saver.wall_time_s()
             ),
             Ok(()) => return,
         };

@@ -320,7 +320,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         events,
         args.quiet,
         Some(stop.clone()),
-        Some(saver),
+        saver,
     );
     let result = pool.install(|| match &resumed {
         Some(saved) => simulation.resume(&saved.state, &mut observer),
@@ -331,7 +331,6 @@ pub fn run(args: RunArgs) -> Result<()> {
         write_error,
         saver,
     } = observer.finish();
-    let saver = saver.context("the run's observer has its saver")?;
     let result = result?;
     if let Some(e) = write_error {
         let breaks = result.events.len();
