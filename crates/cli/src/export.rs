@@ -56,6 +56,15 @@ impl FinishedRun {
         }
         let summary_path = dir.join("summary.json");
         if !summary_path.exists() {
+            if crate::saved_run::state_path(dir).exists() {
+                bail!(
+                    "{} holds an unfinished run (no summary.json): it was stopped before the \
+                     cube split with its state saved, and `beamfrac run --out {} --resume` \
+                     continues it",
+                    dir.display(),
+                    dir.display()
+                );
+            }
             if dir.join("thresholds.json").exists() {
                 bail!(
                     "{} holds an unfinished run (no summary.json): the run was stopped before \

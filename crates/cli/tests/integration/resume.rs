@@ -247,3 +247,22 @@ fn a_batch_log_shows_each_save() {
     assert_finished_as_never_stopped(&out);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn readers_of_a_stopped_run_say_how_to_resume_it() {
+    let dir = scratch("resume-readers");
+    let out = dir.join("run");
+    stopped_run(&out);
+    let o = out.to_str().unwrap();
+    let png = dir.join("x.png");
+    for args in [
+        &["export", o][..],
+        &["render", o, "--out", png.to_str().unwrap()],
+    ] {
+        assert_clean_error(
+            &beamfrac(args),
+            &format!("`beamfrac run --out {o} --resume`"),
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
