@@ -217,12 +217,12 @@ impl RunPlan {
     }
 }
 
-/// A run's directory made ready: its plan, the saved state it resumes (if any), the bytes of
-/// its `thresholds.json` and the directory's claim.
+/// A run's directory made ready: its plan, the saved state it resumes (if any), the SHA-256
+/// of its `thresholds.json` and the directory's claim.
 struct Opened {
     plan: RunPlan,
     resumed: Option<SavedRun>,
-    thresholds_json: Vec<u8>,
+    thresholds_sha256: String,
     claim: ClaimGuard,
 }
 
@@ -249,8 +249,8 @@ fn open(args: &RunArgs) -> Result<Opened> {
         crate::vtk::remove_stale(&args.out)?;
         Ok(Opened {
             plan,
+            thresholds_sha256: saved.thresholds_sha256.clone(),
             resumed: Some(saved),
-            thresholds_json,
             claim,
         })
     } else {
@@ -263,7 +263,7 @@ fn open(args: &RunArgs) -> Result<Opened> {
         Ok(Opened {
             plan,
             resumed: None,
-            thresholds_json: json,
+            thresholds_sha256: fracture::sha256_hex(&json),
             claim,
         })
     }
@@ -277,7 +277,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let Opened {
         plan,
         resumed,
-        thresholds_json,
+        thresholds_sha256,
         claim,
     } = open(&args)?;
     let pool = plan.pool()?;
@@ -289,7 +289,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut events = AtomicFile::create(&args.out.join(EVENTS_FILE))?;
     let saver = StateSaver::new(
         &args.out,
-        &thresholds_json,
+        thresholds_sha256,
         settings,
         plan.criterion,
         resumed.as_ref().map_or(0.0, |s| s.wall_time_s),

@@ -169,13 +169,14 @@ pub struct StateSaver {
 }
 
 impl StateSaver {
-    /// A saver into `dir` for the run whose `thresholds.json` there holds `thresholds_json`,
+    /// A saver into `dir` for the run whose `thresholds.json` there has the SHA-256
+    /// `thresholds_sha256` ([`fracture::sha256_hex`]),
     /// after `earlier_wall_s` seconds spent in earlier parts of the run (0 for a new run);
     /// it refreshes `claim`, the directory's ([`crate::dir_claim`]), at each save and holds
     /// it until dropped.
     pub fn new(
         dir: &Path,
-        thresholds_json: &[u8],
+        thresholds_sha256: String,
         settings: RunSettings,
         criterion: CriterionKind,
         earlier_wall_s: f64,
@@ -185,7 +186,7 @@ impl StateSaver {
         let now = Instant::now();
         Self {
             dir: dir.to_path_buf(),
-            thresholds_sha256: fracture::sha256_hex(thresholds_json),
+            thresholds_sha256,
             settings,
             criterion,
             earlier_wall_s,

@@ -10,7 +10,7 @@ use beamfrac_cli::dir_claim::CLAIM_FILE;
 use campaign::store::claim::{CLAIM_FORMAT, Claim};
 
 use super::signals::wait_for_file;
-use crate::{beamfrac, scratch};
+use crate::{beamfrac, file_names, scratch};
 
 const RUN: [&str; 8] = ["run", "-L", "8", "-D", "2", "-s", "3", "-q"];
 
@@ -29,15 +29,6 @@ fn claim_by(dir: &Path, pid: u32) {
     };
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join(CLAIM_FILE), serde_json::to_vec(&claim).unwrap()).unwrap();
-}
-
-fn files(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 fn run_into(out: &Path, extra: &[&str]) -> std::process::Output {
@@ -71,7 +62,7 @@ fn a_directory_claimed_by_a_live_process_is_refused() {
             "{stderr}"
         );
     }
-    assert_eq!(files(&out), [CLAIM_FILE], "nothing written");
+    assert_eq!(file_names(&out), [CLAIM_FILE], "nothing written");
     // the library's write (Python's `save`) is refused the same way
     let e = beamfrac_cli::output::write_run(&out, &thresholds(), &[], b"{}", true).unwrap_err();
     assert!(format!("{e:#}").contains("is in use"), "{e:#}");
@@ -94,7 +85,7 @@ fn the_claim_of_a_process_that_is_gone_is_taken_over() {
     let o = run_into(&out, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
-        files(&out),
+        file_names(&out),
         ["events.jsonl", "summary.json", "thresholds.json"]
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -128,7 +119,7 @@ fn a_second_run_into_a_running_ones_directory_is_refused() {
         );
     }
     assert_eq!(
-        files(&out),
+        file_names(&out),
         ["events.jsonl", "summary.json", "thresholds.json"]
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -141,6 +132,6 @@ fn an_output_path_that_is_a_file_is_refused_before_any_claim() {
     std::fs::write(&file, "x").unwrap();
     let o = run_into(&file, &[]);
     crate::assert_clean_error(&o, "exists and is not a directory");
-    assert_eq!(files(&dir), ["file"]);
+    assert_eq!(file_names(&dir), ["file"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -5,8 +5,8 @@
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 
-use super::signals::{wait_for_a_break, wait_for_file};
-use crate::{assert_clean_error, beamfrac, scratch};
+use super::signals::{signal_to, wait_for_a_break, wait_for_file};
+use crate::{assert_clean_error, beamfrac, file_names, number_after, scratch};
 
 /// The run of these tests: 445 breaks, about two seconds.
 const RUN: [&str; 7] = ["run", "-L", "8", "-D", "2", "-s", "3"];
@@ -23,19 +23,11 @@ fn start(out: &Path, extra: &[&str]) -> Child {
         .unwrap()
 }
 
-fn signal(child: &Child, name: &str) {
-    let kill = Command::new("kill")
-        .args([format!("-{name}"), child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-}
-
 /// A run of [`RUN`] stopped by SIGTERM after its first break, with its state saved.
 fn stopped_run(out: &Path) -> Output {
     let mut child = start(out, &[]);
     wait_for_a_break(out, &mut child);
-    signal(&child, "TERM");
+    signal_to(&child, "TERM");
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(143), "{}", stderr(&o));
     assert!(out.join("run.state").exists());
@@ -88,12 +80,10 @@ fn assert_finished_as_never_stopped(out: &Path) {
         summary == *want_summary,
         "summary.json differs from the uninterrupted run's"
     );
-    let mut files: Vec<String> = std::fs::read_dir(out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    files.sort();
-    assert_eq!(files, ["events.jsonl", "summary.json", "thresholds.json"]);
+    assert_eq!(
+        file_names(out),
+        ["events.jsonl", "summary.json", "thresholds.json"]
+    );
 }
 
 #[test]
@@ -123,19 +113,14 @@ fn a_killed_run_resumes_from_its_last_save() {
     let mut child = start(&out, &["--state-every", "40"]);
     wait_for_file(&out.join("run.state"), &mut child, "a save");
     // SIGKILL: no handler runs, the temporary events file stays behind
-    signal(&child, "KILL");
+    signal_to(&child, "KILL");
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), None, "killed: {}", stderr(&o));
     let o = resume(&out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     // it went on from a save (a multiple of 40 breaks), not from the start
     let text = stderr(&o);
-    let done: usize = text
-        .split(": ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no break count in {text}"));
+    let done = number_after(&text, ": ");
     assert!(done >= 40 && done.is_multiple_of(40), "{text}");
     assert_finished_as_never_stopped(&out);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -7,7 +7,16 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::scratch;
+use crate::{file_names, number_after, scratch};
+
+/// Sends signal `name` (`TERM`, `INT`, `KILL`) to `child`.
+pub(crate) fn signal_to(child: &std::process::Child, name: &str) {
+    let kill = Command::new("kill")
+        .args([format!("-{name}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+}
 
 /// Waits until the run has broken a beam (its events file under the temporary name is not
 /// empty), so the signal meets the breaking loop and not the start-up.
@@ -44,11 +53,7 @@ fn stopped_by(signal: &str, name: &str, code: i32) {
         .spawn()
         .unwrap();
     wait_for_a_break(&out, &mut child);
-    let kill = Command::new("kill")
-        .args([format!("-{signal}"), child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    signal_to(&child, signal);
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(code), "{signal}: {stderr}");
@@ -66,20 +71,14 @@ fn stopped_by(signal: &str, name: &str, code: i32) {
         )),
         "{stderr}"
     );
-    let breaks: usize = stderr
-        .split("after ")
-        .nth(1)
-        .and_then(|s| s.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no break count in {stderr}"));
+    let breaks = number_after(&stderr, "after ");
     assert!(breaks >= 1, "{stderr}");
     // nothing half-written: only the complete thresholds file and the state are there
-    let mut files: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    files.sort();
-    assert_eq!(files, ["run.state", "thresholds.json"], "{signal}");
+    assert_eq!(
+        file_names(&out),
+        ["run.state", "thresholds.json"],
+        "{signal}"
+    );
     let text = std::fs::read_to_string(out.join("thresholds.json")).unwrap();
     let thresholds: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(thresholds["seed"], 5);
