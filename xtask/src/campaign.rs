@@ -22,7 +22,8 @@
 //!   resumed from its saved state says so (`resumed from its saved state: …`). `--quiet`
 //!   prints nothing but errors.
 //! - `--status` runs nothing and writes nothing: it prints what the results directory holds of
-//!   the selected samples and the CPU time left (`campaign::status`).
+//!   the selected samples and the CPU time left, and where each sample in progress stood at
+//!   its last save (`campaign::status`).
 //! - A sample that fails (solver error) is reported and left missing; the other samples go on
 //!   and the command then fails, so a re-run retries it.
 //! - SIGTERM or SIGINT (Slurm's notice before a time limit, a Ctrl-C) stops the run cleanly:
@@ -483,7 +484,7 @@ impl Progress for Display {
 
     fn resumed(&mut self, at: &Checkpoint) {
         if !self.quiet {
-            let line = format!("resumed from its saved state: {}", checkpoint_line(at));
+            let line = format!("resumed from its saved state: {at}");
             self.bar.suspend(|| eprintln!("{line}"));
         }
     }
@@ -491,7 +492,7 @@ impl Progress for Display {
     fn saved(&mut self, at: &Checkpoint) {
         // on a terminal the bar shows the run going; a batch log gets a line per save
         if !self.quiet && !self.tty {
-            eprintln!("saved: {}", checkpoint_line(at));
+            eprintln!("saved: {at}");
         }
     }
 
@@ -504,20 +505,6 @@ impl Progress for Display {
             self.tally.line()
         ));
     }
-}
-
-/// `D = 4 L = 32 sample 1 after 12345 breaks (1 h 02 min CPU so far)`; wall time where the
-/// CPU time was not measured.
-fn checkpoint_line(at: &Checkpoint) -> String {
-    let s = at.sample;
-    let spent = match at.cpu_time_s {
-        Some(cpu) => format!("{} CPU", campaign::duration(cpu)),
-        None => format!("{} wall", campaign::duration(at.wall_time_s)),
-    };
-    format!(
-        "D = {} L = {} sample {} after {} breaks ({spent} so far)",
-        s.d, s.l, s.index, at.breaks
-    )
 }
 
 /// Program version and the workspace's git commit at run time (`-dirty` when the work tree

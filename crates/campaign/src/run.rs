@@ -37,6 +37,7 @@ use crate::clock;
 use crate::error::{CampaignError, Result};
 use crate::spec::{Campaign, SampleId};
 use crate::store::claim::{Attempt, Claim, ClaimGuard, Claimant};
+pub use crate::store::state::Checkpoint;
 use crate::store::{self, FileState, Provenance, SAMPLE_FORMAT, SampleRecord, state};
 
 /// Test hooks of a run (all off by default): they make a kill and a resume testable at a
@@ -92,20 +93,6 @@ pub trait Progress {
 pub struct Quiet;
 
 impl Progress for Quiet {}
-
-/// Where a sample in progress stands: at a resume, what its earlier parts did; at a save, all
-/// its parts so far.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Checkpoint {
-    /// The sample.
-    pub sample: SampleId,
-    /// Its breaks so far.
-    pub breaks: usize,
-    /// Wall seconds spent on it so far.
-    pub wall_time_s: f64,
-    /// CPU seconds spent on it so far, where every part could measure them.
-    pub cpu_time_s: Option<f64>,
-}
 
 /// What is left to run of a selection ([`Runner::plan`]).
 #[derive(Debug, Clone, Default)]
@@ -415,12 +402,7 @@ impl<'a> Runner<'a> {
             None
         });
         if let Some(p) = &saved {
-            let _ = tx.send(Message::Resumed(Checkpoint {
-                sample: *s,
-                breaks: p.state.events.len(),
-                wall_time_s: p.wall_time_s,
-                cpu_time_s: p.cpu_time_s,
-            }));
+            let _ = tx.send(Message::Resumed(p.checkpoint()));
         }
         let clock = Instant::now();
         let mut observer = SampleObserver {

@@ -11,17 +11,23 @@
 //! the same disorder by the cost model L⁷ (as the progress line of a run, [`crate::Tally`]),
 //! marked `~`. Samples finished before CPU times were recorded count with their wall time,
 //! marked `*`.
+//!
+//! A sample in progress with a saved state counts what its state has spent: in the CPU time
+//! spent, and against its own estimate in the time left (what is left of it is the estimate
+//! less what it has spent, at least zero). Below the table each such sample is listed with
+//! its breaks and CPU time so far, and each state a run would not resume from with why.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 
 use crate::spec::{Campaign, SampleId};
-use crate::store::Found;
+use crate::store::state::Checkpoint;
+use crate::store::{Found, StateFound};
 use crate::tally::{duration, nearest_scaled};
 
 /// One (D, L) group.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(Debug, Default, Clone)]
 struct Group {
     d: f64,
     planned: usize,
@@ -31,11 +37,22 @@ struct Group {
     seconds: f64,
     /// Finished samples timed by their wall time.
     wall_only: usize,
+    /// CPU (or, where absent, wall) seconds spent by each sample in progress with a saved
+    /// state.
+    partial: Vec<f64>,
 }
 
 impl Group {
     fn mean(&self) -> Option<f64> {
         (self.done > 0).then(|| self.seconds / self.done as f64)
+    }
+
+    /// The CPU seconds left if a sample costs `per_sample`: the samples not started cost it
+    /// whole, a sample in progress what it has not spent of it yet.
+    fn left(&self, per_sample: f64) -> f64 {
+        let fresh = self.planned - self.done - self.partial.len();
+        let started: f64 = self.partial.iter().map(|t| (per_sample - t).max(0.0)).sum();
+        fresh as f64 * per_sample + started
     }
 }
 
@@ -44,7 +61,9 @@ impl Group {
 pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> String {
     // keyed by (disorder bits, L): positive D ascending, then negative, as the run's tally
     let mut groups: BTreeMap<(u64, usize), Group> = BTreeMap::new();
-    let (mut saved, mut elsewhere) = (0, 0);
+    let mut elsewhere = 0;
+    let mut resumable: Vec<&Checkpoint> = Vec::new();
+    let mut unusable: Vec<(&SampleId, &str)> = Vec::new();
     for (s, found) in found {
         let g = groups.entry((s.d.to_bits(), s.l)).or_default();
         g.d = s.d;
@@ -60,12 +79,16 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
                     }
                 }
             }
-            Found::Missing {
-                saved_state,
-                claimed,
-            } => {
-                saved += usize::from(*saved_state);
+            Found::Missing { state, claimed } => {
                 elsewhere += usize::from(claimed.is_some());
+                match state {
+                    StateFound::Absent => {}
+                    StateFound::Resumable(at) => {
+                        g.partial.push(at.spent_s());
+                        resumable.push(at);
+                    }
+                    StateFound::Unusable(why) => unusable.push((s, why)),
+                }
             }
             Found::Invalid(_) => g.redo += 1,
         }
@@ -79,8 +102,8 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
         "campaign {} in {}: {done} of {planned} samples done{}{}{}",
         campaign.name,
         dir.display(),
-        if saved > 0 {
-            format!(", {saved} in progress with a saved state")
+        if !resumable.is_empty() {
+            format!(", {} in progress with a saved state", resumable.len())
         } else {
             String::new()
         },
@@ -109,7 +132,7 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
             Some(t) => (Some(t), false),
             None => (estimate(&groups, bits, l), true),
         };
-        let left = per_sample.map(|t| t * todo as f64);
+        let left = per_sample.map(|t| g.left(t));
         match left {
             Some(s) => left_total += s,
             None if todo > 0 => unknown = true,
@@ -140,7 +163,10 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
             g.redo,
             g.mean()
                 .map_or("—".to_string(), |t| format!("{}{mark_wall}", seconds(t))),
-            format!("{}{mark_wall}", duration(g.seconds)),
+            format!(
+                "{}{mark_wall}",
+                duration(g.seconds + g.partial.iter().sum::<f64>())
+            ),
             left_text
         );
     }
@@ -160,6 +186,20 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
     }
     if unknown {
         out.push_str("? no finished sample of this disorder yet: no estimate\n");
+    }
+    if !resumable.is_empty() {
+        out.push_str(
+            "saved states (where each sample stood at its last save; a run resumes from there):\n",
+        );
+        for at in resumable {
+            let _ = writeln!(out, "  {at}");
+        }
+    }
+    if !unusable.is_empty() {
+        out.push_str("saved states a run would not resume from (it starts the sample over):\n");
+        for (s, why) in unusable {
+            let _ = writeln!(out, "  D = {} L = {} sample {}: {why}", s.d, s.l, s.index);
+        }
     }
     out
 }

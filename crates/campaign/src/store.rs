@@ -429,11 +429,11 @@ pub fn host_name() -> Option<String> {
 pub enum Found {
     /// Finished and valid.
     Done(Box<SampleRecord>),
-    /// Not finished: whether a saved state is there, and the live claim of another process
-    /// that runs it, if one holds it.
+    /// Not finished: what its saved state says, and the live claim of another process that
+    /// runs it, if one holds it.
     Missing {
-        /// A state file is there ([`state`]).
-        saved_state: bool,
+        /// Its state file ([`state`]), if there is one.
+        state: StateFound,
         /// A live claim of another process ([`claim`]).
         claimed: Option<claim::Claim>,
     },
@@ -441,8 +441,22 @@ pub enum Found {
     Invalid(String),
 }
 
+/// What a survey found of the saved state of a sample that is not finished.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StateFound {
+    /// No state file: a run starts the sample from its first break.
+    Absent,
+    /// A state of this sample and campaign, checksum verified: a run resumes from it.
+    Resumable(state::Checkpoint),
+    /// A state file that a run would not resume from (damaged, cut short, of another
+    /// campaign or sample: [`state::load`]'s message); the sample runs from the start.
+    Unusable(String),
+}
+
 /// What `dir` holds of each of the `selected` samples of the campaign with this `hash` and
-/// `compat` record, claims judged by `claimant`; reads only.
+/// `compat` record, claims judged by `claimant`; reads only. Each saved state is read and
+/// verified whole ([`state::load`]; about 0.1 s at L = 32), so that the survey says where a
+/// sample stands only when a run would resume from there.
 pub fn survey(
     dir: &Path,
     selected: &[SampleId],
@@ -456,7 +470,11 @@ pub fn survey(
             let found = match check_sample(&sample_path(dir, s), s, hash, compat) {
                 FileState::Done(r) => Found::Done(r),
                 FileState::Missing => Found::Missing {
-                    saved_state: state::state_path(dir, s).exists(),
+                    state: match state::load(&state::state_path(dir, s), s, hash) {
+                        Ok(None) => StateFound::Absent,
+                        Ok(Some(saved)) => StateFound::Resumable(saved.checkpoint()),
+                        Err(e) => StateFound::Unusable(e.chain()),
+                    },
                     claimed: claimant.live_claim(dir, s),
                 },
                 FileState::Invalid(why) => Found::Invalid(why),

@@ -103,6 +103,10 @@ fn a_sample_killed_in_the_middle_resumes_from_its_state() {
         text.contains("0 of 1 samples done, 1 in progress with a saved state"),
         "{text}"
     );
+    assert!(
+        text.contains("\n  D = 2 L = 6 sample 0 after 80 breaks ("),
+        "{text}"
+    );
 
     // Resumed (not --quiet, stderr not a terminal: the batch log), still saving every 40th
     // break: the log says where the sample resumed and each save on the way.

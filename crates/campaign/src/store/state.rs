@@ -40,6 +40,7 @@
 //! The runner's test hooks ([`crate::run::Hooks`]) can save after every `N`-th break instead
 //! of by time, and abort the process (like a kill) right after the `N`-th save of the run.
 
+use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -97,6 +98,61 @@ impl SavedState {
             && self.l == s.l
             && self.index == s.index
             && self.seed == s.seed
+    }
+}
+
+/// Where a sample in progress stands: at a resume or in a survey, what its earlier parts did;
+/// at a save, all its parts so far.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Checkpoint {
+    /// The sample.
+    pub sample: SampleId,
+    /// Its breaks so far.
+    pub breaks: usize,
+    /// Wall seconds spent on it so far.
+    pub wall_time_s: f64,
+    /// CPU seconds spent on it so far, where every part could measure them.
+    pub cpu_time_s: Option<f64>,
+}
+
+impl Checkpoint {
+    /// The CPU seconds spent so far, or the wall seconds where CPU time was not measured.
+    pub fn spent_s(&self) -> f64 {
+        self.cpu_time_s.unwrap_or(self.wall_time_s)
+    }
+}
+
+/// `D = 4 L = 32 sample 2 after 39018 breaks (1 h 36 min CPU so far)`, or `… wall so far`
+/// where CPU time was not measured.
+impl fmt::Display for Checkpoint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = self.sample;
+        let spent = match self.cpu_time_s {
+            Some(cpu) => format!("{} CPU", crate::duration(cpu)),
+            None => format!("{} wall", crate::duration(self.wall_time_s)),
+        };
+        write!(
+            f,
+            "D = {} L = {} sample {} after {} breaks ({spent} so far)",
+            s.d, s.l, s.index, self.breaks
+        )
+    }
+}
+
+impl SavedState {
+    /// Where the sample stood when this state was saved.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            sample: SampleId {
+                d: self.d,
+                l: self.l,
+                index: self.index,
+                seed: self.seed,
+            },
+            breaks: self.state.events.len(),
+            wall_time_s: self.wall_time_s,
+            cpu_time_s: self.cpu_time_s,
+        }
     }
 }
 

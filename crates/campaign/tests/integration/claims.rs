@@ -8,7 +8,7 @@ use campaign::run::{Quiet, Runner};
 use campaign::store::claim::{
     Attempt, CLAIM_FORMAT, Claim, Claimant, SlurmTask, Standing, claim_path,
 };
-use campaign::store::{self, Found};
+use campaign::store::{self, Found, StateFound};
 use campaign::{SampleId, Selection, Shard};
 
 use crate::common::{tiny, tmp};
@@ -250,7 +250,7 @@ fn a_live_claim_is_skipped() {
     let found = store::survey(&dir, &all, &c.hash(), &c.compat, &runner.claimant);
     assert!(matches!(
         &found[0].1,
-        Found::Missing { claimed: Some(claim), saved_state: false } if *claim == live
+        Found::Missing { claimed: Some(claim), state: StateFound::Absent } if *claim == live
     ));
     let text = campaign::status::status(&c, &dir, &found);
     assert!(

@@ -5,10 +5,10 @@
 
 use std::path::Path;
 
-use campaign::run::{Progress, Quiet, Runner};
+use campaign::run::{Checkpoint, Progress, Quiet, Runner};
 use campaign::spec::SampleId;
 use campaign::store::state::{self, LEGACY_STATE_FORMAT, STATE_FORMAT, SavedState};
-use campaign::store::{self, FileState, Manifest, SampleRecord, claim};
+use campaign::store::{self, FileState, Found, Manifest, SampleRecord, StateFound, claim};
 use campaign::{Campaign, CampaignError};
 use fracture::{
     BreakEvent, Control, Observer, Progress as BreakProgress, RunSettings, ThresholdSet,
@@ -476,4 +476,63 @@ fn the_campaign_of_these_tests_parses() {
         Campaign::parse("name = \"x\"", String::new()),
         Err(CampaignError::Invalid(_) | CampaignError::Toml(_))
     ));
+}
+
+/// A survey reads each saved state: a good one gives where its sample stands (breaks and
+/// time so far) and the status lists it; a damaged one is reported as a state a run would not
+/// resume from, with why, and is not counted in progress.
+#[test]
+fn a_survey_says_where_saved_states_stand() {
+    let (c, s, saved, bytes) = state_fixture();
+    let dir = tmp("survey-states");
+    let path = state::state_path(&dir, &s);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(&path, &bytes).unwrap();
+    let claimant = claim::Claimant::this_process();
+    let survey = |sel: &[SampleId]| store::survey(&dir, sel, &c.hash(), &c.compat, &claimant);
+    let found = survey(&[s]);
+    let expected = Checkpoint {
+        sample: s,
+        breaks: 4,
+        wall_time_s: saved.wall_time_s,
+        cpu_time_s: saved.cpu_time_s,
+    };
+    assert_eq!(
+        found[0].1,
+        Found::Missing {
+            state: StateFound::Resumable(expected),
+            claimed: None
+        }
+    );
+    let text = campaign::status::status(&c, &dir, &found);
+    assert!(
+        text.contains("0 of 1 samples done, 1 in progress with a saved state"),
+        "{text}"
+    );
+    assert!(
+        text.contains("\n  D = 2 L = 4 sample 0 after 4 breaks (1 s CPU so far)\n"),
+        "{text}"
+    );
+
+    let mut damaged = bytes.clone();
+    let near_end = damaged.len() - 3;
+    damaged[near_end] ^= 4;
+    std::fs::write(&path, damaged).unwrap();
+    let found = survey(&[s]);
+    let Found::Missing {
+        state: StateFound::Unusable(why),
+        claimed: None,
+    } = &found[0].1
+    else {
+        panic!("{:?}", found[0].1)
+    };
+    assert!(why.contains("SHA-256"), "{why}");
+    let text = campaign::status::status(&c, &dir, &found);
+    assert!(text.contains("0 of 1 samples done\n"), "{text}");
+    assert!(
+        text.contains(
+            "would not resume from (it starts the sample over):\n  D = 2 L = 4 sample 0: "
+        ),
+        "{text}"
+    );
 }

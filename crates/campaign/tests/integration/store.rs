@@ -2,9 +2,9 @@
 //! survey then finds; the runner's plan skips finished samples.
 
 use campaign::Campaign;
-use campaign::run::{Quiet, Runner};
+use campaign::run::{Checkpoint, Quiet, Runner};
 use campaign::store::claim::Claimant;
-use campaign::store::{self, Found, Manifest};
+use campaign::store::{self, Found, Manifest, StateFound};
 
 use crate::common::{data, tiny, tmp};
 
@@ -70,6 +70,56 @@ fn a_run_is_found_finished() {
     for s in &all {
         assert!(!store::claim::claim_path(&dir, s).exists());
     }
+}
+
+/// The status's CPU time left counts what a sample in progress has spent against its
+/// estimate (at least zero), and its CPU time spent includes it.
+#[test]
+fn the_time_left_counts_what_samples_in_progress_spent() {
+    let c = tiny(3);
+    let dir = tmp("left-partial");
+    let runner = Runner::new(&c, &dir, "test");
+    let at_4: Vec<_> = c.samples().into_iter().filter(|s| s.l == 4).collect();
+    let outcome = runner.run(&at_4[..1], 1, &mut Quiet);
+    assert!(outcome.failures.is_empty(), "{:?}", outcome.failures);
+    let mut found = store::survey(&dir, &at_4, &c.hash(), &c.compat, &runner.claimant);
+    // the finished sample costs 1000 s; sample 1 has spent 400 s, sample 2 nothing
+    let Found::Done(r) = &mut found[0].1 else {
+        panic!("{:?}", found[0].1)
+    };
+    r.provenance.cpu_time_s = Some(1000.0);
+    let in_progress = |spent: f64| Found::Missing {
+        state: StateFound::Resumable(Checkpoint {
+            sample: at_4[1],
+            breaks: 7,
+            wall_time_s: 2.0 * spent,
+            cpu_time_s: Some(spent),
+        }),
+        claimed: None,
+    };
+    found[1].1 = in_progress(400.0);
+    let text = campaign::status::status(&c, &dir, &found);
+    // left: 600 s of sample 1 and 1000 s of sample 2; spent: 1000 s + 400 s
+    assert!(
+        text.contains("CPU time left: 27 min on one thread"),
+        "{text}"
+    );
+    assert!(text.contains(" 23 min "), "{text}");
+    assert!(
+        text.contains("1 of 3 samples done, 1 in progress with a saved state"),
+        "{text}"
+    );
+    assert!(
+        text.contains("\n  D = 2 L = 4 sample 1 after 7 breaks (7 min CPU so far)\n"),
+        "{text}"
+    );
+    // a sample that has spent more than the estimate has nothing left of it, not less
+    found[1].1 = in_progress(5000.0);
+    let text = campaign::status::status(&c, &dir, &found);
+    assert!(
+        text.contains("CPU time left: 17 min on one thread"),
+        "{text}"
+    );
 }
 
 /// Issue #38: a campaign file with `samples = 0` is refused when loaded, naming the rule and
