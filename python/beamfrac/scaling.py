@@ -52,7 +52,9 @@ def analyze(
     marking the given one), ``correction`` (``fit`` with ``zeta``, ``b``… or ``refused``
     with why) and ``robust``: the median of W per size with its bootstrap error
     (``sizes``: ``L``, ``w_median``, ``w_median_err``), its ζ over the headline fit's sizes
-    (``zeta``, ``zeta_err``; unweighted, as ``zeta_rms`` of ⟨W²⟩^½ beside it) and the paired
+    with at least six samples (``window``; the others in ``left_out`` as ``(L, samples)``:
+    the median of so few is biased towards their mean) (``zeta``, ``zeta_err``; unweighted,
+    as ``zeta_rms`` of ⟨W²⟩^½ beside it) and the paired
     bootstrap test of the two (``difference``, ``difference_err``, ``agree``: within twice the
     error), as ``cargo xtask report`` gives them. A size with one sample has no error and is left out of fits while two sizes
     have errors. Bad input (no sizes, an empty size, a negative or non-finite width) raises

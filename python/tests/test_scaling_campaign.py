@@ -145,3 +145,14 @@ def test_a_cylinder_campaign_gives_its_morphology(committed, repo):
             assert s["broken_by_" + channel][i] == m["broken_by"][channel]
         assert s["peak_force"][i] == one["summary"]["peak_force"]
         assert s["lambda_at_peak"][i] == one["summary"]["lambda_at_peak"]
+
+
+def test_the_median_comparison_leaves_out_sizes_with_few_samples():
+    rng = np.random.default_rng(3)
+    widths = {l: 0.3 * l**0.6 * np.exp(rng.normal(0, 0.15, size=10)) for l in (8, 12, 16, 24)}
+    widths[32] = [2.0, 2.6]
+    robust = scaling.analyze(widths, (8, 32))["robust"]
+    assert robust["window"] == [8, 12, 16, 24]
+    assert [list(p) for p in robust["left_out"]] == [[32, 2]]
+    assert [s["L"] for s in robust["sizes"]] == [8, 12, 16, 24, 32]
+    assert robust["sizes"][-1]["w_median"] == pytest.approx(2.3)

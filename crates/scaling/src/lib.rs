@@ -149,7 +149,9 @@ pub use morphology::{
     MeanError, MorphologyGroup, MorphologySample, morphology_group, morphology_markdown,
 };
 pub use results_table::{RESULTS_TABLE_HEADER, results_table};
-pub use robust::{ROBUST_ESTIMATOR, RobustReport, RobustSize, median, robust_report};
+pub use robust::{
+    MEDIAN_MIN_SAMPLES, ROBUST_ESTIMATOR, RobustReport, RobustSize, median, robust_report,
+};
 pub use slopes::{local_slope, local_slopes};
 pub use variants::{
     Comparison, ModelReport, VARIANTS_FORMAT, VariantRow, VariantSeries, compare,

@@ -321,9 +321,23 @@ fn robust(md: &mut String, r: &crate::robust::RobustReport) {
     let _ = writeln!(
         md,
         "ζ is the unweighted least-squares slope of ln W against ln L over the headline fit's \
-         sizes ({}), for the median and for ⟨W²⟩^½ alike; errors are bootstrap standard \
-         deviations over paired resamples (the same draws for both).\n",
-        list(&r.window)
+         sizes with at least {} samples ({}), for the median and for ⟨W²⟩^½ alike; errors are \
+         bootstrap standard deviations over paired resamples (the same draws for both).{}\n",
+        crate::robust::MEDIAN_MIN_SAMPLES,
+        list(&r.window),
+        if r.left_out.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " Left out for too few samples (a median of so few is biased towards their \
+                 mean): {}.",
+                r.left_out
+                    .iter()
+                    .map(|(l, n)| format!("L = {l} ({n})"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
     );
     let _ = writeln!(md, "| L | median W | ± (bootstrap) |");
     let _ = writeln!(md, "|---:|---:|---:|");

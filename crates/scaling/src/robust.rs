@@ -6,10 +6,22 @@
 //! resamples exactly as [`crate::resample_w`] does (the same generator, seed and draws), so
 //! resample `b` of the median and resample `b` of `⟨W²⟩^½` come from the same samples. ζ of
 //! either estimator is the ordinary least-squares slope of ln W against ln L over the headline
-//! fit's sizes (unweighted: the two estimators get the same fit, so their difference is the
-//! estimators' alone); its error, and the error of the difference ζ_rms − ζ_median, are the
-//! standard deviations over the paired bootstrap replicates. The two agree when the difference
-//! lies within twice its error.
+//! fit's sizes that have at least [`MEDIAN_MIN_SAMPLES`] samples (unweighted: the two
+//! estimators get the same fit, so their difference is the estimators' alone); its error, and
+//! the error of the difference ζ_rms − ζ_median, are the standard deviations over the paired
+//! bootstrap replicates. The two agree when the difference lies within twice its error.
+//!
+//! # Why a floor of samples per size
+//! The difference of the two slopes is the slope of ln(⟨W²⟩^½/median) against ln L, and
+//! that ratio depends on the number of samples n as well as on the distribution of W: with
+//! two samples the median is their mean, so the ratio is close to 1 and its bootstrap error
+//! close to 0, whatever the distribution. For a lognormal W with a relative spread of
+//! 0.15–0.20 (the campaigns' at L ≥ 10) the expected ratio is 1.005–1.009 at n = 2,
+//! 1.016–1.028 at n = 3 and 4, 1.018–1.033 at n = 6 and 1.020–1.036 at n = 10 (10⁵ simulated
+//! sets per n). A size with few samples beside sizes with ten or more would bend the slope
+//! of the ratio by its n alone; from six samples on that bias is at most 0.003 in the ratio
+//! against ten. So the comparison leaves out the sizes with fewer than six samples and says
+//! which ([`RobustReport::left_out`]); the median of every size is still listed.
 //!
 //! Why: where a few samples have a much larger W than the rest (a crack that steps between
 //! planes, D = 1), those samples carry most of `⟨W²⟩`, and `⟨W²⟩^½` with its bootstrap error
@@ -19,14 +31,19 @@
 //! ```
 //! use scaling::{Settings, robust_report};
 //!
-//! // Two samples per size, each a power law of exponent 0.5 times 0.9 or 1.1.
-//! let sizes: Vec<(usize, Vec<f64>)> = [8usize, 12, 16, 24]
+//! // Six samples per size, each a power law of exponent 0.5 times a factor 0.8–1.2; L = 32
+//! // has two samples only, too few for the comparison.
+//! let factors = [0.8, 0.9, 0.95, 1.05, 1.1, 1.2];
+//! let mut sizes: Vec<(usize, Vec<f64>)> = [8usize, 12, 16, 24]
 //!     .iter()
-//!     .map(|&l| (l, vec![0.9 * (l as f64).sqrt(), 1.1 * (l as f64).sqrt()]))
+//!     .map(|&l| (l, factors.iter().map(|f| f * (l as f64).sqrt()).collect()))
 //!     .collect();
-//! let r = robust_report(2.0, &sizes, &[8, 12, 16, 24], &Settings::default());
+//! sizes.push((32, vec![0.9 * 32f64.sqrt(), 1.5 * 32f64.sqrt()]));
+//! let r = robust_report(2.0, &sizes, &[8, 12, 16, 24, 32], &Settings::default());
 //! assert!((r.zeta.unwrap() - 0.5).abs() < 1e-12);
 //! assert!(r.difference.unwrap().abs() < 1e-12);
+//! assert_eq!(r.window, [8, 12, 16, 24]);
+//! assert_eq!(r.left_out, [(32, 2)]);
 //! ```
 
 use rand::{RngExt, SeedableRng};
@@ -35,6 +52,10 @@ use serde::Serialize;
 
 use crate::analysis::Settings;
 use crate::bootstrap::{size_seed, std_dev};
+
+/// Fewest samples of a size in the median's fit and the comparison (module docs, "Why a floor
+/// of samples per size").
+pub const MEDIAN_MIN_SAMPLES: usize = 6;
 
 /// Name of the robust estimator, as the report prints it.
 pub const ROBUST_ESTIMATOR: &str = "median of W";
@@ -58,8 +79,10 @@ pub struct RobustReport {
     pub estimator: String,
     /// Per size, ascending L.
     pub sizes: Vec<RobustSize>,
-    /// The sizes fitted: the headline fit's.
+    /// The sizes fitted: the headline fit's with at least [`MEDIAN_MIN_SAMPLES`] samples.
     pub window: Vec<usize>,
+    /// The headline fit's sizes left out for having fewer samples: (L, samples).
+    pub left_out: Vec<(usize, usize)>,
     /// ζ of the median (least-squares slope of ln median W against ln L).
     pub zeta: Option<f64>,
     /// Its bootstrap error.
@@ -125,7 +148,8 @@ fn log_slope(x: &[f64], y: &[f64]) -> Option<f64> {
 }
 
 /// The robust estimator of disorder `d` (module docs): `sizes` holds each size's samples' W,
-/// `fitted` the sizes of the headline fit.
+/// `fitted` the sizes of the headline fit (of which those with fewer than
+/// [`MEDIAN_MIN_SAMPLES`] samples are left out).
 pub fn robust_report(
     d: f64,
     sizes: &[(usize, Vec<f64>)],
@@ -149,9 +173,9 @@ pub fn robust_report(
                 .and_then(|b| std_dev(&b.iter().map(|p| p.1).collect::<Vec<_>>())),
         })
         .collect();
-    let in_fit: Vec<usize> = (0..sorted.len())
+    let (in_fit, left_out): (Vec<usize>, Vec<usize>) = (0..sorted.len())
         .filter(|&i| fitted.contains(&sorted[i].0))
-        .collect();
+        .partition(|&i| sorted[i].1.len() >= MEDIAN_MIN_SAMPLES);
     let x: Vec<f64> = in_fit.iter().map(|&i| sorted[i].0 as f64).collect();
     let rms = |w: &[f64]| (w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64).sqrt();
     // (⟨W²⟩^½, median) of each fitted size: of its samples, or of its resample `b`.
@@ -190,6 +214,10 @@ pub fn robust_report(
         estimator: ROBUST_ESTIMATOR.into(),
         sizes: rows,
         window: in_fit.iter().map(|&i| sorted[i].0).collect(),
+        left_out: left_out
+            .iter()
+            .map(|&i| (sorted[i].0, sorted[i].1.len()))
+            .collect(),
         zeta,
         zeta_err,
         zeta_rms,
@@ -245,12 +273,56 @@ mod tests {
         assert!(r.difference_err.unwrap() > 0.0);
     }
 
+    /// A size with one sample has no error; sizes below the floor are left out of the fit
+    /// (here all of them: no slope), their medians still listed.
     #[test]
-    fn one_sample_sizes_have_no_error() {
-        let sizes = vec![(8, vec![1.0]), (16, vec![1.5])];
+    fn sizes_below_the_floor_are_listed_not_fitted() {
+        let sizes = vec![(8, vec![1.0]), (16, vec![1.5, 1.7])];
         let r = robust_report(1.0, &sizes, &[8, 16], &Settings::default());
         assert_eq!(r.sizes[0].w_median_err, None);
-        assert_eq!(r.zeta_err, None);
-        assert!(r.zeta.is_some());
+        assert_eq!(r.sizes[1].w_median, 1.6);
+        assert!(r.window.is_empty());
+        assert_eq!(r.left_out, [(8, 1), (16, 2)]);
+        assert_eq!((r.zeta, r.zeta_err, r.agree), (None, None, None));
+    }
+
+    /// A size with two samples beside full sizes changes the comparison only by being left
+    /// out: the report equals the one without it, but for `left_out`.
+    #[test]
+    fn a_size_below_the_floor_does_not_move_the_comparison() {
+        let full: Vec<(usize, Vec<f64>)> = [8usize, 16, 24]
+            .iter()
+            .map(|&l| {
+                let base = (l as f64).powf(0.6);
+                (
+                    l,
+                    (0..MEDIAN_MIN_SAMPLES)
+                        .map(|k| base * (0.8 + 0.07 * k as f64 + 0.01 * l as f64))
+                        .collect(),
+                )
+            })
+            .collect();
+        let without = robust_report(4.0, &full, &[8, 16, 24, 32], &Settings::default());
+        let mut with = full.clone();
+        with.push((32, vec![3.0, 9.0]));
+        let with = robust_report(4.0, &with, &[8, 16, 24, 32], &Settings::default());
+        assert_eq!(with.left_out, [(32, 2)]);
+        assert_eq!(with.sizes.len(), 4);
+        assert_eq!(with.sizes[..3], without.sizes[..]);
+        assert_eq!(
+            (
+                with.zeta,
+                with.zeta_err,
+                with.difference,
+                with.difference_err
+            ),
+            (
+                without.zeta,
+                without.zeta_err,
+                without.difference,
+                without.difference_err
+            )
+        );
+        assert!(with.zeta_err.is_some());
     }
 }
