@@ -2,9 +2,10 @@
 //!
 //! Contract: [`splitmix64`] is the finaliser of Steele, Lea & Flood's SplitMix64 (2014),
 //! bit for bit the function the campaign store derives its sample seeds with, so the
-//! bootstrap seeds of every report written so far stay what they were. It lives here, not
-//! in the campaign store, so that this crate depends on no campaign code; the two copies
-//! are to become one shared function.
+//! bootstrap seeds of every report written so far stay what they were. It is a copy of
+//! `fracture::splitmix64` on purpose: this crate analyses W(L) from any source and depends
+//! on no simulation code. The integration test `seeds` (where `fracture` is a
+//! dev-dependency) checks that the two copies agree.
 
 /// SplitMix64's output function of `z` (its increment added first).
 pub(crate) fn splitmix64(z: u64) -> u64 {

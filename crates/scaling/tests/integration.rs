@@ -7,5 +7,7 @@ mod common;
 mod morphology;
 #[path = "integration/report.rs"]
 mod report;
+#[path = "integration/seeds.rs"]
+mod seeds;
 #[path = "integration/variants.rs"]
 mod variants;
