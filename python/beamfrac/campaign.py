@@ -1,6 +1,6 @@
 """Campaigns: run a campaign file's samples (:func:`run`, as ``cargo xtask campaign``), see
-what is done and left (:func:`status`) and read a results directory back as numpy arrays
-(:func:`load`)."""
+what is done and left (:func:`status` as text, :func:`survey` per sample) and read a results
+directory back as numpy arrays (:func:`load`)."""
 
 from __future__ import annotations
 
@@ -128,6 +128,35 @@ def status(
     of another campaign."""
     i, n = shard
     return _beamfrac.campaign_status(
+        os.fspath(file), os.fspath(out), shard=(int(i), int(n)), min_size=min_size,
+        max_size=max_size,
+    )  # fmt: skip
+
+
+def survey(
+    file: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    shard: tuple[int, int] = (0, 1),
+    min_size: int | None = None,
+    max_size: int | None = None,
+) -> list[dict[str, Any]]:
+    """What the results directory ``out`` holds of each sample of campaign ``file`` that the
+    selection picks: the survey behind :func:`status`, one dict per sample in the selection's
+    order, with ``D``, ``L``, ``index``, ``seed`` and ``state``:
+
+    - ``"done"``: with ``broken``, ``w``, ``wall_time_s``, ``cpu_time_s`` (``None`` if not
+      recorded);
+    - ``"saved"``: in progress with a saved state that a run resumes from, with ``breaks``,
+      ``wall_time_s`` and ``cpu_time_s`` at its last save;
+    - ``"not started"``: no state, or one a run would not resume from (``unusable_state``
+      says why);
+    - ``"redo"``: a sample file that a run would redo (``why``);
+
+    and ``claimed_by`` (``"HOST pid PID"`` while another live process runs it, else
+    ``None``). Reads only; raises ``ValueError`` for a directory of another campaign."""
+    i, n = shard
+    return _beamfrac.campaign_survey(
         os.fspath(file), os.fspath(out), shard=(int(i), int(n)), min_size=min_size,
         max_size=max_size,
     )  # fmt: skip

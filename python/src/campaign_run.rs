@@ -1,6 +1,7 @@
 //! `campaign_run`: a campaign file's samples run into a results directory, as `cargo xtask
 //! campaign` runs them (the same runner, so the same sample files, claims, states and resume);
-//! `campaign_status`: its status table, as `cargo xtask campaign --status`.
+//! `campaign_status`: its status table, as `cargo xtask campaign --status`; `campaign_survey`:
+//! the same survey as one dict per sample.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
@@ -9,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use campaign::run::{Checkpoint, Outcome, Progress, Runner, StoppedSample};
 use campaign::store::claim::{Claim, Claimant};
-use campaign::store::{self, Manifest, SampleRecord};
+use campaign::store::{self, Found, Manifest, SampleRecord, StateFound};
 use campaign::{Campaign, CampaignError, SampleId, Selection, Shard};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -213,6 +214,79 @@ pub fn campaign_status(
         let found = store::survey(&out, &mine, &campaign.hash(), &campaign.compat, &claimant);
         Ok(campaign::status::status(&campaign, &out, &found))
     })
+}
+
+/// What the results directory `out` holds of each sample of campaign `file` that the
+/// selection picks (the survey behind `campaign_status`), as one dict per sample in the
+/// selection's order: `D`, `L`, `index`, `seed`, and `state`, one of
+/// - `done`: with `broken`, `w`, `wall_time_s`, `cpu_time_s` (`None` if not recorded);
+/// - `saved`: in progress with a saved state a run resumes from, with `breaks`,
+///   `wall_time_s`, `cpu_time_s` of its last save;
+/// - `not started`: no state, or one a run would not resume from (`unusable_state`: why);
+/// - `redo`: a sample file a run would redo (`why`);
+///
+/// and `claimed_by` (`"HOST pid PID"` of a live claim of another process, else `None`).
+/// Reads only; a directory of another campaign hash is refused.
+#[pyfunction]
+#[pyo3(signature = (file, out, shard=(0, 1), min_size=None, max_size=None))]
+pub fn campaign_survey<'py>(
+    py: Python<'py>,
+    file: PathBuf,
+    out: PathBuf,
+    shard: (usize, usize),
+    min_size: Option<usize>,
+    max_size: Option<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let found = guarded(|| {
+        let (campaign, mine) = selected(&file, shard, min_size, max_size)?;
+        Manifest::update(&campaign, &file, &out).map_err(|e| to_py(e.into()))?;
+        let claimant = Claimant::this_process();
+        Ok(store::survey(
+            &out,
+            &mine,
+            &campaign.hash(),
+            &campaign.compat,
+            &claimant,
+        ))
+    })?;
+    let list = PyList::empty(py);
+    for (s, f) in &found {
+        let d = sample_dict(py, s)?;
+        let mut claimed = None;
+        let state = match f {
+            Found::Done(r) => {
+                d.set_item("broken", r.summary.broken)?;
+                d.set_item("w", r.summary.w)?;
+                d.set_item("wall_time_s", r.provenance.wall_time_s)?;
+                d.set_item("cpu_time_s", r.provenance.cpu_time_s)?;
+                "done"
+            }
+            Found::Missing { state, claimed: c } => {
+                claimed = c.as_ref().map(Claim::holder);
+                match state {
+                    StateFound::Resumable(at) => {
+                        d.set_item("breaks", at.breaks)?;
+                        d.set_item("wall_time_s", at.wall_time_s)?;
+                        d.set_item("cpu_time_s", at.cpu_time_s)?;
+                        "saved"
+                    }
+                    StateFound::Unusable(why) => {
+                        d.set_item("unusable_state", why)?;
+                        "not started"
+                    }
+                    StateFound::Absent => "not started",
+                }
+            }
+            Found::Invalid(why) => {
+                d.set_item("why", why)?;
+                "redo"
+            }
+        };
+        d.set_item("state", state)?;
+        d.set_item("claimed_by", claimed)?;
+        list.append(d)?;
+    }
+    Ok(list)
 }
 
 /// Runs the samples of campaign `file` that `shard` (index, count) and the sizes

@@ -11,7 +11,8 @@
 //! - `scaling::scaling_json` is the `scaling` crate's finite-size analysis on arrays;
 //! - `campaign::campaign_samples` reads a campaign's results directory (`campaign::store`);
 //! - `campaign_run::campaign_run` runs a campaign's samples with `campaign::run::Runner`, as
-//!   `cargo xtask campaign` does, and `campaign_run::campaign_status` gives its status table.
+//!   `cargo xtask campaign` does, `campaign_run::campaign_status` gives its status table and
+//!   `campaign_run::campaign_survey` the same survey per sample.
 //!
 //! The Python side (`python/beamfrac/*.py`) gives these their keyword arguments, docstrings and
 //! numpy types. Errors: bad input raises `ValueError`, a file that cannot be read or written
@@ -38,6 +39,7 @@ fn _beamfrac(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(campaign::campaign_samples, m)?)?;
     m.add_function(wrap_pyfunction!(campaign_run::campaign_run, m)?)?;
     m.add_function(wrap_pyfunction!(campaign_run::campaign_status, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_run::campaign_survey, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_RESAMPLES", ::scaling::DEFAULT_RESAMPLES)?;
     m.add("DEFAULT_SEED", ::scaling::DEFAULT_SEED)?;

@@ -98,12 +98,15 @@ def test_a_stop_saves_the_sample_and_a_rerun_resumes_it(tmp_path):
     states = list((tmp_path / "out").glob("D2/L8/*.state"))
     assert len(states) == 1, "no state saved at the stop"
     assert records(tmp_path / "out") == {}
+    [saved] = beamfrac.campaign.survey(file, tmp_path / "out")
+    assert (saved["state"], saved["L"], saved["index"], saved["claimed_by"]) == ("saved", 8, 0, None)
+    assert saved["breaks"] > 0 and saved["cpu_time_s"] >= 0
 
     events = []
     out = beamfrac.campaign.run(file, tmp_path / "out", progress=events.append)
     assert out["finished"] == 1 and not list((tmp_path / "out").glob("D2/L8/*.state"))
     resumed = [e for e in events if e["event"] == "resumed"]
-    assert len(resumed) == 1 and resumed[0]["breaks"] > 0
+    assert len(resumed) == 1 and resumed[0]["breaks"] == saved["breaks"]
     beamfrac.campaign.run(file, tmp_path / "clean")
     assert records(tmp_path / "out") == records(tmp_path / "clean")
 
@@ -145,6 +148,22 @@ def test_status_counts_what_the_directory_holds(tiny, tmp_path):
     only_six = beamfrac.campaign.status(tiny, out, min_size=6)
     assert only_six.splitlines()[0].startswith(f"campaign tiny in {out}: 0 of 4 samples done")
     assert records(out) and not list(out.glob("**/*.state"))  # it wrote nothing
+    per_sample = beamfrac.campaign.survey(tiny, out)
+    assert [(s["D"], s["L"], s["state"]) for s in per_sample if s["state"] == "done"] == [
+        (d, 4, "done") for d in (2.0, 2.0, -4.0, -4.0)
+    ]
+    files = {(r["D"], r["L"], r["index"]): r for r in records(out).values()}
+    for s in per_sample:
+        if s["state"] == "done":
+            r = files[(s["D"], s["L"], s["index"])]
+            assert (s["broken"], s["w"], s["seed"]) == (r["summary"]["broken"], r["summary"]["w"], r["seed"])
+        else:
+            assert (s["L"], s["state"], s["claimed_by"]) == (6, "not started", None)
+    (out / "D2" / "L6").mkdir(parents=True, exist_ok=True)
+    (out / "D2" / "L6" / "sample00001.state").write_text("not a state")
+    broken = next(s for s in beamfrac.campaign.survey(tiny, out) if (s["D"], s["L"], s["index"]) == (2.0, 6, 1))
+    assert broken["state"] == "not started" and "header" in broken["unusable_state"]
+    (out / "D2" / "L6" / "sample00001.state").unlink()
     other = write_campaign(
         tmp_path, "tiny3",
         "disorders = [2.0]\nsizes = [4]\nsamples = 1\nbase_seed = 9\n[fit]\nmin_l = 4\nmax_l = 4\n",
