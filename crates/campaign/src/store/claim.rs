@@ -12,7 +12,9 @@
 //! # Live, stale, ours
 //! A claim found in place is judged by [`Claimant::judge`]:
 //! - **ours**: it names the Slurm array job and task this process runs as (a requeued task
-//!   is a new process of the same task, on any host): taken over;
+//!   is a new process of the same task, on any host): taken over, unless it was made on
+//!   this host by another process that exists (two processes of one task side by side, as
+//!   two `beamfrac run` into one directory): that one is judged as below;
 //! - **stale**: it was last refreshed longer ago than the age limit ([`DEFAULT_MAX_AGE`],
 //!   configurable), or it was made on this host by a process that no longer exists
 //!   (`/proc/PID` absent): taken over;
@@ -155,13 +157,19 @@ impl Claimant {
 
     /// How `found` stands for this claimant at `now_unix_s` (module docs, "Live, stale, ours").
     pub fn judge(&self, found: &Claim, now_unix_s: u64) -> Standing {
+        let this_host = !found.host.is_empty() && found.host == self.claim.host;
         if found.slurm.is_some() && found.slurm == self.claim.slurm {
-            return Standing::Ours;
+            // A requeued task is a new process of the same task; another process of this
+            // host that exists is a second process of the task running beside this one.
+            let beside = this_host && found.pid != self.claim.pid && process_exists(found.pid);
+            if !beside {
+                return Standing::Ours;
+            }
         }
         if now_unix_s.saturating_sub(found.last_seen_unix_s()) > self.max_age.as_secs() {
             return Standing::Stale;
         }
-        if !found.host.is_empty() && found.host == self.claim.host && !process_exists(found.pid) {
+        if this_host && !process_exists(found.pid) {
             return Standing::Stale;
         }
         Standing::Live

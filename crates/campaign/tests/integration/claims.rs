@@ -227,6 +227,20 @@ fn a_requeued_shard_takes_over_its_claim() {
         read_claim(&dir, &s).is_none(),
         "dropping the guard removes it"
     );
+
+    // A claim of the same task made on this host by another process that exists is a
+    // second process of the task beside this one: live, not ours. Once that process is
+    // gone, the claim is ours again.
+    let mut beside = std::process::Command::new("sleep")
+        .arg("30")
+        .spawn()
+        .unwrap();
+    let host = requeued.claim.host.clone();
+    let twin = claim_of(&host, beside.id(), 0, task("4242", "3"));
+    assert_eq!(requeued.judge(&twin, now()), Standing::Live);
+    beside.kill().unwrap();
+    beside.wait().unwrap();
+    assert_eq!(requeued.judge(&twin, now()), Standing::Ours);
 }
 
 /// A live claim (a process of this host that exists, here this one) is left alone: the run
