@@ -154,7 +154,8 @@ fn read(path: &Path) -> Result<String> {
 pub fn export(args: ExportArgs) -> Result<()> {
     let run = FinishedRun::load(&args.dir)?;
     let out = args.out.as_deref().unwrap_or(args.dir.as_path());
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // the directory written into is claimed as a run's is (a run's own directory, by default)
+    let _claim = crate::dir_claim::claim(out)?;
     run.picture(&args.dir)?.write(out)?;
     if !args.quiet {
         println!(

@@ -1,6 +1,6 @@
-//! One process at a time in an output directory: a run or a save into a directory that a
-//! live process claims is refused, naming the holder, and writes nothing; a claim whose
-//! process is gone is taken over; no claim is left after a run.
+//! One process at a time in an output directory: a run, a save or an export into a
+//! directory that a live process claims is refused, naming the holder, and writes nothing; a
+//! claim whose process is gone is taken over; no claim is left after a run or an export.
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -13,6 +13,34 @@ use super::signals::wait_for_file;
 use crate::{beamfrac, file_names, scratch};
 
 const RUN: [&str; 8] = ["run", "-L", "8", "-D", "2", "-s", "3", "-q"];
+
+/// An export writes into the run's directory (or `--out`) under the same claim: refused
+/// while a live process holds it, and it leaves no claim behind.
+#[test]
+fn an_export_claims_the_directory_it_writes() {
+    let dir = scratch("claim-export");
+    let out = dir.join("run");
+    assert!(run_into(&out, &[]).status.success());
+    let before = file_names(&out);
+    let mut holder = sleeper();
+    claim_by(&out, holder.id());
+    let o = beamfrac(&["export", out.to_str().unwrap(), "-q"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("is in use by another beamfrac process"),
+        "{stderr}"
+    );
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    // the holder is gone: its claim is taken over, the export writes, no claim is left
+    let o = beamfrac(&["export", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let after = file_names(&out);
+    assert!(!after.iter().any(|f| f == CLAIM_FILE), "{after:?}");
+    assert_eq!(after.len(), before.len() + 2, "{before:?} -> {after:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
 
 /// A claim of `dir` by process `pid` of this host, as a run writes it.
 fn claim_by(dir: &Path, pid: u32) {
