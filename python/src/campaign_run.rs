@@ -208,12 +208,25 @@ pub fn campaign_status(
     max_size: Option<usize>,
 ) -> PyResult<String> {
     guarded(|| {
-        let (campaign, mine) = selected(&file, shard, min_size, max_size)?;
-        Manifest::update(&campaign, &file, &out).map_err(|e| to_py(e.into()))?;
-        let claimant = Claimant::this_process();
-        let found = store::survey(&out, &mine, &campaign.hash(), &campaign.compat, &claimant);
+        let (campaign, found) = surveyed(&file, &out, shard, min_size, max_size)?;
         Ok(campaign::status::status(&campaign, &out, &found))
     })
+}
+
+/// The campaign of `file` and what `out` holds of the samples the selection picks
+/// ([`store::survey`]), the manifest checked first (another campaign's directory refused).
+fn surveyed(
+    file: &Path,
+    out: &Path,
+    shard: (usize, usize),
+    min_size: Option<usize>,
+    max_size: Option<usize>,
+) -> PyResult<(Campaign, Vec<(SampleId, Found)>)> {
+    let (campaign, mine) = selected(file, shard, min_size, max_size)?;
+    Manifest::update(&campaign, file, out).map_err(|e| to_py(e.into()))?;
+    let claimant = Claimant::this_process();
+    let found = store::survey(out, &mine, &campaign.hash(), &campaign.compat, &claimant);
+    Ok((campaign, found))
 }
 
 /// What the results directory `out` holds of each sample of campaign `file` that the
@@ -237,49 +250,35 @@ pub fn campaign_survey<'py>(
     min_size: Option<usize>,
     max_size: Option<usize>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let found = guarded(|| {
-        let (campaign, mine) = selected(&file, shard, min_size, max_size)?;
-        Manifest::update(&campaign, &file, &out).map_err(|e| to_py(e.into()))?;
-        let claimant = Claimant::this_process();
-        Ok(store::survey(
-            &out,
-            &mine,
-            &campaign.hash(),
-            &campaign.compat,
-            &claimant,
-        ))
-    })?;
+    let (_, found) = guarded(|| surveyed(&file, &out, shard, min_size, max_size))?;
     let list = PyList::empty(py);
     for (s, f) in &found {
-        let d = sample_dict(py, s)?;
         let mut claimed = None;
-        let state = match f {
+        let (state, d) = match f {
             Found::Done(r) => {
+                let d = sample_dict(py, s)?;
                 d.set_item("broken", r.summary.broken)?;
                 d.set_item("w", r.summary.w)?;
                 d.set_item("wall_time_s", r.provenance.wall_time_s)?;
                 d.set_item("cpu_time_s", r.provenance.cpu_time_s)?;
-                "done"
+                ("done", d)
             }
             Found::Missing { state, claimed: c } => {
                 claimed = c.as_ref().map(Claim::holder);
                 match state {
-                    StateFound::Resumable(at) => {
-                        d.set_item("breaks", at.breaks)?;
-                        d.set_item("wall_time_s", at.wall_time_s)?;
-                        d.set_item("cpu_time_s", at.cpu_time_s)?;
-                        "saved"
-                    }
+                    StateFound::Resumable(at) => ("saved", checkpoint_dict(py, at)?),
                     StateFound::Unusable(why) => {
+                        let d = sample_dict(py, s)?;
                         d.set_item("unusable_state", why)?;
-                        "not started"
+                        ("not started", d)
                     }
-                    StateFound::Absent => "not started",
+                    StateFound::Absent => ("not started", sample_dict(py, s)?),
                 }
             }
             Found::Invalid(why) => {
+                let d = sample_dict(py, s)?;
                 d.set_item("why", why)?;
-                "redo"
+                ("redo", d)
             }
         };
         d.set_item("state", state)?;

@@ -99,6 +99,21 @@ impl SavedState {
             && self.index == s.index
             && self.seed == s.seed
     }
+
+    /// Where the sample stood when this state was saved.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            sample: SampleId {
+                d: self.d,
+                l: self.l,
+                index: self.index,
+                seed: self.seed,
+            },
+            breaks: self.state.events.len(),
+            wall_time_s: self.wall_time_s,
+            cpu_time_s: self.cpu_time_s,
+        }
+    }
 }
 
 /// Where a sample in progress stands: at a resume or in a survey, what its earlier parts did;
@@ -136,23 +151,6 @@ impl fmt::Display for Checkpoint {
             "D = {} L = {} sample {} after {} breaks ({spent} so far)",
             s.d, s.l, s.index, self.breaks
         )
-    }
-}
-
-impl SavedState {
-    /// Where the sample stood when this state was saved.
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint {
-            sample: SampleId {
-                d: self.d,
-                l: self.l,
-                index: self.index,
-                seed: self.seed,
-            },
-            breaks: self.state.events.len(),
-            wall_time_s: self.wall_time_s,
-            cpu_time_s: self.cpu_time_s,
-        }
     }
 }
 
