@@ -246,14 +246,7 @@ pub fn run(args: CampaignArgs) -> Result<()> {
 /// Prints the samples that failed (stderr).
 fn report_failures(outcome: &Outcome) {
     for (s, e) in &outcome.failures {
-        eprintln!(
-            "error: D = {} L = {} sample {} (seed {}): {}",
-            s.d,
-            s.l,
-            s.index,
-            s.seed,
-            e.chain()
-        );
+        eprintln!("error: {s} (seed {}): {}", s.seed, e.chain());
     }
 }
 
@@ -338,12 +331,7 @@ impl std::fmt::Display for Stopped {
         let (saved, lost): (Vec<_>, Vec<_>) = self.stopped.iter().partition(|s| s.saved);
         let list = |v: &[&StoppedSample]| {
             v.iter()
-                .map(|s| {
-                    format!(
-                        "D = {} L = {} sample {} after {} breaks",
-                        s.sample.d, s.sample.l, s.sample.index, s.breaks
-                    )
-                })
+                .map(|s| format!("{} after {} breaks", s.sample, s.breaks))
                 .collect::<Vec<_>>()
                 .join("; ")
         };
@@ -431,12 +419,9 @@ impl Progress for Display {
         self.tally.finished(sample, wall);
         if !self.quiet && !self.tty {
             eprintln!(
-                "[{}/{}] D = {} L = {} sample {}: {} breaks, {wall:.2} s · {}",
+                "[{}/{}] {sample}: {} breaks, {wall:.2} s · {}",
                 self.finished,
                 self.total,
-                sample.d,
-                sample.l,
-                sample.index,
                 record.summary.broken,
                 self.tally.line()
             );
@@ -449,12 +434,7 @@ impl Progress for Display {
         self.tally.failed(sample);
         if !self.quiet {
             let text = error.chain();
-            self.bar.suspend(|| {
-                eprintln!(
-                    "failed: D = {} L = {} sample {}: {text}",
-                    sample.d, sample.l, sample.index
-                )
-            });
+            self.bar.suspend(|| eprintln!("failed: {sample}: {text}"));
         }
     }
 
@@ -467,12 +447,7 @@ impl Progress for Display {
                 Some(c) => format!("in progress elsewhere (claimed by {})", c.holder()),
                 None => "finished elsewhere".to_string(),
             };
-            self.bar.suspend(|| {
-                eprintln!(
-                    "skipped: D = {} L = {} sample {}: {who}",
-                    sample.d, sample.l, sample.index
-                )
-            });
+            self.bar.suspend(|| eprintln!("skipped: {sample}: {who}"));
         }
     }
 

@@ -122,7 +122,7 @@ pub fn run(args: TorsionArgs) -> Result<()> {
 
 /// One record's measures, its widths and morphology checked against its heights.
 fn sample(r: &SampleRecord) -> Result<MorphologySample> {
-    let what = || format!("D = {} L = {} sample {}", r.d, r.l, r.index);
+    let what = || r.sample().to_string();
     let s = &r.summary;
     let (heights, lattice, _) = checked_surface(r)?;
     let m = s.morphology.with_context(|| {

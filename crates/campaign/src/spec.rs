@@ -266,6 +266,13 @@ pub struct SampleId {
     pub seed: u64,
 }
 
+/// `D = 4 L = 32 sample 2`: how every message names a sample (the seed is left out).
+impl std::fmt::Display for SampleId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "D = {} L = {} sample {}", self.d, self.l, self.index)
+    }
+}
+
 /// A parsed and checked campaign.
 #[derive(Debug, Clone)]
 pub struct Campaign {

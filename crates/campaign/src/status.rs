@@ -198,7 +198,7 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
     if !unusable.is_empty() {
         out.push_str("saved states a run would not resume from (it starts the sample over):\n");
         for (s, why) in unusable {
-            let _ = writeln!(out, "  D = {} L = {} sample {}: {why}", s.d, s.l, s.index);
+            let _ = writeln!(out, "  {s}: {why}");
         }
     }
     out

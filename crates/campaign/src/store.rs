@@ -97,6 +97,18 @@ pub struct SampleRecord {
     pub summary: SampleSummary,
 }
 
+impl SampleRecord {
+    /// Which sample of its campaign this is.
+    pub fn sample(&self) -> SampleId {
+        SampleId {
+            d: self.d,
+            l: self.l,
+            index: self.index,
+            seed: self.seed,
+        }
+    }
+}
+
 /// Fit window of one disorder in the manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DisorderFit {

@@ -74,7 +74,7 @@ fn one_model(d: f64, records: &[&SampleRecord]) -> Result<()> {
 /// detrended as its sides say; the chords of a cylinder), checked against the stored W
 /// (relative 1e-9). Refuses a height map that is not L × L. Shared by `report` and `torsion`.
 pub fn checked_surface(r: &SampleRecord) -> Result<(HeightMap, Lattice, Roughness)> {
-    let what = || format!("D = {} L = {} sample {}", r.d, r.l, r.index);
+    let what = || r.sample().to_string();
     let s = &r.summary;
     let heights = HeightMap::from_nested(&s.heights)
         .with_context(|| format!("{}: bad height map", what()))?;

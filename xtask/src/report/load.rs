@@ -80,15 +80,7 @@ pub fn load_body(dirs: &[PathBuf], quiet: bool, body: Geometry) -> Result<Loaded
             }
         }
         for record in results.records {
-            let path = store::sample_path(
-                dir,
-                &campaign::SampleId {
-                    d: record.d,
-                    l: record.l,
-                    index: record.index,
-                    seed: record.seed,
-                },
-            );
+            let path = store::sample_path(dir, &record.sample());
             files += 1;
             recovered += usize::from(record.provenance.solver_recoveries > 0);
             let key = (

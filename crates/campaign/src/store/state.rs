@@ -141,15 +141,14 @@ impl Checkpoint {
 /// where CPU time was not measured.
 impl fmt::Display for Checkpoint {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = self.sample;
         let spent = match self.cpu_time_s {
             Some(cpu) => format!("{} CPU", crate::duration(cpu)),
             None => format!("{} wall", crate::duration(self.wall_time_s)),
         };
         write!(
             f,
-            "D = {} L = {} sample {} after {} breaks ({spent} so far)",
-            s.d, s.l, s.index, self.breaks
+            "{} after {} breaks ({spent} so far)",
+            self.sample, self.breaks
         )
     }
 }
