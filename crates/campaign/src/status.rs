@@ -9,8 +9,8 @@
 //! the CPU time spent and an estimate of the CPU time left. The estimate at a size uses the
 //! mean of its finished samples; at a size with none it scales the nearest measured size of
 //! the same disorder by the cost model L⁷ (as the progress line of a run, [`crate::Tally`]),
-//! marked `~`. Samples finished before CPU times were recorded count with their wall time,
-//! marked `*`.
+//! marked `~`. Samples finished (or states saved) before CPU times were recorded count with
+//! their wall time, marked `*`.
 //!
 //! A sample in progress with a saved state counts what its state has spent: in the CPU time
 //! spent, and against its own estimate in the time left (what is left of it is the estimate
@@ -40,6 +40,8 @@ struct Group {
     /// CPU (or, where absent, wall) seconds spent by each sample in progress with a saved
     /// state.
     partial: Vec<f64>,
+    /// Saved states timed by their wall time.
+    partial_wall_only: usize,
 }
 
 impl Group {
@@ -85,6 +87,7 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
                     StateFound::Absent => {}
                     StateFound::Resumable(at) => {
                         g.partial.push(at.spent_s());
+                        g.partial_wall_only += usize::from(at.cpu_time_s.is_none());
                         resumable.push(at);
                     }
                     StateFound::Unusable(why) => unusable.push((s, why)),
@@ -138,12 +141,10 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
             None if todo > 0 => unknown = true,
             None => {}
         }
-        let mark_wall = if g.wall_only > 0 {
-            any_wall = true;
-            "*"
-        } else {
-            ""
-        };
+        // the mean counts finished samples only, the time spent also the saved states
+        let mark = |wall_timed: usize| if wall_timed > 0 { "*" } else { "" };
+        let (mark_mean, mark_spent) = (mark(g.wall_only), mark(g.wall_only + g.partial_wall_only));
+        any_wall |= !mark_spent.is_empty();
         let left_text = match left {
             _ if todo == 0 => "—".to_string(),
             Some(s) if scaled => {
@@ -162,9 +163,9 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
             g.planned,
             g.redo,
             g.mean()
-                .map_or("—".to_string(), |t| format!("{}{mark_wall}", seconds(t))),
+                .map_or("—".to_string(), |t| format!("{}{mark_mean}", seconds(t))),
             format!(
-                "{}{mark_wall}",
+                "{}{mark_spent}",
                 duration(g.seconds + g.partial.iter().sum::<f64>())
             ),
             left_text
@@ -182,7 +183,9 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
         );
     }
     if any_wall {
-        out.push_str("* includes wall times of samples finished before CPU times were recorded\n");
+        out.push_str(
+            "* includes wall times of samples finished or saved before CPU times were recorded\n",
+        );
     }
     if unknown {
         out.push_str("? no finished sample of this disorder yet: no estimate\n");

@@ -113,6 +113,21 @@ fn the_time_left_counts_what_samples_in_progress_spent() {
         text.contains("\n  D = 2 L = 4 sample 1 after 7 breaks (7 min CPU so far)\n"),
         "{text}"
     );
+    assert!(!text.contains('*'), "{text}");
+    // a state saved before CPU times were recorded counts its wall time, marked as such in
+    // the time spent (1000 s + 800 s) but not in the finished samples' mean
+    let Found::Missing {
+        state: StateFound::Resumable(at),
+        ..
+    } = &mut found[1].1
+    else {
+        unreachable!()
+    };
+    at.cpu_time_s = None;
+    let text = campaign::status::status(&c, &dir, &found);
+    assert!(text.contains(" 30 min* "), "{text}");
+    assert!(text.contains(" 1000 s "), "{text}");
+    assert!(text.contains("\n* includes wall times"), "{text}");
     // a sample that has spent more than the estimate has nothing left of it, not less
     found[1].1 = in_progress(5000.0);
     let text = campaign::status::status(&c, &dir, &found);
