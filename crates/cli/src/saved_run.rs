@@ -65,8 +65,9 @@ pub const RUN_STATE_FILE: &str = "run.state";
 /// Format tag of [`RUN_STATE_FILE`]: the first word of its header and the `format` of its JSON.
 pub const RUN_STATE_FORMAT: &str = "beamfrac-run-state/1";
 
-/// Wall time of a run between two saves of its state (as a campaign's samples).
-pub const SAVE_INTERVAL: Duration = Duration::from_secs(10 * 60);
+/// Wall time of a run between two saves of its state: a campaign sample's
+/// ([`campaign::store::state::SAVE_INTERVAL`]).
+pub const SAVE_INTERVAL: Duration = campaign::store::state::SAVE_INTERVAL;
 
 /// What [`RUN_STATE_FILE`] holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -251,12 +252,6 @@ impl StateSaver {
 
     /// Removes the state file (once the run's summary is written); absent is fine.
     pub fn remove(&self) -> Result<()> {
-        let path = state_path(&self.dir);
-        match std::fs::remove_file(&path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                Err(e).with_context(|| format!("cannot remove {}", path.display()))
-            }
-            _ => Ok(()),
-        }
+        Ok(campaign::store::state::remove(&state_path(&self.dir))?)
     }
 }
