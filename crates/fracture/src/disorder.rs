@@ -174,25 +174,47 @@ pub fn threshold_from_uniform(r: f64, d: f64) -> f64 {
 
 impl ThresholdSet {
     /// Draws the four thresholds of every beam for disorder `D` and `seed`.
+    ///
+    /// Refuses a `D` whose `r^D` is zero or infinite in double precision for some beam
+    /// ([`FractureError::DisorderTooStrong`]): such a threshold would make the beam's load
+    /// NaN, or never break it, and a file of it would not load back ([`Self::from_file`]).
+    /// The smallest draw is `2⁻⁵³`, so every `|D| ≤ 19` is safe; beyond, it depends on the
+    /// draws.
     pub fn generate(lattice: &Lattice, disorder: f64, seed: u64) -> Result<Self, FractureError> {
         check_disorder(disorder)?;
-        let values = (0..lattice.slot_count())
-            .map(|b| {
-                lattice.beam_exists(b).then(|| {
-                    let mut rng = beam_stream(seed, b, AXIAL_BENDING_TAG);
-                    let ra = unit_open_closed(rng.next_u64());
-                    let rm = unit_open_closed(rng.next_u64());
-                    let rv = unit_open_closed(beam_stream(seed, b, SHEAR_TAG).next_u64());
-                    let rt = unit_open_closed(beam_stream(seed, b, TORSION_TAG).next_u64());
-                    Threshold {
-                        axial: threshold_from_uniform(ra, disorder),
-                        bending: threshold_from_uniform(rm, disorder),
-                        shear: threshold_from_uniform(rv, disorder),
-                        torsion: threshold_from_uniform(rt, disorder),
+        let mut values = Vec::with_capacity(lattice.slot_count());
+        for b in 0..lattice.slot_count() {
+            if !lattice.beam_exists(b) {
+                values.push(None);
+                continue;
+            }
+            let mut rng = beam_stream(seed, b, AXIAL_BENDING_TAG);
+            let ra = unit_open_closed(rng.next_u64());
+            let rm = unit_open_closed(rng.next_u64());
+            let rv = unit_open_closed(beam_stream(seed, b, SHEAR_TAG).next_u64());
+            let rt = unit_open_closed(beam_stream(seed, b, TORSION_TAG).next_u64());
+            let [axial, bending, shear, torsion] =
+                [("t_A", ra), ("t_M", rm), ("t_V", rv), ("t_T", rt)].map(|(name, r)| {
+                    let value = threshold_from_uniform(r, disorder);
+                    if value.is_finite() && value > 0.0 {
+                        Ok(value)
+                    } else {
+                        Err(FractureError::DisorderTooStrong {
+                            disorder,
+                            beam: b,
+                            name,
+                            r,
+                            value,
+                        })
                     }
-                })
-            })
-            .collect();
+                });
+            values.push(Some(Threshold {
+                axial: axial?,
+                bending: bending?,
+                shear: shear?,
+                torsion: torsion?,
+            }));
+        }
         Ok(Self {
             lattice: *lattice,
             disorder,

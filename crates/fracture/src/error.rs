@@ -6,6 +6,25 @@ pub enum FractureError {
     /// The disorder exponent is NaN or infinite.
     #[error("disorder D = {0} must be a finite number")]
     BadDisorder(f64),
+    /// `r^D` of some beam is zero or infinite in double precision: `|D|` is too large
+    /// (every draw is finite and positive for `|D| ≤ 19`).
+    #[error(
+        "disorder D = {disorder} is too strong for double precision: {name} of beam {beam} is \
+         r^D = {value} with r = {r:e}; thresholds must be finite and positive, which every draw \
+         is for |D| ≤ 19"
+    )]
+    DisorderTooStrong {
+        /// The disorder exponent.
+        disorder: f64,
+        /// The first beam slot whose threshold left the range.
+        beam: usize,
+        /// `t_A`, `t_M`, `t_V` or `t_T`.
+        name: &'static str,
+        /// The uniform draw.
+        r: f64,
+        /// `r^D`.
+        value: f64,
+    },
     /// A thresholds file or set does not fit the lattice.
     #[error("invalid thresholds: {0}")]
     BadThresholds(String),

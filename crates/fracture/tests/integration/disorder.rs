@@ -220,3 +220,49 @@ fn criteria_with_shear_refuse_an_old_file_and_the_others_run_it() {
         }
     }
 }
+
+/// A disorder so strong that some `r^D` is 0 or infinite in double precision is refused when
+/// the thresholds are drawn, naming the beam and the draw (it made a NaN load, or no loaded
+/// beam, at the first break, and a file that would not load back); `|D| = 19` draws every
+/// threshold finite and positive, and its file loads back.
+#[test]
+fn a_disorder_too_strong_for_doubles_is_refused_when_drawn() {
+    let lattice = Lattice::new(4).unwrap();
+    for (d, zero_or_inf) in [(1000.0, 0.0), (-1000.0, f64::INFINITY)] {
+        let err = ThresholdSet::generate(&lattice, d, 1).unwrap_err();
+        let fracture::FractureError::DisorderTooStrong {
+            disorder,
+            beam,
+            r,
+            value,
+            ..
+        } = err
+        else {
+            panic!("{err}")
+        };
+        assert_eq!((disorder, value), (d, zero_or_inf));
+        assert!(
+            lattice.beam_exists(beam) && r > 0.0 && r < 1.0,
+            "{beam} {r}"
+        );
+        assert_eq!(r.powf(d), value);
+        let text = err.to_string();
+        assert!(text.contains(&format!("D = {d} is too strong")), "{text}");
+    }
+    // the smallest draw, 2⁻⁵³, stays a positive finite threshold up to |D| = 19, not at 21
+    let r_min = 0.5f64.powi(53);
+    for d in [19.0, -19.0] {
+        let t = fracture::threshold_from_uniform(r_min, d);
+        assert!(t.is_finite() && t > 0.0, "{d}: {t}");
+    }
+    assert_eq!(fracture::threshold_from_uniform(r_min, 21.0), 0.0);
+    assert_eq!(
+        fracture::threshold_from_uniform(r_min, -21.0),
+        f64::INFINITY
+    );
+    for d in [19.0, -19.0] {
+        let set = ThresholdSet::generate(&lattice, d, 1).unwrap();
+        let back = ThresholdSet::from_file(&set.to_file()).unwrap();
+        assert_eq!(back.to_json(), set.to_json());
+    }
+}
