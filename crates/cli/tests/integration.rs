@@ -11,6 +11,18 @@ fn beamfrac(args: &[&str]) -> Output {
         .expect("binary runs")
 }
 
+/// Runs `beamfrac` and asserts that it succeeded (its stderr is the failure's message).
+fn beamfrac_ok(args: &[&str]) -> Output {
+    let out = beamfrac(args);
+    assert!(
+        out.status.success(),
+        "beamfrac {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A fresh, empty scratch directory.
 fn scratch(name: &str) -> PathBuf {
     static COUNT: AtomicUsize = AtomicUsize::new(0);
@@ -73,12 +85,7 @@ fn run_writes_consistent_files_and_replays() {
     let dir = scratch("run");
     let out_dir = dir.join("a");
     let o = out_dir.to_str().unwrap();
-    let out = beamfrac(&["run", "-L", "4", "-D", "2", "-s", "3", "--out", o]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = beamfrac_ok(&["run", "-L", "4", "-D", "2", "-s", "3", "--out", o]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("beams broke") && stdout.contains("W ="),
@@ -119,7 +126,7 @@ fn run_writes_consistent_files_and_replays() {
     // replaying the thresholds gives the same events, bit for bit, also with 1 thread
     let replay = dir.join("b");
     let th = out_dir.join("thresholds.json");
-    let out = beamfrac(&[
+    let out = beamfrac_ok(&[
         "run",
         "--thresholds",
         th.to_str().unwrap(),
@@ -129,11 +136,6 @@ fn run_writes_consistent_files_and_replays() {
         "--threads",
         "1",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(out.stdout.is_empty(), "--quiet prints nothing");
     assert_eq!(
         std::fs::read(replay.join("events.jsonl")).unwrap(),
@@ -255,12 +257,7 @@ fn roughness_of_height_map_files() {
     let csv = dir.join("h.csv");
     // h(x, y) = x: flat along Y, a pure tilt along X → zero after drift removal
     std::fs::write(&csv, "0,0,0\n1,1,1\n2,2,2\n").unwrap();
-    let out = beamfrac(&["roughness", csv.to_str().unwrap(), "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = beamfrac_ok(&["roughness", csv.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["w"].as_f64().unwrap().abs() < 1e-12);
     // a step along X: W_x² = mean variance of the detrended trace [0, 0, 1, 1]
@@ -375,7 +372,7 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
     }
     assert!(!Path::new(o).exists());
     let replay = dir.join("replay");
-    let out = beamfrac(&[
+    beamfrac_ok(&[
         "run",
         "--thresholds",
         old,
@@ -385,11 +382,6 @@ fn model_variants_are_recorded_and_bad_ones_refused() {
         "--out",
         replay.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -431,12 +423,7 @@ fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
     // `beamfrac roughness --sides periodic` gives the summary's widths (mean removed)
     let summary = first.join("summary.json");
     let summary = summary.to_str().unwrap();
-    let out = beamfrac(&["roughness", summary, "--sides", "periodic", "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = beamfrac_ok(&["roughness", summary, "--sides", "periodic", "--json"]);
     let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         (&w["w_x"], &w["w_y"], &w["w"]),
@@ -444,18 +431,13 @@ fn periodic_sides_are_recorded_replayed_and_refused_where_they_do_not_fit() {
     );
     // the broken beams draw, wrap beams left out
     let png = dir.join("broken.png");
-    let out = beamfrac(&[
+    beamfrac_ok(&[
         "render",
         first.to_str().unwrap(),
         "--broken",
         "--out",
         png.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let file = first.join("thresholds.json");
     let file = file.to_str().unwrap();
     // the replay takes the sides from the file

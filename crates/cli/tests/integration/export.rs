@@ -8,16 +8,7 @@ use vtkio::model::{
     Attribute, CellType, DataSet, IOBuffer, Piece, UnstructuredGridPiece, VertexNumbers,
 };
 
-use crate::{assert_clean_error, beamfrac, events, json, scratch};
-
-fn run_ok(args: &[&str]) {
-    let out = beamfrac(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use crate::{assert_clean_error, beamfrac, beamfrac_ok, events, json, scratch};
 
 fn unstructured(path: &Path) -> UnstructuredGridPiece {
     let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
@@ -237,7 +228,7 @@ fn check_vtk_files(run_dir: &Path, vtk_dir: &Path) -> [usize; 3] {
 fn vtk_files_read_back_with_an_independent_reader() {
     let dir = scratch("vtk");
     let with = dir.join("with");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "6",
@@ -255,7 +246,7 @@ fn vtk_files_read_back_with_an_independent_reader() {
 
     // export of the same sample run without --vtk writes the same bytes
     let without = dir.join("without");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "6",
@@ -269,7 +260,7 @@ fn vtk_files_read_back_with_an_independent_reader() {
     ]);
     assert!(!without.join("lattice.vtu").exists());
     let exported = dir.join("exported");
-    run_ok(&[
+    beamfrac_ok(&[
         "export",
         without.to_str().unwrap(),
         "--out",
@@ -285,7 +276,7 @@ fn vtk_files_read_back_with_an_independent_reader() {
     }
     // a second sample with the default export into the run directory
     let other = dir.join("other");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "5",
@@ -297,11 +288,11 @@ fn vtk_files_read_back_with_an_independent_reader() {
         "--out",
         other.to_str().unwrap(),
     ]);
-    run_ok(&["export", other.to_str().unwrap(), "-q"]);
+    beamfrac_ok(&["export", other.to_str().unwrap(), "-q"]);
     check_vtk_files(&other, &other);
 
     // a new run into the directory (--force, no --vtk) leaves no stale VTK file behind
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "4",
@@ -332,7 +323,7 @@ fn floating_nodes_are_part_zero() {
     // beams, then every Z beam from z = 2 to the top plane, which splits the cube with h = 2.
     let dir = scratch("floating");
     let run = dir.join("run");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "4",
@@ -361,7 +352,7 @@ fn floating_nodes_are_part_zero() {
     summary["broken"] = serde_json::json!(lines.len());
     summary["heights"] = serde_json::json!(vec![vec![2.0; l]; l]);
     std::fs::write(run.join("summary.json"), summary.to_string()).unwrap();
-    run_ok(&["export", run.to_str().unwrap(), "-q"]);
+    beamfrac_ok(&["export", run.to_str().unwrap(), "-q"]);
     assert_eq!(check_vtk_files(&run, &run), [1, 47, 16]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -382,7 +373,7 @@ fn export_refuses_what_is_not_a_finished_run() {
     );
 
     let run = dir.join("run");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "4",
@@ -448,7 +439,7 @@ fn export_refuses_what_is_not_a_finished_run() {
 fn notch_beams_are_marked_in_the_lattice_file() {
     let dir = scratch("vtk-notch");
     let run = dir.join("run");
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "6",
@@ -492,7 +483,7 @@ fn wrap_beams_are_drawn_to_image_points() {
     let dir = scratch("vtk-periodic");
     let run = dir.join("run");
     let l = 4usize;
-    run_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "4",

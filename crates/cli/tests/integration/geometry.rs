@@ -2,7 +2,7 @@
 //! replay, the VTK files and the picture; the cube's files never name a geometry; clashes
 //! refused with nothing written.
 
-use crate::{assert_clean_error, beamfrac, events, json, scratch};
+use crate::{assert_clean_error, beamfrac, beamfrac_ok, events, json, scratch};
 
 #[test]
 fn a_cylinder_runs_records_its_geometry_and_replays() {
@@ -53,7 +53,7 @@ fn a_cylinder_runs_records_its_geometry_and_replays() {
     // the replay from the file gives the same breaks, and needs no --geometry
     let b = dir.join("b");
     let thresholds = a.join("thresholds.json");
-    let out = beamfrac(&[
+    beamfrac_ok(&[
         "run",
         "--thresholds",
         thresholds.to_str().unwrap(),
@@ -63,28 +63,18 @@ fn a_cylinder_runs_records_its_geometry_and_replays() {
         "--out",
         b.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert_eq!(
         std::fs::read(a.join("events.jsonl")).unwrap(),
         std::fs::read(b.join("events.jsonl")).unwrap()
     );
     let png = dir.join("broken.png");
-    let out = beamfrac(&[
+    beamfrac_ok(&[
         "render",
         a.to_str().unwrap(),
         "--broken",
         "--out",
         png.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(std::fs::metadata(&png).unwrap().len() > 0);
     // a cube run names no geometry
     let c = dir.join("c");

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::{assert_clean_error, beamfrac, scratch};
+use crate::{assert_clean_error, beamfrac, beamfrac_ok, scratch};
 
 /// Decodes a PNG (with the `png` crate, not our encoder) into width, height and RGB bytes.
 fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
@@ -17,20 +17,11 @@ fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
     (info.width, info.height, buf)
 }
 
-fn render_ok(args: &[&str]) {
-    let out = beamfrac(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 #[test]
 fn render_draws_the_crack_surface_and_the_broken_beams() {
     let dir = scratch("render");
     let run = dir.join("run");
-    render_ok(&[
+    beamfrac_ok(&[
         "run",
         "-L",
         "6",
@@ -43,7 +34,7 @@ fn render_draws_the_crack_surface_and_the_broken_beams() {
         run.to_str().unwrap(),
     ]);
     let surface = dir.join("surface.png");
-    render_ok(&[
+    beamfrac_ok(&[
         "render",
         run.to_str().unwrap(),
         "--out",
@@ -74,7 +65,7 @@ fn render_draws_the_crack_surface_and_the_broken_beams() {
 
     // the broken beams, coloured by step
     let beams = dir.join("beams.png");
-    render_ok(&[
+    beamfrac_ok(&[
         "render",
         run.to_str().unwrap(),
         "--broken",
@@ -107,7 +98,7 @@ fn render_refuses_bad_input() {
         "no summary.json",
     );
     let run = dir.join("run");
-    render_ok(&["run", "-L", "4", "-q", "--out", run.to_str().unwrap()]);
+    beamfrac_ok(&["run", "-L", "4", "-q", "--out", run.to_str().unwrap()]);
     let unfinished = dir.join("unfinished");
     std::fs::create_dir_all(&unfinished).unwrap();
     std::fs::copy(

@@ -6,7 +6,7 @@ use std::path::Path;
 use roughness::{Along, Boundary, FitWindow, LocalEnsemble, LocalOptions, Measure, parse_csv};
 use serde_json::Value;
 
-use crate::{beamfrac, scratch};
+use crate::{beamfrac, beamfrac_ok, scratch};
 
 /// A rough 12 × 40 map as CSV (line x holds h(x, 0..40)): each line a random walk.
 fn profiles_csv() -> String {
@@ -33,12 +33,7 @@ fn profiles_csv() -> String {
 }
 
 fn run_json(args: &[&str]) -> Value {
-    let out = beamfrac(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = beamfrac_ok(args);
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -365,12 +360,7 @@ fn small_maps_give_every_measure_they_allow() {
     );
     assert_eq!(v["w"], v_summary(summary)["w"]);
     // the text says so too
-    let out = beamfrac(&["roughness", summary, "--local"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = beamfrac_ok(&["roughness", summary, "--local"]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("ζ from Δh(ℓ) = "), "{text}");
     assert!(
