@@ -224,7 +224,7 @@ impl<'a> Runner<'a> {
     }
 
     /// What is left to run of `selected`; removes the temporary leftovers of interrupted
-    /// writes of those samples.
+    /// writes of those samples' files, states and claims ([`store::remove_leftovers`]).
     pub fn plan(&self, selected: &[SampleId]) -> Plan {
         let mut plan = Plan::default();
         for s in selected {
@@ -232,8 +232,13 @@ impl<'a> Runner<'a> {
             if let Some(parent) = path.parent() {
                 plan.leftovers +=
                     store::remove_leftovers(parent, &store::sample_file_name(s.index));
-                if let Some(name) = state::state_path(&self.dir, s).file_name() {
-                    plan.leftovers += store::remove_leftovers(parent, &name.to_string_lossy());
+                for path in [
+                    state::state_path(&self.dir, s),
+                    store::claim::claim_path(&self.dir, s),
+                ] {
+                    if let Some(name) = path.file_name() {
+                        plan.leftovers += store::remove_leftovers(parent, &name.to_string_lossy());
+                    }
                 }
             }
             match store::check_sample(&path, s, &self.hash, &self.campaign.compat) {

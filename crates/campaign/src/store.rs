@@ -23,6 +23,7 @@
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use fracture::SampleSummary;
 use serde::{Deserialize, Serialize};
@@ -313,13 +314,21 @@ pub(crate) fn temporary_path(path: &Path) -> std::io::Result<PathBuf> {
             "a result path has a parent directory and a file name",
         ));
     };
-    let host: String = host_name()
+    let name = name.to_string_lossy();
+    Ok(dir.join(format!(
+        ".{name}.{}-{}.tmp",
+        temporary_host(),
+        std::process::id()
+    )))
+}
+
+/// This host's name as temporary file names carry it: ASCII letters, digits and `-` only.
+fn temporary_host() -> String {
+    host_name()
         .unwrap_or_default()
         .chars()
         .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
-        .collect();
-    let name = name.to_string_lossy();
-    Ok(dir.join(format!(".{name}.{host}-{}.tmp", std::process::id())))
+        .collect()
 }
 
 /// State of one sample's result file.
@@ -375,19 +384,51 @@ pub fn check_sample(path: &Path, s: &SampleId, hash: &str, compat: &Compat) -> F
     }
 }
 
-/// Removes leftovers of interrupted writes of sample file `name` in `dir`
-/// (`.{name}.*.tmp`); returns how many were removed.
+/// How old a leftover temporary file must be before it is removed when its writer cannot be
+/// asked whether it still runs (another host, or a name that does not say): a write takes
+/// well under a second, so a temporary file an hour old is a crash's.
+pub const LEFTOVER_AGE: Duration = Duration::from_secs(3600);
+
+/// Removes the leftovers of interrupted writes of file `name` in `dir`: the temporary files
+/// `.{name}.{host}-{pid}.tmp` of [`write_atomic`] and `.{name}.{host}-{pid}.{n}.tmp` of a
+/// claim ([`claim`]); returns how many were removed.
+///
+/// A write in progress is left alone, so that a process starting beside another one in the
+/// same directory never pulls a file from under it: a temporary file of this host is removed
+/// when its process no longer exists, any other (another host's, or one whose name does not
+/// say) once it is older than [`LEFTOVER_AGE`].
 pub fn remove_leftovers(dir: &Path, name: &str) -> usize {
     let Ok(entries) = fs::read_dir(dir) else {
         return 0;
     };
     let prefix = format!(".{name}.");
+    let here = temporary_host();
+    let writer_is_gone = |file_name: &str| -> bool {
+        let Some(writer) = file_name
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|rest| rest.split('.').next())
+        else {
+            return false;
+        };
+        match writer.rsplit_once('-') {
+            Some((host, pid)) if host == here => pid
+                .parse::<u32>()
+                .is_ok_and(|pid| pid != std::process::id() && !claim::process_exists(pid)),
+            _ => false,
+        }
+    };
+    let is_old = |e: &fs::DirEntry| {
+        e.metadata()
+            .and_then(|m| m.modified())
+            .is_ok_and(|t| t.elapsed().is_ok_and(|age| age > LEFTOVER_AGE))
+    };
     entries
         .filter_map(|e| e.ok())
         .filter(|e| {
             let n = e.file_name();
             let n = n.to_string_lossy();
-            n.starts_with(&prefix) && n.ends_with(".tmp")
+            n.starts_with(&prefix) && n.ends_with(".tmp") && (writer_is_gone(&n) || is_old(e))
         })
         .filter(|e| fs::remove_file(e.path()).is_ok())
         .count()

@@ -10,6 +10,11 @@
 //! [`DEFAULT_MAX_AGE`](campaign::store::claim::DEFAULT_MAX_AGE)) is taken over. A run
 //! refreshes its claim at each save of its state ([`crate::saved_run::StateSaver`]).
 //!
+//! Once it holds the claim, a process removes what a killed writer left behind: the
+//! temporary files of an interrupted claim or refresh (whose writers are gone,
+//! [`campaign::store::remove_leftovers`]) and the `.{file}.partial` of the run's files and
+//! state ([`crate::output::AtomicFile`]), which no other process can be writing now.
+//!
 //! # Reference
 //! The rules of claims are those of campaign samples (`campaign::store::claim`, module docs).
 
@@ -17,6 +22,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use campaign::store::claim::{Attempt, ClaimGuard, Claimant};
+
+use crate::output::RUN_FILES;
+use crate::saved_run::RUN_STATE_FILE;
 
 /// The claim file in an output directory (hidden: not a result).
 pub const CLAIM_FILE: &str = ".beamfrac-run.claim";
@@ -35,7 +43,10 @@ pub fn claim(dir: &Path) -> Result<ClaimGuard> {
     }
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     match Claimant::this_process().claim_file(dir.join(CLAIM_FILE))? {
-        Attempt::Claimed(guard) => Ok(guard),
+        Attempt::Claimed(guard) => {
+            remove_leftovers(dir);
+            Ok(guard)
+        }
         Attempt::Busy(holder) => bail!(
             "{} is in use by another beamfrac process ({}): wait for it to end, or stop it \
              (a claim in {} whose process is gone is taken over)",
@@ -43,5 +54,14 @@ pub fn claim(dir: &Path) -> Result<ClaimGuard> {
             holder.holder(),
             CLAIM_FILE
         ),
+    }
+}
+
+/// Removes the leftovers of killed writers in `dir`, whose claim this process holds (module
+/// docs); what cannot be removed stays (a hidden file, never read as a result).
+fn remove_leftovers(dir: &Path) {
+    campaign::store::remove_leftovers(dir, CLAIM_FILE);
+    for file in RUN_FILES.iter().chain([&RUN_STATE_FILE]) {
+        let _ = std::fs::remove_file(dir.join(format!(".{file}.partial")));
     }
 }

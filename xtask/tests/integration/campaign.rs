@@ -201,6 +201,13 @@ fn corrupt_files_and_leftovers_are_redone() {
         paths[3].file_name().unwrap().to_string_lossy()
     ));
     std::fs::write(&leftover, b"{\"partial\": ").unwrap();
+    // a crash's leftover: older than any write in progress (store::LEFTOVER_AGE)
+    std::fs::File::options()
+        .write(true)
+        .open(&leftover)
+        .unwrap()
+        .set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(7200))
+        .unwrap();
     let untouched = snapshot(&out);
 
     let o = xtask()

@@ -309,7 +309,7 @@ pub fn read(path: &Path) -> Result<Option<Claim>> {
 
 /// Whether process `pid` exists on this host (`/proc/PID`; on systems without `/proc`, every
 /// process is taken to exist, so claims of this host are judged by age only).
-fn process_exists(pid: u32) -> bool {
+pub(crate) fn process_exists(pid: u32) -> bool {
     if !Path::new("/proc/self").exists() {
         return true;
     }

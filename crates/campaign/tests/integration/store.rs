@@ -157,3 +157,74 @@ fn zero_samples_are_refused_in_a_file() {
         "{cause}"
     );
 }
+
+/// The name a temporary file of this host carries (as `store::write_atomic` writes it).
+fn this_host() -> String {
+    store::host_name()
+        .unwrap_or_default()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .collect()
+}
+
+/// Leftovers of interrupted writes are removed when their writer is gone (this host, process
+/// ended) or, when it cannot be asked (another host), once they are old; a write that may be
+/// in progress (a live process of this host, a fresh file of another host) is left alone,
+/// so that a process starting beside another never pulls a file from under it.
+#[test]
+fn only_the_leftovers_of_writers_that_are_gone_are_removed() {
+    let dir = tmp("leftovers");
+    let host = this_host();
+    let mut ended = std::process::Command::new("true").spawn().unwrap();
+    let gone = ended.id();
+    ended.wait().unwrap();
+    let mut sleeper = std::process::Command::new("sleep")
+        .arg("30")
+        .spawn()
+        .unwrap();
+    let name = "sample00000.json";
+    let file = |writer: &str| dir.join(format!(".{name}.{writer}.tmp"));
+    let dead = file(&format!("{host}-{gone}"));
+    let dead_claim = dir.join(format!(".sample00000.claim.{host}-{gone}.3.tmp"));
+    let live = file(&format!("{host}-{}", sleeper.id()));
+    let ours = file(&format!("{host}-{}", std::process::id()));
+    let elsewhere = file("another-host-7");
+    let unnamed = file("4242");
+    let other_sample = dir.join(format!(".sample00001.json.{host}-{gone}.tmp"));
+    for f in [
+        &dead,
+        &dead_claim,
+        &live,
+        &ours,
+        &elsewhere,
+        &unnamed,
+        &other_sample,
+    ] {
+        std::fs::write(f, b"{\"partial\": ").unwrap();
+    }
+    assert_eq!(store::remove_leftovers(&dir, name), 1);
+    assert!(!dead.exists());
+    assert_eq!(store::remove_leftovers(&dir, "sample00000.claim"), 1);
+    assert!(!dead_claim.exists());
+    for kept in [&live, &ours, &elsewhere, &unnamed, &other_sample] {
+        assert!(kept.exists(), "{}", kept.display());
+    }
+    // a file older than the limit is a crash's, whoever wrote it
+    let old =
+        std::time::SystemTime::now() - store::LEFTOVER_AGE - std::time::Duration::from_secs(60);
+    for f in [&elsewhere, &unnamed] {
+        std::fs::File::options()
+            .write(true)
+            .open(f)
+            .unwrap()
+            .set_modified(old)
+            .unwrap();
+    }
+    assert_eq!(store::remove_leftovers(&dir, name), 2);
+    assert!(!elsewhere.exists() && !unnamed.exists());
+    // the live process's write is taken once the process has ended
+    sleeper.kill().unwrap();
+    sleeper.wait().unwrap();
+    assert_eq!(store::remove_leftovers(&dir, name), 1);
+    assert!(!live.exists() && ours.exists() && other_sample.exists());
+}

@@ -111,11 +111,26 @@ fn a_killed_run_resumes_from_its_last_save() {
     let out = dir.join("run");
     // a save after every 40th break stands for the 10-minute saves of a long run
     let mut child = start(&out, &["--state-every", "40"]);
+    let child_id = child.id();
     wait_for_file(&out.join("run.state"), &mut child, "a save");
     // SIGKILL: no handler runs, the temporary events file stays behind
     signal_to(&child, "KILL");
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), None, "killed: {}", stderr(&o));
+    // what a kill in the middle of a save leaves too: the temporary files of the state and
+    // of the claim's refresh (named after the killed process); the resume removes them
+    let host: String = campaign::store::host_name()
+        .unwrap_or_default()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .collect();
+    for leftover in [
+        ".run.state.partial".to_string(),
+        format!("..beamfrac-run.claim.{host}-{}.tmp", child_id),
+        format!("..beamfrac-run.claim.{host}-{}.0.tmp", child_id),
+    ] {
+        std::fs::write(out.join(leftover), b"{").unwrap();
+    }
     let o = resume(&out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     // it went on from a save (a multiple of 40 breaks), not from the start
