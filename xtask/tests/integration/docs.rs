@@ -1,7 +1,7 @@
 //! The repository's documents: every relative link of the Markdown files a reader opens
 //! (README, ARCHITECTURE, CHANGELOG, docs/, python/README, the committed reports) points at a
-//! file that exists, and nothing tracked points outside the repository (a clone has only
-//! what is in it).
+//! file that exists; nothing in the source tree points outside the repository (a clone has
+//! only what is in it); `scripts/reports.sh` regenerates every committed report.
 
 use std::path::{Path, PathBuf};
 
@@ -152,4 +152,29 @@ fn nothing_points_outside_the_repository() {
         "paths outside the repository:\n{}",
         mentions.join("\n")
     );
+}
+
+/// `scripts/reports.sh` regenerates every committed campaign report: its list of campaigns
+/// is exactly the results directories that hold a `report/report.md`.
+#[test]
+fn the_report_script_lists_every_campaign_with_a_report() {
+    let script = std::fs::read_to_string(root().join("scripts/reports.sh")).unwrap();
+    let line = script
+        .lines()
+        .find(|l| l.starts_with("for campaign in "))
+        .expect("the script's loop over campaigns");
+    let mut listed: Vec<&str> = line
+        .trim_start_matches("for campaign in ")
+        .trim_end_matches("; do")
+        .split_whitespace()
+        .collect();
+    listed.sort_unstable();
+    let mut reported: Vec<String> = std::fs::read_dir(root().join("data/results"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("campaign.json").is_file() && p.join("report/report.md").is_file())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    reported.sort_unstable();
+    assert_eq!(listed, reported);
 }
