@@ -238,8 +238,10 @@ impl Manifest {
         Ok(Some(new))
     }
 
-    /// Writes this manifest to `dir/campaign.json` atomically.
+    /// Writes this manifest to `dir/campaign.json` atomically (removing what interrupted
+    /// writes of it left, [`remove_leftovers`]).
     pub fn write(&self, dir: &Path) -> Result<()> {
+        remove_leftovers(dir, MANIFEST_FILE);
         let text = serde_json::to_string_pretty(self)?;
         write_atomic(&dir.join(MANIFEST_FILE), text.as_bytes())
     }

@@ -227,4 +227,11 @@ fn only_the_leftovers_of_writers_that_are_gone_are_removed() {
     sleeper.wait().unwrap();
     assert_eq!(store::remove_leftovers(&dir, name), 1);
     assert!(!live.exists() && ours.exists() && other_sample.exists());
+    // the manifest's write takes away what a killed writer of the manifest left
+    let manifest = dir.join(format!(".campaign.json.{host}-{gone}.tmp"));
+    std::fs::write(&manifest, b"{").unwrap();
+    Manifest::of(&tiny(1), std::path::Path::new("tiny.toml"))
+        .write(&dir)
+        .unwrap();
+    assert!(!manifest.exists() && dir.join("campaign.json").is_file());
 }
