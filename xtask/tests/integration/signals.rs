@@ -19,6 +19,11 @@ const TEXT: &str = "name = \"stop\"\ndisorders = [2.0]\nsizes = [7]\nsamples = 3
 /// Starts `xtask campaign FILE --out OUT --threads N` saving every 20 breaks and pausing each
 /// sample after its first save.
 fn start(file: &Path, out: &Path, threads: usize) -> Child {
+    start_with(file, out, threads, &[])
+}
+
+/// [`start`] with more environment variables (test hooks).
+fn start_with(file: &Path, out: &Path, threads: usize, env: &[(&str, &str)]) -> Child {
     xtask()
         .arg("campaign")
         .arg(file)
@@ -29,6 +34,7 @@ fn start(file: &Path, out: &Path, threads: usize) -> Child {
             ("XTASK_CAMPAIGN_SAVE_EVERY", "20"),
             ("XTASK_CAMPAIGN_PAUSE_AFTER_SAVES", "1"),
         ])
+        .envs(env.iter().copied())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -169,9 +175,12 @@ fn a_second_signal_ends_the_campaign_at_once() {
     let dir = tmp("stop-twice");
     let file = write_campaign(&dir, "stop.toml", TEXT);
     let out = dir.join("stopped");
-    let mut child = start(&file, &out, 2);
+    // Half a second after every break: once the first signal has released the paused
+    // samples, each breaks one more beam before it could save and stop, so the second
+    // signal, sent right after the first, comes first even on a loaded machine (with the
+    // pause's 100 ms alone, a busy CI once let the first stop finish before it).
+    let mut child = start_with(&file, &out, 2, &[("XTASK_CAMPAIGN_BREAK_DELAY_MS", "500")]);
     wait_for_states(&out, 2, &mut child);
-    // The paused samples look for the stop every 100 ms: the second signal comes first.
     kill(child.id(), &["TERM", "INT"]);
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
