@@ -199,12 +199,19 @@ def test_keyboard_interrupt_stops_the_run_within_a_second():
         sent.append(time.monotonic())
         os.kill(os.getpid(), signal.SIGINT)
 
-    timer = threading.Timer(0.5, interrupt)
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        beamfrac.run(20, 2.0, 1)
-    latency = time.monotonic() - sent[0]
-    timer.join()
+    # Python turns SIGINT into KeyboardInterrupt only if the process did not start with the
+    # signal ignored, as a job a shell starts in the background (a CI job, say) does: set
+    # Python's own handler for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.5, interrupt)
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            beamfrac.run(20, 2.0, 1)
+        latency = time.monotonic() - sent[0]
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     print(f"KeyboardInterrupt {latency:.3f} s after SIGINT")
     assert latency < 1.0
     # and the package works after it
