@@ -253,32 +253,36 @@ pub fn campaign_survey<'py>(
     let (_, found) = guarded(|| surveyed(&file, &out, shard, min_size, max_size))?;
     let list = PyList::empty(py);
     for (s, f) in &found {
-        let mut claimed = None;
-        let (state, d) = match f {
+        // a saved sample's dict is its checkpoint's (with the breaks and times of the save)
+        let d = match f {
+            Found::Missing {
+                state: StateFound::Resumable(at),
+                ..
+            } => checkpoint_dict(py, at)?,
+            _ => sample_dict(py, s)?,
+        };
+        let (state, claimed) = match f {
             Found::Done(r) => {
-                let d = sample_dict(py, s)?;
                 d.set_item("broken", r.summary.broken)?;
                 d.set_item("w", r.summary.w)?;
                 d.set_item("wall_time_s", r.provenance.wall_time_s)?;
                 d.set_item("cpu_time_s", r.provenance.cpu_time_s)?;
-                ("done", d)
+                ("done", None)
             }
-            Found::Missing { state, claimed: c } => {
-                claimed = c.as_ref().map(Claim::holder);
-                match state {
-                    StateFound::Resumable(at) => ("saved", checkpoint_dict(py, at)?),
+            Found::Missing { state, claimed } => {
+                let state = match state {
+                    StateFound::Resumable(_) => "saved",
                     StateFound::Unusable(why) => {
-                        let d = sample_dict(py, s)?;
                         d.set_item("unusable_state", why)?;
-                        ("not started", d)
+                        "not started"
                     }
-                    StateFound::Absent => ("not started", sample_dict(py, s)?),
-                }
+                    StateFound::Absent => "not started",
+                };
+                (state, claimed.as_ref().map(Claim::holder))
             }
             Found::Invalid(why) => {
-                let d = sample_dict(py, s)?;
                 d.set_item("why", why)?;
-                ("redo", d)
+                ("redo", None)
             }
         };
         d.set_item("state", state)?;

@@ -230,13 +230,12 @@ impl<'a> Runner<'a> {
         for s in selected {
             let path = store::sample_path(&self.dir, s);
             if let Some(parent) = path.parent() {
-                plan.leftovers +=
-                    store::remove_leftovers(parent, &store::sample_file_name(s.index));
-                for path in [
+                for file in [
+                    path.clone(),
                     state::state_path(&self.dir, s),
                     store::claim::claim_path(&self.dir, s),
                 ] {
-                    if let Some(name) = path.file_name() {
+                    if let Some(name) = file.file_name() {
                         plan.leftovers += store::remove_leftovers(parent, &name.to_string_lossy());
                     }
                 }

@@ -23,7 +23,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use campaign::store::claim::{Attempt, ClaimGuard, Claimant};
 
-use crate::output::RUN_FILES;
+use crate::output::{RUN_FILES, partial_path};
 use crate::saved_run::RUN_STATE_FILE;
 
 /// The claim file in an output directory (hidden: not a result).
@@ -62,6 +62,8 @@ pub fn claim(dir: &Path) -> Result<ClaimGuard> {
 fn remove_leftovers(dir: &Path) {
     campaign::store::remove_leftovers(dir, CLAIM_FILE);
     for file in RUN_FILES.iter().chain([&RUN_STATE_FILE]) {
-        let _ = std::fs::remove_file(dir.join(format!(".{file}.partial")));
+        if let Ok(partial) = partial_path(&dir.join(file)) {
+            let _ = std::fs::remove_file(partial);
+        }
     }
 }

@@ -106,6 +106,15 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     w.commit()
 }
 
+/// The temporary name under which [`AtomicFile`] writes `target`: `<dir>/.<name>.partial`.
+pub fn partial_path(target: &Path) -> Result<PathBuf> {
+    let name = target
+        .file_name()
+        .context("output file has no name")?
+        .to_string_lossy();
+    Ok(target.with_file_name(format!(".{name}.partial")))
+}
+
 /// A file written under a temporary name and renamed into place by [`commit`](Self::commit).
 pub struct AtomicFile {
     target: PathBuf,
@@ -114,13 +123,9 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Opens `<dir>/.<name>.partial` for writing.
+    /// Opens [`partial_path`]`(target)` for writing.
     pub fn create(target: &Path) -> Result<Self> {
-        let name = target
-            .file_name()
-            .context("output file has no name")?
-            .to_string_lossy();
-        let temp = target.with_file_name(format!(".{name}.partial"));
+        let temp = partial_path(target)?;
         let file =
             File::create(&temp).with_context(|| format!("cannot create {}", temp.display()))?;
         Ok(Self {
