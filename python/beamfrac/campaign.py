@@ -14,7 +14,7 @@ import numpy as np
 from . import _beamfrac
 
 
-@dataclass
+@dataclass(repr=False)
 class Campaign:
     """The samples of one results directory.
 
@@ -49,6 +49,17 @@ class Campaign:
         """``{L: W of each sample}`` at ``disorder``: the input of
         :func:`beamfrac.scaling.analyze`."""
         return {l: s["w"] for (d, l), s in self.samples.items() if d == disorder}
+
+    def counts(self) -> dict[tuple[float, int], int]:
+        """``{(D, L): number of samples}``, in the order of ``samples``."""
+        return {key: len(s["w"]) for key, s in self.samples.items()}
+
+    def __repr__(self) -> str:
+        # the counts, not the arrays: a notebook's echo of a campaign stays a few lines
+        return (
+            f"Campaign(name={self.name!r}, hash={self.hash[:12] + '…'!r}, "
+            f"geometry={self.geometry!r}, counts={self.counts()}, skipped={len(self.skipped)})"
+        )
 
 
 def load(dir: str | os.PathLike[str]) -> Campaign:

@@ -59,6 +59,16 @@ def test_load_gives_every_sample_as_arrays(committed, repo):
         assert s[name].dtype.kind in "iu"
 
 
+def test_a_campaign_shows_its_counts_not_its_arrays(committed):
+    c, report = committed
+    counts = {(1.0, row["L"]): row["samples"] for row in report["disorders"][0]["sizes"]}
+    assert c.counts() == counts
+    text = repr(c)
+    assert text.startswith(f"Campaign(name='parity-d1', hash='{c.hash[:12]}…', geometry='cube'")
+    assert f"counts={counts}" in text and text.endswith("skipped=0)")
+    assert "array" not in text and len(text) < 200 + 16 * len(counts)
+
+
 def test_analyze_reproduces_the_report(committed):
     c, report = committed
     d = report["disorders"][0]

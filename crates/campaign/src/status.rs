@@ -1,9 +1,11 @@
 //! The status table: what a campaign's results directory holds of the selected samples and
 //! what is left, from a [`crate::store::survey`] (plain data in, text out: nothing is read here).
 //!
-//! The first line counts the samples done, those in progress with a saved state
-//! ([`crate::store::state`]), those in progress elsewhere (a live claim of another process,
-//! [`crate::store::claim`]) and the files a run would redo. Per (D, L) of the selected samples
+//! The first line counts the samples done and sorts those left into kinds that do not
+//! overlap: running in another process (a live claim, [`crate::store::claim`]; how many of
+//! them have a saved state is said beside), stopped with a saved state that a run resumes
+//! ([`crate::store::state`]), to start (no usable state), and the files a run would redo.
+//! Per (D, L) of the selected samples
 //! ([`crate::Selection`] selects as for a run): samples done and planned,
 //! files that a run would redo (corrupt or foreign), the mean CPU time of a finished sample,
 //! the CPU time spent and an estimate of the CPU time left. The estimate at a size uses the
@@ -18,7 +20,7 @@
 //! its breaks and CPU time so far, and each state a run would not resume from with why.
 
 use std::collections::BTreeMap;
-use std::fmt::Write;
+use std::fmt::{self, Write};
 use std::path::Path;
 
 use crate::spec::{Campaign, SampleId};
@@ -58,12 +60,58 @@ impl Group {
     }
 }
 
+/// The samples left, by kind; each sample counts in one kind only.
+#[derive(Debug, Default)]
+struct Left {
+    /// With a live claim of another process.
+    elsewhere: usize,
+    /// Of those, the ones with a saved state.
+    elsewhere_saved: usize,
+    /// Not claimed, with a saved state a run resumes.
+    saved: usize,
+    /// Not claimed, no usable state: a run starts them.
+    fresh: usize,
+    /// Sample files a run would redo (corrupt or foreign).
+    redo: usize,
+}
+
+/// `; left: 2 running in another process (2 with a saved state), 1 to start`, or nothing
+/// when nothing is left.
+impl fmt::Display for Left {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = Vec::new();
+        if self.elsewhere > 0 {
+            let saved = match self.elsewhere_saved {
+                0 => String::new(),
+                n => format!(", {n} with a saved state"),
+            };
+            parts.push(format!(
+                "{} running in another process (claimed{saved})",
+                self.elsewhere
+            ));
+        }
+        if self.saved > 0 {
+            parts.push(format!("{} stopped with a saved state", self.saved));
+        }
+        if self.fresh > 0 {
+            parts.push(format!("{} to start", self.fresh));
+        }
+        if self.redo > 0 {
+            parts.push(format!("{} file(s) a run would redo", self.redo));
+        }
+        if parts.is_empty() {
+            return Ok(());
+        }
+        write!(f, "; left: {}", parts.join(", "))
+    }
+}
+
 /// The status table of the selected samples of `campaign` in `dir` (named in the text), from
 /// what [`crate::store::survey`] found of each.
 pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> String {
     // keyed by (disorder bits, L): positive D ascending, then negative, as the run's tally
     let mut groups: BTreeMap<(u64, usize), Group> = BTreeMap::new();
-    let mut elsewhere = 0;
+    let mut remaining = Left::default();
     let mut resumable: Vec<&Checkpoint> = Vec::new();
     let mut unusable: Vec<(&SampleId, &str)> = Vec::new();
     for (s, found) in found {
@@ -82,7 +130,15 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
                 }
             }
             Found::Missing { state, claimed } => {
-                elsewhere += usize::from(claimed.is_some());
+                let saved = matches!(state, StateFound::Resumable(_));
+                match (claimed.is_some(), saved) {
+                    (true, _) => {
+                        remaining.elsewhere += 1;
+                        remaining.elsewhere_saved += usize::from(saved);
+                    }
+                    (false, true) => remaining.saved += 1,
+                    (false, false) => remaining.fresh += 1,
+                }
                 match state {
                     StateFound::Absent => {}
                     StateFound::Resumable(at) => {
@@ -93,33 +149,21 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
                     StateFound::Unusable(why) => unusable.push((s, why)),
                 }
             }
-            Found::Invalid(_) => g.redo += 1,
+            Found::Invalid(_) => {
+                g.redo += 1;
+                remaining.redo += 1;
+            }
         }
     }
-    let (done, planned, redo) = groups.values().fold((0, 0, 0), |(a, b, c), g| {
-        (a + g.done, b + g.planned, c + g.redo)
-    });
+    let (done, planned) = groups
+        .values()
+        .fold((0, 0), |(a, b), g| (a + g.done, b + g.planned));
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "campaign {} in {}: {done} of {planned} samples done{}{}{}",
+        "campaign {} in {}: {done} of {planned} samples done{remaining}",
         campaign.name,
         dir.display(),
-        if !resumable.is_empty() {
-            format!(", {} in progress with a saved state", resumable.len())
-        } else {
-            String::new()
-        },
-        if elsewhere > 0 {
-            format!(", {elsewhere} in progress elsewhere (claimed by another process)")
-        } else {
-            String::new()
-        },
-        if redo > 0 {
-            format!(", {redo} file(s) a run would redo")
-        } else {
-            String::new()
-        }
     );
     let _ = writeln!(
         out,

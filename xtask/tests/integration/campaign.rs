@@ -100,7 +100,7 @@ fn a_sample_killed_in_the_middle_resumes_from_its_state() {
     assert_eq!(saved.state.events.len(), 80);
     let text = String::from_utf8(campaign(&file, &out, &["--status"]).stdout).unwrap();
     assert!(
-        text.contains("0 of 1 samples done, 1 in progress with a saved state"),
+        text.contains("0 of 1 samples done; left: 1 stopped with a saved state\n"),
         "{text}"
     );
     assert!(
@@ -411,7 +411,7 @@ fn status_counts_done_samples_and_writes_nothing() {
     std::fs::write(&victim, b"{").unwrap();
     let text = status(&out, &[]);
     assert!(
-        text.contains("5 of 12 samples done, 1 file(s) a run would redo"),
+        text.contains("5 of 12 samples done; left: 6 to start, 1 file(s) a run would redo\n"),
         "{text}"
     );
     std::fs::write(&victim, good).unwrap();

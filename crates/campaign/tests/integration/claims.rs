@@ -244,7 +244,7 @@ fn a_requeued_shard_takes_over_its_claim() {
 }
 
 /// A live claim (a process of this host that exists, here this one) is left alone: the run
-/// skips the sample and says so, the status counts it as in progress elsewhere, and the
+/// skips the sample and says so, the status counts it as running in another process, and the
 /// claim file is untouched.
 #[test]
 fn a_live_claim_is_skipped() {
@@ -268,7 +268,26 @@ fn a_live_claim_is_skipped() {
     ));
     let text = campaign::status::status(&c, &dir, &found);
     assert!(
-        text.contains("1 of 2 samples done, 1 in progress elsewhere"),
+        text.contains("1 of 2 samples done; left: 1 running in another process (claimed)\n"),
+        "{text}"
+    );
+    // a claimed sample with a saved state counts once, as running elsewhere
+    let at = store::state::Checkpoint {
+        sample: s,
+        breaks: 7,
+        wall_time_s: 2.0,
+        cpu_time_s: Some(1.0),
+    };
+    let mut saved = found.clone();
+    saved[0].1 = Found::Missing {
+        claimed: Some(live.clone()),
+        state: StateFound::Resumable(at),
+    };
+    let text = campaign::status::status(&c, &dir, &saved);
+    assert!(
+        text.contains(
+            "1 of 2 samples done; left: 1 running in another process (claimed, 1 with a saved state)\n"
+        ),
         "{text}"
     );
     // a takeover in progress (its guard file) is left alone too, even over a stale claim

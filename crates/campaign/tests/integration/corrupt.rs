@@ -506,7 +506,7 @@ fn a_survey_says_where_saved_states_stand() {
     );
     let text = campaign::status::status(&c, &dir, &found);
     assert!(
-        text.contains("0 of 1 samples done, 1 in progress with a saved state"),
+        text.contains("0 of 1 samples done; left: 1 stopped with a saved state\n"),
         "{text}"
     );
     assert!(
@@ -528,7 +528,10 @@ fn a_survey_says_where_saved_states_stand() {
     };
     assert!(why.contains("SHA-256"), "{why}");
     let text = campaign::status::status(&c, &dir, &found);
-    assert!(text.contains("0 of 1 samples done\n"), "{text}");
+    assert!(
+        text.contains("0 of 1 samples done; left: 1 to start\n"),
+        "{text}"
+    );
     assert!(
         text.contains(
             "would not resume from (it starts the sample over):\n  D = 2 L = 4 sample 0: "

@@ -106,7 +106,7 @@ fn the_time_left_counts_what_samples_in_progress_spent() {
     );
     assert!(text.contains(" 23 min "), "{text}");
     assert!(
-        text.contains("1 of 3 samples done, 1 in progress with a saved state"),
+        text.contains("1 of 3 samples done; left: 1 stopped with a saved state, 1 to start\n"),
         "{text}"
     );
     assert!(
