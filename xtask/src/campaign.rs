@@ -444,7 +444,7 @@ impl Progress for Display {
         self.tally.elsewhere(sample);
         if !self.quiet {
             let who = match claim {
-                Some(c) => format!("in progress elsewhere (claimed by {})", c.holder()),
+                Some(c) => format!("running in another process (claimed by {})", c.holder()),
                 None => "finished elsewhere".to_string(),
             };
             self.bar.suspend(|| eprintln!("skipped: {sample}: {who}"));

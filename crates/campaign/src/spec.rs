@@ -1,5 +1,8 @@
-//! The campaign file (TOML), its resolved form, the compatibility hash, the per-sample seeds
-//! and the deterministic sample list with its shards.
+//! The campaign file (TOML) and its resolved, checked form ([`Campaign`]), with what derives
+//! from it: the compatibility record and its hash ([`Compat`], `spec/compat.rs`), the seed
+//! of every sample ([`sample_seed`], `spec/seed.rs`) and the samples a process runs
+//! ([`Selection`], `spec/selection.rs`: the fixed order, shards, sizes), each documented
+//! in its file.
 //!
 //! # File format
 //! ```toml
@@ -40,44 +43,24 @@
 //! twisted rod of docs/model.md "Torsion of a cylinder", open sides, no notch, every size at
 //! least 3). An unknown criterion, sides or geometry name, a notch that does not fit a size,
 //! periodic sides on a size below 3 or a cylinder with periodic sides or a notch is refused.
-//!
-//! # Compatibility
-//! Only what changes a sample's physics makes results incompatible: `base_seed` (hence every
-//! seed), the solver settings (tolerances, not the CG preconditioner), the beam constants,
-//! the failure criterion, the notch, the sides, the geometry and the seed rule. At their
-//! defaults the variants leave the hash as it was before they existed: the default criterion's
-//! name is the one always hashed, and a notch of 0, open sides and the cube are left out of
-//! the record.
-//! Their canonical JSON is hashed (SHA-256) into the campaign hash stored in every result.
-//! `name`, `disorders`, `sizes`, `samples`, `samples_per_size` and the fit window can change
-//! freely: seeds depend on (D, L, index) only, so a campaign can grow.
-//!
-//! # Seeds
-//! Sample `index` (0-based) of disorder `D` at size `L` gets
-//! `s = m(m(m(m(base_seed) ^ bits(D)) ^ L) ^ index)`, with `m` the SplitMix64 step
-//! (add `0x9e3779b97f4a7c15`, then its finaliser) and `bits(D)` the IEEE-754 bits of D
-//! (−0 taken as +0). Different (D, L) thus never share a threshold stream.
-//!
-//! # Order and shards
-//! The full sample list is ordered by disorder (file order), then size (file order), then
-//! index. `--shard I/N` (0-based, `0 ≤ I < N`, as Slurm's `SLURM_ARRAY_TASK_ID` with
-//! `--array=0-(N-1)`) owns the samples at positions `I, I + N, I + 2N, …` of that list.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use beam_fem::BeamParams;
-use fracture::{CriterionKind, PreconditionerKind, SolverSettings, splitmix64};
+use fracture::{CriterionKind, SolverSettings};
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use sha2::{Digest, Sha256};
 
 use crate::error::{CampaignError, Result, ensure};
 
-/// Format tag of the compatibility record.
-pub const COMPAT_FORMAT: &str = "beamfrac-campaign/1";
-/// Name of the seed rule (part of the hash).
-pub const SEED_RULE: &str =
-    "splitmix64(splitmix64(splitmix64(splitmix64(base_seed) ^ bits(D)) ^ L) ^ index)";
+mod compat;
+mod seed;
+mod selection;
+
+pub use compat::{COMPAT_FORMAT, Compat, hex, result_defining};
+pub use seed::{SEED_RULE, sample_seed};
+pub use selection::{Selection, Shard};
 
 /// The campaign file as written.
 #[derive(Debug, Deserialize)]
@@ -111,147 +94,6 @@ struct CampaignFile {
 /// The ζ fit window of a disorder (the `[fit]` table of the campaign file) is the analysis'
 /// window of sizes, [`scaling::SizeWindow`].
 pub use scaling::SizeWindow;
-
-/// Everything that makes two samples' results comparable; hashed into the campaign hash.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Compat {
-    /// [`COMPAT_FORMAT`].
-    pub format: String,
-    /// [`SEED_RULE`].
-    pub seed_rule: String,
-    /// Root of the seeds.
-    pub base_seed: u64,
-    /// Solver settings.
-    pub solver: SolverSettings,
-    /// Beam constants.
-    pub params: BeamParams,
-    /// Failure criterion name ([`CriterionKind::name`]).
-    pub criterion: String,
-    /// Edge notch depth (0, and left out of the record and so of the hash, for none).
-    #[serde(default, skip_serializing_if = "crate::is_zero")]
-    pub notch: usize,
-    /// Side faces (open, and left out of the record and so of the hash, by default).
-    #[serde(default, skip_serializing_if = "is_open")]
-    pub sides: lattice::Sides,
-    /// The body (the cube, and left out of the record and so of the hash, by default;
-    /// docs/model.md "Torsion of a cylinder").
-    #[serde(default, skip_serializing_if = "is_cube")]
-    pub geometry: lattice::Geometry,
-}
-
-fn is_open(s: &lattice::Sides) -> bool {
-    *s == lattice::Sides::Open
-}
-
-fn is_cube(g: &lattice::Geometry) -> bool {
-    *g == lattice::Geometry::Cube
-}
-
-impl Compat {
-    /// SHA-256 (hex) of the canonical JSON of this record.
-    ///
-    /// The CG preconditioner is not part of it: it changes how fast the solve gets there,
-    /// not the result (the decision check makes every preconditioner reproduce the direct
-    /// solver's break sequence; `cargo xtask compare`). It is hashed as block-Jacobi, the
-    /// preconditioner of the first campaigns, so their hashes stay valid.
-    pub fn hash(&self) -> String {
-        let hashed = Compat {
-            solver: result_defining(self.solver),
-            ..self.clone()
-        };
-        let canonical = serde_json::to_string(&hashed).expect("compat record serialises");
-        hex(&Sha256::digest(canonical.as_bytes()))
-    }
-
-    /// Human-readable differences from another record (for refusal messages).
-    pub fn differences(&self, other: &Compat) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.format != other.format {
-            out.push(format!("format {} vs {}", self.format, other.format));
-        }
-        if self.seed_rule != other.seed_rule {
-            out.push(format!(
-                "seed rule {} vs {}",
-                self.seed_rule, other.seed_rule
-            ));
-        }
-        if self.base_seed != other.base_seed {
-            out.push(format!(
-                "base_seed {} vs {}",
-                self.base_seed, other.base_seed
-            ));
-        }
-        if result_defining(self.solver) != result_defining(other.solver) {
-            out.push(format!(
-                "solver {} vs {}",
-                show(&self.solver),
-                show(&other.solver)
-            ));
-        }
-        if self.params != other.params {
-            out.push(format!(
-                "params {} vs {}",
-                show(&self.params),
-                show(&other.params)
-            ));
-        }
-        if self.criterion != other.criterion {
-            out.push(format!(
-                "criterion {} vs {}",
-                self.criterion, other.criterion
-            ));
-        }
-        if self.notch != other.notch {
-            out.push(format!("notch {} vs {}", self.notch, other.notch));
-        }
-        if self.sides != other.sides {
-            out.push(format!("sides {} vs {}", self.sides, other.sides));
-        }
-        if self.geometry != other.geometry {
-            out.push(format!("geometry {} vs {}", self.geometry, other.geometry));
-        }
-        out
-    }
-
-    /// The criterion this record names.
-    pub fn criterion_kind(&self) -> Result<CriterionKind> {
-        CriterionKind::ALL
-            .into_iter()
-            .find(|k| k.name() == self.criterion)
-            .ok_or_else(|| {
-                CampaignError::Invalid(format!("unknown failure criterion `{}`", self.criterion))
-            })
-    }
-}
-
-/// The solver settings that define a sample's result: the CG preconditioner taken as
-/// block-Jacobi (see [`Compat::hash`]).
-pub fn result_defining(solver: SolverSettings) -> SolverSettings {
-    match solver {
-        SolverSettings::Cg {
-            rel_tol,
-            lambda_tol,
-            max_iter,
-            ..
-        } => SolverSettings::Cg {
-            preconditioner: PreconditionerKind::BlockJacobi,
-            rel_tol,
-            lambda_tol,
-            max_iter,
-        },
-        SolverSettings::Direct => SolverSettings::Direct,
-    }
-}
-
-/// JSON rendering of a value, for messages.
-fn show<T: Serialize>(v: &T) -> String {
-    serde_json::to_string(v).unwrap_or_else(|_| "?".into())
-}
-
-/// Lower-case hex of bytes.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
 
 /// One sample of the campaign.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -290,16 +132,6 @@ pub struct Campaign {
     pub compat: Compat,
     /// SHA-256 of the file's bytes (informational).
     pub file_sha256: String,
-}
-
-/// Seed of sample `index` of disorder `d` at size `l` (module docs, "Seeds"; `m` is
-/// [`fracture::splitmix64`], the step of the threshold streams).
-pub fn sample_seed(base_seed: u64, d: f64, l: usize, index: usize) -> u64 {
-    let d = if d == 0.0 { 0.0 } else { d };
-    let h = splitmix64(base_seed);
-    let h = splitmix64(h ^ d.to_bits());
-    let h = splitmix64(h ^ l as u64);
-    splitmix64(h ^ index as u64)
 }
 
 /// Fills the keys missing from `user` with those of `default` (when both have the same
@@ -556,7 +388,7 @@ impl Campaign {
         self.compat.hash()
     }
 
-    /// The full sample list in its fixed order (module docs, "Order and shards").
+    /// The full sample list in its fixed order (the order of [`Selection`]).
     pub fn samples(&self) -> Vec<SampleId> {
         let mut out = Vec::new();
         for &d in &self.disorders {
@@ -575,96 +407,13 @@ impl Campaign {
     }
 }
 
-/// `--shard I/N`: 0-based shard `I` of `N`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// This shard, `0 ≤ index < count`.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let (i, n) = s
-            .split_once('/')
-            .ok_or_else(|| format!("`{s}` is not I/N"))?;
-        let index: usize = i
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{i}` is not a shard number"))?;
-        let count: usize = n
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{n}` is not a shard count"))?;
-        if count == 0 || index >= count {
-            return Err(format!(
-                "shard {index}/{count}: need 0 ≤ I < N (shards are 0-based)"
-            ));
-        }
-        Ok(Shard { index, count })
-    }
-}
-
-impl Shard {
-    /// The whole campaign.
-    pub const ALL: Shard = Shard { index: 0, count: 1 };
-
-    /// The samples of this shard: positions `index, index + count, …`.
-    pub fn select(&self, all: &[SampleId]) -> Vec<SampleId> {
-        all.iter()
-            .skip(self.index)
-            .step_by(self.count)
-            .copied()
-            .collect()
-    }
-}
-
-/// The samples a process runs: a [`Shard`] of the campaign's list, then the sizes between
-/// `min_size` and `max_size` (both optional) of it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Selection {
-    /// The shard.
-    pub shard: Shard,
-    /// Only sizes `L ≥ min_size`.
-    pub min_size: Option<usize>,
-    /// Only sizes `L ≤ max_size`.
-    pub max_size: Option<usize>,
-}
-
-impl Default for Selection {
-    fn default() -> Self {
-        Self {
-            shard: Shard::ALL,
-            min_size: None,
-            max_size: None,
-        }
-    }
-}
-
-impl Selection {
-    /// The selected samples of `campaign`, in the campaign's order; refused when `min_size`
-    /// is above `max_size` (nothing would be selected).
-    pub fn select(&self, campaign: &Campaign) -> Result<Vec<SampleId>> {
-        if let (Some(min), Some(max)) = (self.min_size, self.max_size) {
-            ensure!(
-                min <= max,
-                "--min-size {min} is above --max-size {max}: no size would run"
-            );
-        }
-        let mut mine = self.shard.select(&campaign.samples());
-        mine.retain(|s| self.min_size.is_none_or(|min| s.l >= min));
-        mine.retain(|s| self.max_size.is_none_or(|max| s.l <= max));
-        Ok(mine)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fracture::PreconditionerKind;
 
-    const BASIC: &str = "name = \"t\"\ndisorders = [2.0, -4]\nsizes = [4, 5]\nsamples = 3\nbase_seed = 7\nfit = { min_l = 4, max_l = 5 }\n";
+    /// A small campaign file, for the tests of this module and its children.
+    pub(super) const BASIC: &str = "name = \"t\"\ndisorders = [2.0, -4]\nsizes = [4, 5]\nsamples = 3\nbase_seed = 7\nfit = { min_l = 4, max_l = 5 }\n";
 
     #[test]
     fn parses_with_defaults() {
@@ -776,20 +525,6 @@ mod tests {
     }
 
     #[test]
-    fn shards_partition() {
-        let c = Campaign::parse(BASIC, String::new()).unwrap();
-        let all = c.samples();
-        let mut joined: Vec<_> = (0..3)
-            .flat_map(|i| Shard { index: i, count: 3 }.select(&all))
-            .collect();
-        joined.sort_by_key(|s| s.seed);
-        let mut sorted = all.clone();
-        sorted.sort_by_key(|s| s.seed);
-        assert_eq!(joined, sorted);
-        assert!("2/2".parse::<Shard>().is_err());
-    }
-
-    #[test]
     fn every_shipped_campaign_file_parses() {
         let mut hashes = BTreeMap::new();
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/campaigns");
@@ -824,38 +559,6 @@ mod tests {
                 assert_eq!(Some(hash), hashes.get(base), "{name} vs {base}");
             }
         }
-    }
-
-    #[test]
-    fn the_preconditioner_does_not_change_the_hash_but_tolerances_do() {
-        let parse = |solver: &str| {
-            Campaign::parse(&format!("{BASIC}[solver]\n{solver}"), String::new()).unwrap()
-        };
-        let bj = parse("preconditioner = \"block-jacobi\"\n");
-        let amg = parse("preconditioner = \"amg\"\n");
-        let jacobi = parse("preconditioner = \"jacobi\"\n");
-        assert_eq!(bj.hash(), amg.hash());
-        assert_eq!(bj.hash(), jacobi.hash());
-        assert!(bj.compat.differences(&amg.compat).is_empty());
-        let tighter = parse("preconditioner = \"amg\"\nlambda_tol = 1e-9\n");
-        assert_ne!(amg.hash(), tighter.hash());
-        assert_eq!(amg.compat.differences(&tighter.compat).len(), 1);
-        let direct = parse("kind = \"direct\"\n");
-        assert_ne!(bj.hash(), direct.hash());
-    }
-
-    /// The hashes of campaigns run before the model variants existed stay as they were.
-    #[test]
-    fn shipped_hashes_are_pinned() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/campaigns");
-        let d4 = Campaign::load(&dir.join("d4.toml")).unwrap();
-        assert_eq!(
-            d4.hash(),
-            "20ac1960a350bbbd3a6b66310776ed1454ec8a2f7b2459b189091da3c08aca59"
-        );
-        // the record hashed has no `notch` key at the default
-        let json = serde_json::to_string(&d4.compat).unwrap();
-        assert!(!json.contains("notch"), "{json}");
     }
 
     #[test]
@@ -981,54 +684,5 @@ mod tests {
         let c = Campaign::parse(&one, String::new()).unwrap();
         assert_eq!(c.samples[&5], 1);
         assert_eq!(c.samples().len(), 2 * (3 + 1));
-    }
-
-    #[test]
-    fn selection_by_shard_and_size() {
-        let c = Campaign::parse(BASIC, String::new()).unwrap();
-        let all = c.samples();
-        assert_eq!(Selection::default().select(&c).unwrap(), all);
-        let big = Selection {
-            min_size: Some(5),
-            ..Selection::default()
-        };
-        let got = big.select(&c).unwrap();
-        assert_eq!(got.len(), 6);
-        assert!(got.iter().all(|s| s.l == 5));
-        let sharded = Selection {
-            shard: Shard { index: 1, count: 2 },
-            max_size: Some(4),
-            ..Selection::default()
-        };
-        let got = sharded.select(&c).unwrap();
-        let expected: Vec<_> = all
-            .iter()
-            .skip(1)
-            .step_by(2)
-            .filter(|s| s.l == 4)
-            .copied()
-            .collect();
-        assert_eq!(got, expected);
-        assert!(!got.is_empty());
-        let none = Selection {
-            min_size: Some(6),
-            max_size: Some(5),
-            ..Selection::default()
-        };
-        assert!(
-            none.select(&c)
-                .unwrap_err()
-                .to_string()
-                .contains("no size would run")
-        );
-    }
-
-    #[test]
-    fn seeds_differ_across_disorders_and_sizes() {
-        let a = sample_seed(1, 2.0, 8, 0);
-        assert_ne!(a, sample_seed(1, 4.0, 8, 0));
-        assert_ne!(a, sample_seed(1, 2.0, 9, 0));
-        assert_ne!(a, sample_seed(1, 2.0, 8, 1));
-        assert_eq!(sample_seed(1, 0.0, 8, 0), sample_seed(1, -0.0, 8, 0));
     }
 }
