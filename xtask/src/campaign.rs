@@ -16,7 +16,8 @@
 //! - A progress bar on stderr shows samples done/total, breaks per second, the samples done of
 //!   planned per (D, L) and the time left, estimated from this run's measured time per sample
 //!   at each size (`campaign::Tally`); when stderr is not a terminal (batch jobs) one line per
-//!   finished sample is printed instead, with the same tally, and one line per saved state
+//!   finished sample is printed instead (its breaks, W, wall and CPU seconds over all its
+//!   parts), with the same tally, and one line per saved state
 //!   (`saved: D = 4 L = 32 sample 1 after 12345 breaks (1 h 02 min CPU so far)`, every 10
 //!   minutes of a sample), so that a log of hours-long samples shows them going. A sample
 //!   resumed from its saved state says so (`resumed from its saved state: …`). `--quiet`
@@ -418,11 +419,16 @@ impl Progress for Display {
         let wall = record.provenance.wall_time_s;
         self.tally.finished(sample, wall);
         if !self.quiet && !self.tty {
+            let cpu = record
+                .provenance
+                .cpu_time_s
+                .map_or(String::new(), |t| format!(", {t:.2} s CPU"));
             eprintln!(
-                "[{}/{}] {sample}: {} breaks, {wall:.2} s · {}",
+                "[{}/{}] {sample}: {} breaks, W = {:.4}, {wall:.2} s wall{cpu} · {}",
                 self.finished,
                 self.total,
                 record.summary.broken,
+                record.summary.w,
                 self.tally.line()
             );
         }
