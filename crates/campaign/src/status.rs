@@ -75,7 +75,7 @@ struct Left {
     redo: usize,
 }
 
-/// `; left: 2 running in another process (2 with a saved state), 1 to start`, or nothing
+/// `; left: 2 running in another process (claimed, 2 with a saved state), 1 to start`, or nothing
 /// when nothing is left.
 impl fmt::Display for Left {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
