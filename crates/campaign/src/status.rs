@@ -71,7 +71,7 @@ struct Left {
     saved: usize,
     /// Not claimed, no usable state: a run starts them.
     fresh: usize,
-    /// Sample files a run would redo (corrupt or foreign).
+    /// Sample files a run would redo (corrupt or foreign): the groups' [`Group::redo`] summed.
     redo: usize,
 }
 
@@ -149,15 +149,13 @@ pub fn status(campaign: &Campaign, dir: &Path, found: &[(SampleId, Found)]) -> S
                     StateFound::Unusable(why) => unusable.push((s, why)),
                 }
             }
-            Found::Invalid(_) => {
-                g.redo += 1;
-                remaining.redo += 1;
-            }
+            Found::Invalid(_) => g.redo += 1,
         }
     }
-    let (done, planned) = groups
-        .values()
-        .fold((0, 0), |(a, b), g| (a + g.done, b + g.planned));
+    let (done, planned, redo) = groups.values().fold((0, 0, 0), |(a, b, c), g| {
+        (a + g.done, b + g.planned, c + g.redo)
+    });
+    remaining.redo = redo;
     let mut out = String::new();
     let _ = writeln!(
         out,
